@@ -1,0 +1,201 @@
+"""SPARQL 1.1 over the embedded store: owlready2's native engine first, rdflib for the rest.
+
+owlready2 compiles SELECT (and simple INSERT/DELETE) to SQL and answers in microseconds, but it
+lacks ASK, CONSTRUCT, DESCRIBE and some operators; rdflib's engine, running over owlready2's
+rdflib adapter on the same quadstore, covers the whole language but plans joins poorly (DESIGN.md:
+a ``subClassOf*`` join took 350 s). So SELECT goes native, and only what native cannot answer
+falls back to rdflib. Native queries are prepared once per query text (re-translating costs
+~280 us) and kept in an LRU cache.
+
+Error positions come from rdflib's parser, run on the text exactly as the user wrote it.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import OrderedDict
+from typing import TYPE_CHECKING, Any
+
+from rdflib import BNode, Literal, URIRef
+from rdflib.plugins.sparql import parser as sparql_parser
+
+from kb.codec import IRI
+from ontology.errors import SparqlError
+from ontology.vocab import PREFIXES
+
+if TYPE_CHECKING:
+    from kb.store import KnowledgeBase
+
+_PROLOGUE = re.compile(r"""\A(?:\s+|\#[^\n]*(?:\n|\Z)|PREFIX\s+[\w.-]*:\s*<[^>]*>|BASE\s*<[^>]*>)*""",
+                       re.IGNORECASE)
+_DECLARED = re.compile(r"PREFIX\s+([\w.-]*):", re.IGNORECASE)
+_UPDATE_WORDS = ("INSERT", "DELETE", "LOAD", "CLEAR", "CREATE", "DROP", "COPY", "MOVE", "ADD",
+                 "WITH")
+_CACHE_SIZE = 256
+
+
+def query_form(query: str) -> str:
+    """``SELECT``, ``ASK``, ``CONSTRUCT``, ``DESCRIBE`` or ``UPDATE`` (SparqlError otherwise)."""
+    rest = query[_PROLOGUE.match(query).end():]
+    word = re.match(r"[A-Za-z]+", rest)
+    kw = word.group(0).upper() if word else ""
+    if kw in ("SELECT", "ASK", "CONSTRUCT", "DESCRIBE"):
+        return kw
+    if kw in _UPDATE_WORDS:
+        return "UPDATE"
+    # let the parser produce the positioned message
+    _raise_parse_error(query, update=False)
+    raise SparqlError("not a SPARQL query or update: expected SELECT, ASK, CONSTRUCT, DESCRIBE "
+                      "or an update operation")
+
+
+def _raise_parse_error(query: str, update: bool) -> None:
+    try:
+        if update:
+            sparql_parser.parseUpdate(query)
+        else:
+            sparql_parser.parseQuery(query)
+    except Exception as exc:  # pyparsing.ParseException carries line and column
+        line, col = getattr(exc, "lineno", None), getattr(exc, "col", None)
+        where = f"line {line}, column {col}: " if line is not None else ""
+        msg = getattr(exc, "msg", None) or str(exc).splitlines()[0]
+        raise SparqlError(f"malformed SPARQL at {where}{msg}".replace("at : ", ": ")) from None
+
+
+def _with_prefixes(query: str) -> str:
+    declared = {m.group(1) for m in _DECLARED.finditer(query[:_PROLOGUE.match(query).end()])}
+    missing = "".join(f"PREFIX {p}: <{iri}> " for p, iri in PREFIXES.items() if p not in declared)
+    return missing + query
+
+
+def _term(value: Any) -> Any:
+    """An rdflib term as the plain value the API promises."""
+    if value is None:
+        return None
+    if isinstance(value, URIRef):
+        return IRI(str(value))
+    if isinstance(value, BNode):
+        return IRI(f"_:{value}")
+    if isinstance(value, Literal):
+        py = value.toPython()
+        return str(py) if isinstance(py, Literal) else py
+    return value
+
+
+class SparqlEngine:
+    """Routes each query to the engine that can answer it; owned by a :class:`KnowledgeBase`."""
+
+    def __init__(self, kb: KnowledgeBase) -> None:
+        self.kb = kb
+        self._prepared: OrderedDict[str, Any] = OrderedDict()
+
+    def run(self, query: str) -> Any:
+        if not isinstance(query, str) or not query.strip():
+            raise SparqlError("empty SPARQL query")
+        form = query_form(query)
+        if form == "UPDATE":
+            return self._update(query)
+        if form == "SELECT":
+            with self.kb._read():
+                rows = self._native_select(query)
+            if rows is not None:
+                return rows
+        return self._rdflib_query(query, form)
+
+    # ---------------------------------------------------------------- native (owlready2)
+    def _prepare(self, query: str):
+        prepared = self._prepared.get(query)
+        if prepared is not None:
+            self._prepared.move_to_end(query)
+            return prepared
+        prepared = self.kb.world.prepare_sparql(_with_prefixes(query),
+                                                  error_on_undefined_entities=False)
+        self._prepared[query] = prepared
+        if len(self._prepared) > _CACHE_SIZE:
+            self._prepared.popitem(last=False)
+        return prepared
+
+    def _native_select(self, query: str) -> list[list] | None:
+        """Rows from owlready2's engine, or None when it cannot handle this query."""
+        try:
+            prepared = self._prepare(query)
+            raw = list(prepared.execute_raw())
+        except Exception:
+            return None
+        w = self.kb.world
+        types = prepared.column_types
+        rows = []
+        for r in raw:
+            row, i = [], 0
+            while i < len(r):
+                if types[i] in ("objs", "onto"):
+                    row.append(self._resource(r[i]) if types[i] == "objs" else r[i])
+                    i += 1
+                else:
+                    value, datatype = r[i], r[i + 1]
+                    if value is None:
+                        row.append(None)
+                    elif datatype == "o":
+                        row.append(self._resource(value))
+                    else:
+                        py = w._to_python(value, datatype)
+                        row.append(str(py) if type(py).__name__ == "locstr" else py)
+                    i += 2
+            rows.append(row)
+        return rows
+
+    def _resource(self, storid: Any) -> Any:
+        if storid is None:
+            return None
+        if isinstance(storid, int):
+            if storid < 0:
+                return IRI(f"_:b{-storid}")
+            return IRI(self.kb.world._unabbreviate(storid))
+        return storid
+
+    # ---------------------------------------------------------------- rdflib
+    def _rdflib_query(self, query: str, form: str) -> Any:
+        try:
+            parsed = sparql_parser.parseQuery(query)
+        except Exception:
+            _raise_parse_error(query, update=False)
+            raise
+        del parsed
+        with self.kb._read():
+            try:
+                result = self.kb.rdflib_graph().query(query, initNs=PREFIXES)
+            except Exception as exc:
+                raise SparqlError(f"SPARQL evaluation failed: {exc}") from None
+            if form == "ASK":
+                return bool(result.askAnswer)
+            if form in ("CONSTRUCT", "DESCRIBE"):
+                from rdflib import Graph
+                g = Graph()
+                for prefix, iri in PREFIXES.items():
+                    g.bind(prefix, iri)
+                for t in result.graph:
+                    g.add(t)
+                return g
+            return [[_term(v) for v in row] for row in result]
+
+    # ---------------------------------------------------------------- updates
+    def _update(self, query: str) -> None:
+        try:
+            sparql_parser.parseUpdate(query)
+        except Exception:
+            _raise_parse_error(query, update=True)
+            raise
+        with self.kb._write():
+            with self.kb._abox:  # new triples land in the KB's own graph
+                try:
+                    self.kb.world.sparql(_with_prefixes(query), error_on_undefined_entities=False)
+                except Exception:
+                    # owlready2 cannot run this update (e.g. INSERT DATA): rdflib over the
+                    # same store can
+                    try:
+                        self.kb.rdflib_graph().update(query, initNs=PREFIXES)
+                    except Exception as exc:
+                        raise SparqlError(f"SPARQL update failed: {exc}") from None
+            self.kb._invalidate()
+            self._prepared.clear()
+        return None

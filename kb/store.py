@@ -1,0 +1,539 @@
+"""The embedded knowledge base: one owlready2 World in a SQLite quadstore file.
+
+This is the only module that imports owlready2. It hands plain data upward (dataclasses from
+``kb/structures.py``, IRIs as strings, Python literals), never owlready2 entities, and does all
+writes under one lock, each as one SQLite transaction: a structure is stored whole or not at all,
+and a crash before the commit leaves the previous state on disk.
+
+The TBox (``ontology/taskkb.owl``) is loaded into the World when the KB is created and reloaded
+when the shipped file changes; an extra ontology given at open time is loaded beside it (and
+kept, so the KB remembers the vocabulary its structures use). Both are parsed with rdflib first,
+so a malformed file is reported with its name and line before anything is touched.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import shutil
+import sqlite3
+import tempfile
+import threading
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+import owlready2
+from rdflib import Graph
+
+from kb.codec import CLASS_KIND, IRI, KIND_CLASS, Triple, decode, encode, root_iri
+from kb.structures import KINDS, Structure, normalize_label
+from ontology import TBOX_PATH
+from ontology.errors import (ConflictError, KBFileError, NotFoundError, OntologyError,
+                             UnknownTermError)
+from ontology.loader import ontology_iri, parse_ontology_file
+from ontology.vocab import (KB_NAMESPACE, NAMESPACE, ONTOLOGY_IRI, OWL_CLASS, OWL_THING,
+                            RDF_TYPE, RDFS_COMMENT, RDFS_LABEL, RDFS_SUBCLASSOF)
+
+FORMAT_MARK = "taskkb-kb-1"
+_OWLREADY_TABLES = {"quads", "objs", "datas", "resources", "ontologies", "store"}
+
+
+@dataclass(frozen=True)
+class ClassInfo:
+    """A named class of the KB's TBox (shipped or extension), as plain data."""
+
+    name: str
+    iri: str
+    parents: tuple[str, ...]
+    label: str
+    comment: str
+
+
+@dataclass(frozen=True)
+class ActivityInfo:
+    """A stored structure's identity: its label, kind and root IRI."""
+
+    label: str
+    kind: str
+    iri: str
+
+
+def _check_kb_file(path: Path) -> bool:
+    """Whether ``path`` holds an existing taskkb KB; raise :class:`KBFileError` if it is foreign.
+
+    Opened read-only, so a file that is not ours is never written to.
+    """
+    if not path.exists():
+        return False
+    if path.is_dir():
+        raise KBFileError(f"{path}: is a directory, not a knowledge-base file")
+    size = path.stat().st_size
+    if size == 0:
+        return False
+    with open(path, "rb") as fh:
+        head = fh.read(16)
+    if head != b"SQLite format 3\x00":
+        raise KBFileError(f"{path}: not a taskkb knowledge base (not an SQLite file)")
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type IN ('table', 'view')")}
+            if not _OWLREADY_TABLES <= tables:
+                raise KBFileError(f"{path}: an SQLite file, but not a taskkb knowledge base "
+                                  "(no owlready2 quadstore tables)")
+            if "taskkb_meta" not in tables:
+                raise KBFileError(f"{path}: an owlready2 quadstore, but not a taskkb knowledge "
+                                  "base (no taskkb_meta table)")
+            mark = con.execute("SELECT value FROM taskkb_meta WHERE key='format'").fetchone()
+            if not mark or mark[0] != FORMAT_MARK:
+                raise KBFileError(f"{path}: unknown taskkb KB format {mark and mark[0]!r}")
+            con.execute("PRAGMA quick_check").fetchone()
+        finally:
+            con.close()
+    except sqlite3.DatabaseError as exc:
+        raise KBFileError(f"{path}: corrupt knowledge base ({exc})") from None
+    return True
+
+
+def _graph_hash(graph: Graph) -> str:
+    return hashlib.sha256(graph.serialize(format="nt", encoding="utf-8")).hexdigest()
+
+
+class KnowledgeBase:
+    """The embedded store. Open with :meth:`open`; use as a context manager.
+
+    >>> with KnowledgeBase.open() as kb:
+    ...     kb.sparql("ASK { tk:Wipe rdfs:subClassOf tk:Clean }")
+    True
+    """
+
+    def __init__(self, world: owlready2.World, path: Path, tmpdir: str | None) -> None:
+        self._world = world
+        self.path = path
+        self._tmpdir = tmpdir
+        self._lock = threading.RLock()
+        self._tbox_version = 0
+        self._classes: dict[str, ClassInfo] | None = None
+        self._class_by_iri: dict[str, ClassInfo] = {}
+        self._abox = world.get_ontology(KB_NAMESPACE)
+        self._rdflib_graph = None
+        self._closed = False
+        from kb.sparql import SparqlEngine  # late import: sparql.py needs this class's world
+        self._sparql = SparqlEngine(self)
+
+    # ------------------------------------------------------------------ opening and closing
+    @classmethod
+    def open(cls, path: str | Path | None = None,
+             ontology: str | Path | None = None) -> KnowledgeBase:
+        """Open (creating if needed) the KB at ``path``; ``None`` gives a private temporary one.
+
+        ``ontology`` is an extra OWL file (RDF/XML or Turtle) that extends the TBox. Raises
+        :class:`KBFileError` for a corrupt or foreign KB file and :class:`OntologyError` for a
+        malformed or inconsistent OWL file; in both cases nothing on disk is modified.
+        """
+        tmpdir = None
+        if path is None:
+            tmpdir = tempfile.mkdtemp(prefix="taskkb-")
+            path = Path(tmpdir) / "kb.sqlite3"
+        path = Path(path).expanduser()
+        existing = _check_kb_file(path)
+        tbox = parse_ontology_file(TBOX_PATH)
+        extra = None
+        if ontology is not None:
+            ext_path = Path(ontology)
+            extra = (ext_path, parse_ontology_file(ext_path))
+        if not existing and not path.parent.exists():
+            raise KBFileError(f"{path}: directory {path.parent} does not exist")
+        if extra is not None:
+            _check_consistent(tbox, *extra)
+        try:
+            world = owlready2.World(filename=str(path), exclusive=False)
+        except sqlite3.DatabaseError as exc:
+            raise KBFileError(f"{path}: cannot open ({exc})") from None
+        kb = cls(world, path, tmpdir)
+        try:
+            with kb._write():
+                kb._ensure_meta()
+                kb._load_ontology(ONTOLOGY_IRI, "tbox", tbox)
+                if extra is not None:
+                    kb._load_ontology(ontology_iri(extra[1], extra[0]), f"extra:{extra[0].name}",
+                                      extra[1])
+        except BaseException:
+            kb.close()
+            if not existing:  # do not leave a half-made new KB behind
+                path.unlink(missing_ok=True)
+            raise
+        return kb
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        with self._lock:
+            try:
+                self._world.close()
+            except Exception:  # already closed by owlready2
+                pass
+        if self._tmpdir:
+            shutil.rmtree(self._tmpdir, ignore_errors=True)
+
+    def __enter__(self) -> KnowledgeBase:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ transactions
+    @contextmanager
+    def _write(self) -> Iterator[None]:
+        """One serialized, atomic write: commit on success, roll back on any error."""
+        with self._lock:
+            try:
+                yield
+            except BaseException:
+                self._world.graph.db.rollback()
+                self._invalidate()
+                raise
+            else:
+                self._world.graph.commit()
+
+    @contextmanager
+    def _read(self) -> Iterator[None]:
+        with self._lock:
+            yield
+
+    def _invalidate(self, tbox: bool = True) -> None:
+        if tbox:
+            self._tbox_version += 1
+            self._classes = None
+
+    @property
+    def tbox_version(self) -> int:
+        """Grows whenever the TBox may have changed (open, import, SPARQL update); caches key on it."""
+        return self._tbox_version
+
+    def _ensure_meta(self) -> None:
+        db = self._world.graph.db
+        db.execute("CREATE TABLE IF NOT EXISTS taskkb_meta (key TEXT PRIMARY KEY, value TEXT)")
+        db.execute("INSERT OR IGNORE INTO taskkb_meta VALUES ('format', ?)", (FORMAT_MARK,))
+
+    def _meta(self, key: str) -> str | None:
+        row = self._world.graph.db.execute("SELECT value FROM taskkb_meta WHERE key=?",
+                                           (key,)).fetchone()
+        return row[0] if row else None
+
+    def _set_meta(self, key: str, value: str) -> None:
+        self._world.graph.db.execute("INSERT OR REPLACE INTO taskkb_meta VALUES (?, ?)",
+                                     (key, value))
+
+    def _load_ontology(self, iri: str, key: str, graph: Graph) -> None:
+        """Load ``graph`` as ontology ``iri`` unless the same content is already stored."""
+        digest = _graph_hash(graph)
+        base = iri if iri.endswith(("#", "/")) else iri + "#"
+        stored = base in set(self._world.graph.ontologies_iris())
+        if stored and self._meta(f"ontology:{key}") == digest:
+            self._invalidate()
+            return
+        onto = self._world.get_ontology(base)
+        if stored:
+            onto.destroy()
+            onto = self._world.get_ontology(base)
+        nt = graph.serialize(format="nt", encoding="utf-8")
+        onto.load(fileobj=io.BytesIO(nt), format="ntriples", reload=True)
+        self._set_meta(f"ontology:{key}", digest)
+        self._invalidate()
+
+    # ------------------------------------------------------------------ low-level triples
+    def _abbrev(self, iri: str, create: bool = True) -> int | None:
+        return self._world._abbreviate(iri, create)
+
+    def _subgraph(self):
+        return self._abox.graph
+
+    def _insert(self, triples: list[Triple]) -> None:
+        g = self._subgraph()
+        ab = self._world._abbreviate
+        to_rdf = self._world._to_rdf
+        for s, p, o in triples:
+            sid, pid = ab(s), ab(p)
+            if isinstance(o, IRI):
+                g._add_obj_triple_raw_spo(sid, pid, ab(o))
+            else:
+                value, datatype = to_rdf(o)
+                g._add_data_triple_raw_spod(sid, pid, value, datatype)
+
+    def _subject_triples(self, sid: int) -> list[tuple[str, Any]]:
+        w = self._world
+        out: list[tuple[str, Any]] = []
+        for p, o in w._get_obj_triples_s_po(sid):
+            out.append((w._unabbreviate(p), IRI(w._unabbreviate(o)) if o > 0 else IRI(f"_:b{-o}")))
+        for p, o, d in w._get_data_triples_s_pod(sid):
+            out.append((w._unabbreviate(p), w._to_python(o, d)))
+        return out
+
+    def _structure_subjects(self, root: str) -> list[int]:
+        """The storids of ``root`` and every part reachable from it inside the KB namespace."""
+        rid = self._abbrev(root, create=False)
+        if rid is None:
+            return []
+        w = self._world
+        seen, todo = {rid}, [rid]
+        while todo:
+            sid = todo.pop()
+            for _p, o in w._get_obj_triples_s_po(sid):
+                if o > 0 and o not in seen and w._unabbreviate(o).startswith(root + "/"):
+                    seen.add(o)
+                    todo.append(o)
+        return list(seen)
+
+    def _delete_subjects(self, sids: list[int]) -> None:
+        db = self._world.graph.db
+        for sid in sids:
+            db.execute("DELETE FROM objs WHERE s=?", (sid,))
+            db.execute("DELETE FROM datas WHERE s=?", (sid,))
+
+    def _triples_of(self, root: str) -> list[Triple]:
+        w = self._world
+        out: list[Triple] = []
+        for sid in self._structure_subjects(root):
+            s = w._unabbreviate(sid)
+            out.extend((s, p, o) for p, o in self._subject_triples(sid))
+        return out
+
+    def _kind_at(self, root: str) -> str | None:
+        rid = self._abbrev(root, create=False)
+        if rid is None:
+            return None
+        types = {self._world._unabbreviate(o) for o in
+                 self._world._get_obj_triples_sp_o(rid, self._abbrev(RDF_TYPE))}
+        for t, kind in CLASS_KIND.items():
+            if t in types:
+                return kind
+        return None
+
+    # ------------------------------------------------------------------ structures
+    def save(self, structure: Structure) -> str:
+        """Store ``structure`` whole, replacing one of the same kind and label; return its IRI.
+
+        Raises :class:`ConflictError` when the label belongs to a structure of another kind
+        (activities share one label space), :class:`UnknownTermError` when a task graph names
+        a class the TBox does not have. On any error nothing is written.
+        """
+        with self._write():
+            root, triples = encode(structure, self.class_iri)
+            existing = self._kind_at(root)
+            if existing is not None and existing != structure.kind:
+                raise ConflictError(f"label {structure.label!r} is already used by a stored "
+                                    f"{existing}; delete it first or choose another label")
+            self._delete_subjects(self._structure_subjects(root))
+            self._insert(triples)
+            return root
+
+    def load(self, label: str, kind: str | None = None) -> Structure:
+        """The stored structure with ``label`` (any activity kind, or ``kind='graph'``)."""
+        with self._read():
+            root, found = self._find(label, kind)
+            return decode(root, self._triples_of(root), self.class_name)
+
+    def _find(self, label: str, kind: str | None) -> tuple[str, str]:
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = root_iri(kind or "task", label)
+        found = self._kind_at(root)
+        if found is None or (kind is not None and found != kind):
+            what = "graph" if kind == "graph" else (kind or "activity")
+            raise NotFoundError(f"no stored {what} with label {label!r}")
+        return root, found
+
+    def exists(self, label: str, kind: str | None = None) -> bool:
+        with self._read():
+            try:
+                self._find(label, kind)
+                return True
+            except NotFoundError:
+                return False
+
+    def delete(self, label: str, kind: str | None = None) -> None:
+        """Remove a stored structure and all its parts (NotFoundError if there is none)."""
+        with self._write():
+            root, _ = self._find(label, kind)
+            self._delete_subjects(self._structure_subjects(root))
+
+    def structures(self, kind: str | None = None) -> list[ActivityInfo]:
+        """Every stored structure (optionally of one kind), sorted by label."""
+        kinds = [kind] if kind else list(KIND_CLASS)
+        out = []
+        with self._read():
+            w = self._world
+            rdf_type, label_p = self._abbrev(RDF_TYPE), self._abbrev(RDFS_LABEL)
+            for k in kinds:
+                cid = self._abbrev(KIND_CLASS[k], create=False)
+                if cid is None:
+                    continue
+                for sid in w._get_obj_triples_po_s(rdf_type, cid):
+                    iri = w._unabbreviate(sid)
+                    if not iri.startswith(KB_NAMESPACE):
+                        continue
+                    labels = [w._to_python(o, d) for o, d in w._get_data_triples_sp_od(sid, label_p)]
+                    out.append(ActivityInfo(str(labels[0]) if labels else iri, k, iri))
+        return sorted(out, key=lambda a: normalize_label(a.label))
+
+    # ------------------------------------------------------------------ the TBox as plain data
+    def classes(self) -> dict[str, ClassInfo]:
+        """Every named class of every ontology in the KB, by local name (rebuilt on TBox change).
+
+        Local names of tk: classes win over same-named classes of extension ontologies, which
+        stay reachable by full IRI.
+        """
+        with self._read():
+            if self._classes is None:
+                self._classes = self._read_classes()
+                self._class_by_iri = {c.iri: c for c in self._classes.values()}
+            return self._classes
+
+    def _read_classes(self) -> dict[str, ClassInfo]:
+        w = self._world
+        rdf_type, owl_class = self._abbrev(RDF_TYPE), self._abbrev(OWL_CLASS)
+        sub, thing = self._abbrev(RDFS_SUBCLASSOF), self._abbrev(OWL_THING)
+        label_p, comment_p = self._abbrev(RDFS_LABEL), self._abbrev(RDFS_COMMENT)
+        by_iri: dict[str, ClassInfo] = {}
+        for sid in set(w._get_obj_triples_po_s(rdf_type, owl_class)):
+            if sid < 0:
+                continue
+            iri = w._unabbreviate(sid)
+            parents = tuple(sorted(w._unabbreviate(o) for o in w._get_obj_triples_sp_o(sid, sub)
+                                   if o > 0 and o != thing))
+            label = next((str(w._to_python(o, d)) for o, d in w._get_data_triples_sp_od(sid, label_p)), "")
+            comment = next((str(w._to_python(o, d)) for o, d in w._get_data_triples_sp_od(sid, comment_p)), "")
+            by_iri[iri] = ClassInfo(_local_name(iri), iri, parents, label, comment)
+        # parents as local names, resolved through the same table
+        names: dict[str, ClassInfo] = {}
+        order = sorted(by_iri.values(), key=lambda c: (not c.iri.startswith(NAMESPACE), c.iri))
+        for c in order:
+            names.setdefault(c.name, c)
+        result = {}
+        for name, c in names.items():
+            parents = tuple(by_iri[p].name if p in by_iri and names.get(by_iri[p].name) is by_iri[p]
+                            else p for p in c.parents)
+            result[name] = ClassInfo(c.name, c.iri, parents, c.label, c.comment)
+        return result
+
+    def class_iri(self, name: str) -> str:
+        """The IRI of a class given by local name, ``tk:Name`` or full IRI (UnknownTermError)."""
+        return self.class_info(name).iri
+
+    def class_info(self, name: str) -> ClassInfo:
+        classes = self.classes()
+        key = name[3:] if name.startswith("tk:") else name
+        if key in classes:
+            return classes[key]
+        if name in self._class_by_iri:
+            return self._class_by_iri[name]
+        import difflib
+        near = difflib.get_close_matches(key, list(classes), n=3)
+        hint = f"; did you mean {', '.join(near)}?" if near else ""
+        raise UnknownTermError(f"unknown class {name!r}{hint}")
+
+    def class_name(self, iri: str) -> str:
+        """The name :meth:`classes` uses for the class ``iri`` (its IRI if it has none)."""
+        self.classes()
+        info = self._class_by_iri.get(iri)
+        if info is None:
+            return iri
+        named = self._classes.get(info.name)
+        return info.name if named is info else iri
+
+    # ------------------------------------------------------------------ SPARQL
+    def sparql(self, query: str) -> Any:
+        """Run a SPARQL 1.1 query or update.
+
+        SELECT answers a list of rows (lists of values: IRIs as :class:`kb.codec.IRI`, a ``str``
+        subclass, literals as Python values), ASK a bool, CONSTRUCT/DESCRIBE an rdflib Graph;
+        an update is applied and committed, and answers None. The prefixes ``tk:``, ``kb:``,
+        ``rdf:``, ``rdfs:``, ``owl:``, ``xsd:`` need no declaration.
+        """
+        return self._sparql.run(query)
+
+    # ------------------------------------------------------------------ import / export
+    def triple_count(self) -> int:
+        with self._read():
+            db = self._world.graph.db
+            return (db.execute("SELECT COUNT(*) FROM objs").fetchone()[0]
+                    + db.execute("SELECT COUNT(*) FROM datas").fetchone()[0])
+
+    def rdflib_graph(self):
+        """An rdflib view of the whole World (owlready2's store adapter); read under the lock."""
+        if self._rdflib_graph is None:
+            self._rdflib_graph = self._world.as_rdflib_graph()
+        return self._rdflib_graph
+
+    def export(self, fmt: str = "turtle") -> bytes:
+        """The whole KB (TBox, extensions, everything learned) as Turtle or RDF/XML."""
+        from kb.transfer import export_graph
+        with self._read():
+            return export_graph(self, fmt)
+
+    def import_file(self, path: str | Path,
+                    progress: Callable[[int, int], None] | None = None) -> int:
+        """Merge an RDF file (e.g. an export) into the KB; return the number of triples added.
+
+        Structures in the file replace stored ones with the same root IRI. The file is parsed
+        before anything is written, so a malformed file changes nothing.
+        """
+        from kb.transfer import import_graph
+        graph = parse_ontology_file(path)
+        with self._write():
+            added = import_graph(self, graph, progress)
+            self._invalidate()
+            return added
+
+    # hooks for kb.sparql / kb.transfer (same package, so allowed to reach inside)
+    @property
+    def world(self) -> owlready2.World:
+        return self._world
+
+
+def _local_name(iri: str) -> str:
+    for sep in ("#", "/"):
+        if sep in iri:
+            iri = iri.rsplit(sep, 1)[1] or iri
+    return iri
+
+
+def _check_consistent(tbox: Graph, path: Path, extra: Graph) -> None:
+    """Classify TBox + ``extra`` with HermiT in a scratch World; OntologyError if inconsistent.
+
+    Only classes that become unsatisfiable or an inconsistent ABox count; the KB file is never
+    touched. Needs Java (owlready2 ships HermiT); without it the check is skipped.
+    """
+    if shutil.which("java") is None:
+        return
+    scratch = owlready2.World()
+    try:
+        onto = scratch.get_ontology(ONTOLOGY_IRI + "#")
+        onto.load(fileobj=io.BytesIO(tbox.serialize(format="nt", encoding="utf-8")),
+                  format="ntriples")
+        ext = scratch.get_ontology(ontology_iri(extra, path) + "#extension")
+        ext.load(fileobj=io.BytesIO(extra.serialize(format="nt", encoding="utf-8")),
+                 format="ntriples")
+        try:
+            with ext:
+                owlready2.sync_reasoner_hermit(scratch, infer_property_values=False, debug=0)
+        except owlready2.OwlReadyInconsistentOntologyError:
+            raise OntologyError(f"{path}: inconsistent with the taskkb TBox "
+                                "(HermiT found a contradiction)") from None
+        except Exception as exc:  # the Java side failed for another reason: report, don't crash
+            raise OntologyError(f"{path}: HermiT could not classify it ({_first(exc)})") from None
+        bad = [c.iri for c in scratch.inconsistent_classes() if c is not owlready2.Nothing]
+        if bad:
+            raise OntologyError(f"{path}: makes these classes unsatisfiable: "
+                                f"{', '.join(_local_name(b) for b in bad[:5])}")
+    finally:
+        scratch.close()
+
+
+def _first(exc: Exception) -> str:
+    lines = [ln for ln in str(exc).splitlines() if ln.strip()]
+    return lines[-1][:200] if lines else type(exc).__name__

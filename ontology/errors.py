@@ -1,0 +1,63 @@
+"""One error hierarchy for the whole project.
+
+It lives in the lowest layer so that every layer above can raise and catch it. ``service/`` maps
+each class to an HTTP status in one exception handler; the CLI prints ``str(error)`` on one line.
+Messages name the offending value and where it came from (a file, a term, a position).
+"""
+
+from __future__ import annotations
+
+
+class TaskKBError(Exception):
+    """Root of every error taskkb raises on purpose; catch this to catch "any taskkb error"."""
+
+    #: HTTP status the service answers with; subclasses narrow it
+    status_code = 400
+
+
+class OntologyError(TaskKBError):
+    """An OWL file is unreadable, malformed, or inconsistent; the message names the file and line."""
+
+    status_code = 422
+
+
+class KBFileError(TaskKBError):
+    """A knowledge-base file is corrupt, foreign (not a taskkb quadstore) or cannot be opened."""
+
+    status_code = 422
+
+
+class UnknownTermError(TaskKBError):
+    """A class or property name that no ontology in the KB defines."""
+
+    status_code = 404
+
+
+class NotFoundError(TaskKBError):
+    """A stored structure (activity, graph, ...) with that label does not exist."""
+
+    status_code = 404
+
+
+class ConflictError(TaskKBError):
+    """A label is already used by a stored structure of another kind."""
+
+    status_code = 409
+
+
+class SparqlError(TaskKBError):
+    """A SPARQL query or update that does not parse or cannot be run; names line and column."""
+
+    status_code = 400
+
+
+class ValidationError(TaskKBError):
+    """Input that does not have the shape the contract asks for; names the field."""
+
+    status_code = 422
+
+
+class AuthError(TaskKBError):
+    """A request that changes the KB came without the right bearer token."""
+
+    status_code = 401
