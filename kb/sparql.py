@@ -90,17 +90,27 @@ class SparqlEngine:
         self._prepared: OrderedDict[str, Any] = OrderedDict()
 
     def run(self, query: str) -> Any:
-        if not isinstance(query, str) or not query.strip():
-            raise SparqlError("empty SPARQL query")
-        form = query_form(query)
+        form = self._form(query)
         if form == "UPDATE":
             return self._update(query)
         if form == "SELECT":
-            with self.kb._read():
-                rows = self._native_select(query)
-            if rows is not None:
-                return rows
-        return self._rdflib_query(query, form)
+            return self.select(query)[1]
+        return self._rdflib_query(query, form)[1]
+
+    def select(self, query: str) -> tuple[list[str], list[list]]:
+        """A SELECT's variable names and rows."""
+        if self._form(query) != "SELECT":
+            raise SparqlError("not a SELECT query")
+        with self.kb._read():
+            native = self._native_select(query)
+        if native is not None:
+            return native
+        return self._rdflib_query(query, "SELECT")
+
+    def _form(self, query: str) -> str:
+        if not isinstance(query, str) or not query.strip():
+            raise SparqlError("empty SPARQL query")
+        return query_form(query)
 
     # ---------------------------------------------------------------- native (owlready2)
     def _prepare(self, query: str):
@@ -115,7 +125,7 @@ class SparqlEngine:
             self._prepared.popitem(last=False)
         return prepared
 
-    def _native_select(self, query: str) -> list[list] | None:
+    def _native_select(self, query: str) -> tuple[list[str], list[list]] | None:
         """Rows from owlready2's engine, or None when it cannot handle this query."""
         try:
             prepared = self._prepare(query)
@@ -142,7 +152,7 @@ class SparqlEngine:
                         row.append(str(py) if type(py).__name__ == "locstr" else py)
                     i += 2
             rows.append(row)
-        return rows
+        return [c.lstrip("?$") for c in prepared.column_names], rows
 
     def _resource(self, storid: Any) -> Any:
         if storid is None:
@@ -167,7 +177,7 @@ class SparqlEngine:
             except Exception as exc:
                 raise SparqlError(f"SPARQL evaluation failed: {exc}") from None
             if form == "ASK":
-                return bool(result.askAnswer)
+                return [], bool(result.askAnswer)
             if form in ("CONSTRUCT", "DESCRIBE"):
                 from rdflib import Graph
                 g = Graph()
@@ -175,8 +185,9 @@ class SparqlEngine:
                     g.bind(prefix, iri)
                 for t in result.graph:
                     g.add(t)
-                return g
-            return [[_term(v) for v in row] for row in result]
+                return [], g
+            return ([str(v) for v in result.vars],
+                    [[_term(v) for v in row] for row in result])
 
     # ---------------------------------------------------------------- updates
     def _update(self, query: str) -> None:

@@ -456,6 +456,10 @@ class KnowledgeBase:
         """
         return self._sparql.run(query)
 
+    def sparql_select(self, query: str) -> tuple[list[str], list[list]]:
+        """A SELECT's variable names and rows (what the CLI and the HTTP endpoint print)."""
+        return self._sparql.select(query)
+
     # ------------------------------------------------------------------ import / export
     def triple_count(self) -> int:
         with self._read():

@@ -1,0 +1,90 @@
+"""Wu-Palmer similarity over the KB's class tree (seed 003, section III-D, eq. 1).
+
+    Sim(a_i, a_j) = 2 D_ij(a_ij) / (D_i(a_i) + D_j(a_j) + 2 D_ij(a_ij))
+
+where a_ij is a class common to both, D_i and D_j are the distances (in edges) from a_i and a_j
+up to it, and D_ij(a_ij) is its depth below the taxonomy's root (the root has depth 0). With the
+TBox of ``ontology/taskkb.owl`` this gives the paper's Sim(Sweep, Wipe) = 4/6 = 0.67 (common class
+Clean at depth 2) and Sim(Unwrap, Wipe) = 2/5 = 0.4 (RemoveSomething at depth 1).
+
+Readings chosen where the paper is silent (docs/reasoning.md):
+
+* distances are counted in edges; the paper says "number of nodes on the path", but only edges
+  reproduce its own 0.67 and 0.4;
+* with multiple inheritance every common ancestor is tried and the one that maximises the
+  similarity is the least common class (ties: the deeper class, then the name);
+* two classes that share only the root, or nothing, have similarity 0; a class compared with
+  itself has similarity 1 (the formula is 0/0 for the root itself).
+
+The fast path reads the ancestor-distance tables of :mod:`reasoning.taxonomy`; the tests hold it
+against a literal evaluation of eq. 1 over explicit paths.
+
+References
+----------
+Z. Wu and M. Palmer, "Verbs semantics and lexical selection", ACL 1994. Seed 003, eq. 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+from reasoning.taxonomy import Taxonomy, taxonomy
+
+
+@dataclass(frozen=True)
+class Similarity:
+    """The similarity of two classes and the least common class it was computed at."""
+
+    a: str
+    b: str
+    value: float
+    common: str | None
+
+    def to_dict(self) -> dict:
+        return {"a": self.a, "b": self.b, "similarity": self.value, "common": self.common}
+
+
+def similarity_in(tax: Taxonomy, a: str, b: str) -> Similarity:
+    """Eq. 1 on a prebuilt taxonomy (names must exist: ``tax.require``)."""
+    a, b = tax.require(a), tax.require(b)
+    if a == b:
+        return Similarity(a, b, 1.0, a)
+    anc_a, anc_b = tax.ancestors[a], tax.ancestors[b]
+    if len(anc_b) < len(anc_a):
+        anc_a, anc_b = anc_b, anc_a
+    best, best_key = None, None
+    depth = tax.depth
+    for c, da in anc_a.items():
+        db = anc_b.get(c)
+        if db is None:
+            continue
+        dc = depth[c]
+        value = 2 * dc / (da + db + 2 * dc) if dc else 0.0
+        key = (value, dc, c)
+        if best_key is None or key[:2] > best_key[:2] or (key[:2] == best_key[:2] and c < best_key[2]):
+            best, best_key = c, key
+    if best is None:
+        return Similarity(a, b, 0.0, None)
+    return Similarity(a, b, best_key[0], best)
+
+
+def wu_palmer(kb, a: str, b: str) -> float:
+    """The Wu-Palmer similarity of classes ``a`` and ``b`` (by name) in ``kb``'s TBox.
+
+    >>> round(wu_palmer(kb, "Sweep", "Wipe"), 2)   # doctest: +SKIP
+    0.67
+    """
+    return similarity_in(taxonomy(kb), a, b).value
+
+
+def similarity(kb, a: str, b: str) -> Similarity:
+    """Like :func:`wu_palmer`, with the least common class (what ``GET /similarity`` answers)."""
+    return similarity_in(taxonomy(kb), a, b)
+
+
+def most_similar(kb, a: str, candidates: Iterable[str]) -> list[Similarity]:
+    """Every candidate's similarity to ``a``, best first (ties by name)."""
+    tax = taxonomy(kb)
+    sims = [similarity_in(tax, c, a) for c in candidates]
+    return sorted(sims, key=lambda s: (-s.value, s.a))

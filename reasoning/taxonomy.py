@@ -1,0 +1,121 @@
+"""The class tree of the KB as precomputed tables: parents, children, depths, ancestor distances.
+
+Built once from ``kb.classes()`` and cached per KB until its TBox changes (``kb.tbox_version``),
+so similarity and sibling queries are dictionary lookups. Any tree in the KB is covered --
+activities, properties, objects, places, and classes added by an extension ontology.
+
+Depth follows seed 003 eq. 1: counted in edges from the taxonomy's root, the topmost class below
+``owl:Thing`` (``tk:Activity``, ``tk:Property``, ``tk:PhysicalObject``, ...), which has depth 0.
+With multiple inheritance a class's depth is its shortest distance to a root and its distance to
+an ancestor is the shortest path; the similarity then takes the common class that maximises it
+(``reasoning/similarity.py``).
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections import deque
+from dataclasses import dataclass, field
+
+from ontology.errors import UnknownTermError
+
+
+@dataclass
+class Taxonomy:
+    """Parents, children, depth and ancestor distances of every named class."""
+
+    parents: dict[str, tuple[str, ...]]
+    children: dict[str, tuple[str, ...]]
+    depth: dict[str, int]
+    #: class -> {ancestor (itself included): shortest distance in edges}
+    ancestors: dict[str, dict[str, int]]
+    roots: tuple[str, ...] = field(default=())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.parents
+
+    def require(self, name: str) -> str:
+        """``name`` if the taxonomy has it, else UnknownTermError with near matches."""
+        if name in self.parents:
+            return name
+        if name.startswith("tk:") and name[3:] in self.parents:
+            return name[3:]
+        import difflib
+        near = difflib.get_close_matches(name, list(self.parents), n=3)
+        hint = f"; did you mean {', '.join(near)}?" if near else ""
+        raise UnknownTermError(f"unknown class {name!r}{hint}")
+
+    def siblings(self, name: str) -> tuple[str, ...]:
+        """Classes that share a parent with ``name`` (not ``name`` itself), sorted."""
+        name = self.require(name)
+        out = {c for p in self.parents[name] for c in self.children.get(p, ())}
+        out.discard(name)
+        return tuple(sorted(out))
+
+    def descendants(self, name: str) -> set[str]:
+        """``name`` and every class below it."""
+        name = self.require(name)
+        out, todo = {name}, [name]
+        while todo:
+            for c in self.children.get(todo.pop(), ()):
+                if c not in out:
+                    out.add(c)
+                    todo.append(c)
+        return out
+
+    def root_of(self, name: str) -> str:
+        """The (nearest) root above ``name``."""
+        name = self.require(name)
+        anc = self.ancestors[name]
+        return min((r for r in anc if not self.parents[r]), key=lambda r: (anc[r], r))
+
+    def is_a(self, name: str, ancestor: str) -> bool:
+        """Whether ``name`` is ``ancestor`` or below it."""
+        return self.require(ancestor) in self.ancestors[self.require(name)]
+
+
+def build_taxonomy(parents: dict[str, tuple[str, ...]]) -> Taxonomy:
+    """Precompute the tables from a ``class -> direct parents`` map.
+
+    Parents the map does not define (a class of another vocabulary the KB does not describe)
+    are dropped, so every class reaches a root. Cycles (equivalent classes written as mutual
+    subclasses) are tolerated: distances are shortest paths.
+    """
+    parents = {c: tuple(p for p in ps if p in parents and p != c) for c, ps in parents.items()}
+    children: dict[str, list[str]] = {c: [] for c in parents}
+    for c, ps in parents.items():
+        for p in ps:
+            children[p].append(c)
+    ancestors: dict[str, dict[str, int]] = {}
+    for c in parents:
+        dist = {c: 0}
+        queue = deque([c])
+        while queue:
+            x = queue.popleft()
+            for p in parents[x]:
+                if p not in dist:
+                    dist[p] = dist[x] + 1
+                    queue.append(p)
+        ancestors[c] = dist
+    roots = tuple(sorted(c for c, ps in parents.items() if not ps))
+    depth = {}
+    for c, dist in ancestors.items():
+        tops = [d for a, d in dist.items() if not parents[a]]
+        depth[c] = min(tops) if tops else 0
+    return Taxonomy(parents, {c: tuple(sorted(v)) for c, v in children.items()}, depth,
+                    ancestors, roots)
+
+
+_CACHE: "weakref.WeakKeyDictionary[object, tuple[int, Taxonomy]]" = weakref.WeakKeyDictionary()
+
+
+def taxonomy(kb) -> Taxonomy:
+    """The taxonomy of ``kb``'s TBox, rebuilt only when ``kb.tbox_version`` moves."""
+    version = kb.tbox_version
+    cached = _CACHE.get(kb)
+    if cached is not None and cached[0] == version:
+        return cached[1]
+    classes = kb.classes()
+    tax = build_taxonomy({name: info.parents for name, info in classes.items()})
+    _CACHE[kb] = (version, tax)
+    return tax

@@ -1,0 +1,205 @@
+"""The ``taskkb`` command line: demo, serve, sparql, teach, export, import.
+
+Every subcommand exits 0 on success and 1 with a one-line message on stderr (no traceback) on
+failure; an unexpected internal error exits 2, also with one line.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import secrets
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ontology.errors import TaskKBError
+from service.settings import default_kb_path, env_ontology, env_token
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="taskkb: teach robots tasks and keep what they learn in one OWL "
+                       "knowledge base.")
+
+KbOption = typer.Option(None, "--kb", help="KB file (default: $TASKKB_KB or "
+                                          "~/.local/share/taskkb/kb.sqlite3)")
+OntologyOption = typer.Option(None, "--ontology",
+                              help="extra OWL file (RDF/XML or Turtle) extending the TBox")
+
+
+def _fail(message: str, code: int = 1) -> None:
+    typer.echo(f"taskkb: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def one_line_errors(fn):
+    """Turn every error into one line on stderr and a non-zero exit."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except (typer.Exit, typer.Abort, SystemExit, KeyboardInterrupt):
+            raise
+        except TaskKBError as exc:
+            _fail(str(exc).replace("\n", " "))
+        except Exception as exc:  # a bug: still one line, but say it is ours
+            _fail(f"internal error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}", 2)
+    return wrapper
+
+
+def _kb_path(kb: Optional[Path]) -> Path:
+    path = kb or default_kb_path()
+    if kb is None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _open(kb: Optional[Path], ontology: Optional[Path] = None):
+    from kb import KnowledgeBase
+    return KnowledgeBase.open(_kb_path(kb), ontology=ontology or env_ontology())
+
+
+@app.command()
+@one_line_errors
+def demo(output: Path = typer.Option(Path("taskkb-report"), "--output", "-o",
+                                     help="folder for the report"),
+         quiet: bool = typer.Option(False, "--quiet", help="print only the report's path")):
+    """The main job: a fresh embedded KB, the seed scenarios stored and queried, a report."""
+    from service.demo import run_demo
+    report = run_demo(output, echo=(lambda *_: None) if quiet else typer.echo)
+    typer.echo(f"report written to {report}")
+
+
+@app.command()
+@one_line_errors
+def serve(kb: Optional[Path] = KbOption, host: str = typer.Option("127.0.0.1", "--host"),
+          port: int = typer.Option(8000, "--port"),
+          token: Optional[str] = typer.Option(None, "--token", help="bearer token for writes "
+                                              "(default: $TASKKB_TOKEN, else one generated "
+                                              "and stored beside the KB)"),
+          ontology: Optional[Path] = OntologyOption):
+    """Run the HTTP service."""
+    import uvicorn
+
+    from service.app import create_app
+    path = _kb_path(kb)
+    token = token or env_token() or _stored_token(path)
+    application = create_app(path, token=token, ontology=ontology or env_ontology())
+    typer.echo(f"taskkb serving {path} on http://{host}:{port}", err=True)
+    uvicorn.run(application, host=host, port=port, log_level="warning")
+
+
+def _stored_token(kb_path: Path) -> str:
+    """The token kept beside the KB, made (and printed once) the first time."""
+    token_file = kb_path.with_name(kb_path.name + ".token")
+    if token_file.exists():
+        return token_file.read_text().strip()
+    token = secrets.token_urlsafe(24)
+    fd = os.open(token_file, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(token + "\n")
+    typer.echo(f"generated a write token (stored in {token_file}): {token}", err=True)
+    return token
+
+
+@app.command()
+@one_line_errors
+def sparql(query: str = typer.Argument(..., help="a SPARQL 1.1 query or update"),
+           kb: Optional[Path] = KbOption, ontology: Optional[Path] = OntologyOption,
+           fmt: str = typer.Option("table", "--format", help="table, tsv or json")):
+    """Run one SPARQL query against the embedded KB."""
+    from kb.sparql import query_form
+    if fmt not in ("table", "tsv", "json"):
+        _fail(f"--format: {fmt!r} is not one of table, tsv, json")
+    with _open(kb, ontology) as store:
+        form = query_form(query)
+        if form == "SELECT":
+            names, rows = store.sparql_select(query)
+            _print_rows(names, rows, fmt)
+        elif form == "ASK":
+            answer = store.sparql(query)
+            typer.echo(json.dumps({"boolean": answer}) if fmt == "json" else
+                       ("true" if answer else "false"))
+        elif form == "UPDATE":
+            store.sparql(query)
+            typer.echo("update applied")
+        else:
+            typer.echo(store.sparql(query).serialize(format="turtle"))
+
+
+def _print_rows(names: list[str], rows: list[list], fmt: str) -> None:
+    def cell(v):
+        return "" if v is None else str(v)
+    if fmt == "json":
+        typer.echo(json.dumps({"vars": names, "rows": [[None if v is None else
+                                                         (v if isinstance(v, (int, float, bool))
+                                                          else str(v)) for v in r]
+                                                        for r in rows]}, indent=1))
+        return
+    if fmt == "tsv":
+        typer.echo("\t".join(names))
+        for r in rows:
+            typer.echo("\t".join(cell(v) for v in r))
+        return
+    from rich.console import Console
+    from rich.table import Table
+    table = Table(*names, show_lines=False)
+    for r in rows:
+        table.add_row(*(cell(v) for v in r))
+    Console().print(table)
+    typer.echo(f"{len(rows)} row(s)")
+
+
+@app.command()
+@one_line_errors
+def teach(kb: Optional[Path] = KbOption):
+    """An interactive teaching dialog in the terminal."""
+    _fail("the teaching dialog is not built yet (issue: teach by dialog, seed 000); "
+          "nothing was changed")
+
+
+@app.command("export")
+@one_line_errors
+def export_cmd(kb: Optional[Path] = KbOption,
+               fmt: str = typer.Option("turtle", "--format", help="turtle or xml"),
+               output: Optional[Path] = typer.Option(None, "--output", "-o",
+                                                     help="file to write (default: stdout)")):
+    """Write the whole KB (TBox and everything learned) as Turtle or RDF/XML."""
+    if fmt not in ("turtle", "xml"):
+        _fail(f"--format: {fmt!r} is not one of turtle, xml")
+    with _open(kb) as store:
+        data = store.export(fmt)
+    if output is None:
+        sys.stdout.buffer.write(data)
+    else:
+        tmp = output.with_name(output.name + ".part")
+        tmp.write_bytes(data)
+        tmp.replace(output)  # never leave a half-written export behind
+        typer.echo(f"wrote {len(data)} bytes to {output}", err=True)
+
+
+@app.command("import")
+@one_line_errors
+def import_cmd(file: Path = typer.Argument(..., help="a Turtle or RDF/XML file"),
+               kb: Optional[Path] = KbOption):
+    """Merge a Turtle or RDF/XML file (e.g. an export) into the KB."""
+    from rich.progress import Progress
+    with _open(kb) as store:
+        with Progress(transient=True) as progress:
+            bar = progress.add_task(f"importing {file.name}", total=None)
+
+            def report(done: int, total: int) -> None:
+                progress.update(bar, completed=done, total=total)
+
+            added = store.import_file(file, progress=report)
+    typer.echo(f"imported {added} triples from {file}")
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

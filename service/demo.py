@@ -1,0 +1,110 @@
+"""``taskkb demo``: the main job, headless.
+
+Builds a fresh embedded KB, stores the seed scenarios' structures, reads them back through the
+Python API and SPARQL, shows the seed-003 similarity figures, exports the KB and writes a report.
+Each capability adds its scenario here (teaching by dialog and running on the robot, one-shot
+task maps, behavior networks, task-graph inference) as it lands.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable
+
+from kb import KnowledgeBase
+from kb import examples
+from reasoning import similarity, taxonomy
+
+QUERIES = [
+    ("Stored activities by kind",
+     "SELECT ?label ?kind WHERE { ?a rdfs:label ?label ; a ?kind . "
+     "?kind rdfs:subClassOf tk:Activity . FILTER(STRSTARTS(STR(?a), STR(kb:))) } ORDER BY ?label"),
+    ("What 'patrol the lab' runs, item by item",
+     "SELECT ?id ?activity WHERE { ?t rdfs:label \"patrol the lab\" ; tk:hasItem ?i . "
+     "?i tk:itemId ?id . OPTIONAL { ?i tk:activityLabel ?activity } } ORDER BY ?id"),
+    ("Contingencies (meanwhile if ...)",
+     "SELECT ?task ?subject ?activity ?resume WHERE { ?t rdfs:label ?task ; tk:hasContingency ?c . "
+     "?c tk:event ?e ; tk:activityLabel ?activity ; tk:resume ?resume . ?e tk:subject ?subject }"),
+    ("Final state of the table in 'set the table'",
+     "SELECT ?object ?x ?y WHERE { ?m rdfs:label \"set the table\" ; tk:hasFinalState ?z . "
+     "?z tk:zone \"table\" ; tk:hasPlacement ?p . ?p tk:objectId ?object ; tk:x ?x ; tk:y ?y }"),
+    ("Links of the behavior network 'deliver the box'",
+     "SELECT ?from ?type ?to WHERE { ?n rdfs:label \"deliver the box\" ; tk:hasLink ?l . "
+     "?l a ?type ; tk:linkFrom ?a ; tk:linkTo ?b . ?a tk:itemId ?from . ?b tk:itemId ?to . "
+     "?type rdfs:subClassOf tk:NetworkLink }"),
+    ("Transitions of the task graph 'cooking' with weights",
+     "SELECT ?from ?to ?weight WHERE { ?g rdfs:label \"cooking\" ; tk:hasTransition ?t . "
+     "?t tk:fromVertex ?a ; tk:toVertex ?b ; tk:weight ?weight . ?a tk:activityClass ?ca . "
+     "?b tk:activityClass ?cb . ?ca rdfs:label ?from . ?cb rdfs:label ?to } ORDER BY DESC(?weight)"),
+    ("Every kind of cleaning in the TBox (a subClassOf* path)",
+     "SELECT ?c ?label WHERE { ?c rdfs:subClassOf* tk:RemoveSomething ; rdfs:label ?label }"),
+]
+
+
+def _short(v) -> str:
+    if v is None:
+        return "-"
+    s = str(v)
+    for prefix, ns in (("tk:", "http://taskkb.org/ontology#"), ("kb:", "http://taskkb.org/kb/")):
+        if s.startswith(ns):
+            return prefix + s[len(ns):]
+    return s
+
+
+def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
+    """Run the demo, writing ``output/report.md`` (and ``kb.sqlite3``, ``kb.ttl``) there."""
+    output.mkdir(parents=True, exist_ok=True)
+    kb_file = output / "kb.sqlite3"
+    for stale in (kb_file, output / "kb.ttl"):
+        stale.unlink(missing_ok=True)
+    lines: list[str] = ["# taskkb demo report", ""]
+
+    def say(text: str = "") -> None:
+        echo(text)
+        lines.append(text)
+
+    t0 = time.perf_counter()
+    with KnowledgeBase.open(kb_file) as kb:
+        classes = kb.classes()
+        say(f"## A fresh knowledge base: {kb_file}")
+        say(f"TBox: {len(classes)} classes; {kb.triple_count()} triples.")
+        say("")
+        say("## Semantic similarity over the TBox (seed 003, eq. 1)")
+        for a, b in (("Sweep", "Wipe"), ("Unwrap", "Wipe"), ("Take", "Take"), ("Orange", "Box")):
+            s = similarity(kb, a, b)
+            say(f"- Sim({a}, {b}) = {s.value:.2f} (least common class: {s.common})")
+        tax = taxonomy(kb)
+        say(f"- siblings of Wipe: {', '.join(tax.siblings('Wipe'))}; climbing from Wipe: "
+            f"Wipe -> {' -> '.join(sorted(tax.ancestors['Wipe'], key=tax.ancestors['Wipe'].get)[1:])}")
+        say("")
+        say("## The seed scenarios, stored as OWL individuals and read back")
+        for name, make in examples.ALL.items():
+            structure = make()
+            iri = kb.save(structure)
+            back = kb.load(structure.label, kind="graph" if structure.kind == "graph" else None)
+            status = "round trip identical" if back == structure else "ROUND TRIP DIFFERS"
+            say(f"- {structure.kind} '{structure.label}' -> {_short(iri)} ({status})")
+        say("")
+        say("## SPARQL over what was stored")
+        for title, query in QUERIES:
+            names, rows = kb.sparql_select(query)
+            say(f"### {title}")
+            say("```")
+            say("  ".join(names))
+            for row in rows:
+                say("  ".join(_short(v) for v in row))
+            say("```")
+        ask = kb.sparql("ASK { ?t a tk:Todolist ; tk:maxNumTries 2 }")
+        say(f"ASK: is there a todolist with two tries per item? {str(ask).lower()}")
+        say("")
+        export = output / "kb.ttl"
+        export.write_bytes(kb.export("turtle"))
+        say(f"## Export: the whole KB as Turtle: {export} ({export.stat().st_size} bytes)")
+        say("")
+        say("Teaching by dialog and running on the simulated robot, one-shot task maps, "
+            "behavior networks and task inference add their scenarios here as they land.")
+    say(f"Finished in {time.perf_counter() - t0:.1f} s.")
+    report = output / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report

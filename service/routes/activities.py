@@ -1,0 +1,34 @@
+"""Stored activities: ``GET/DELETE /activities/{label}`` and ``GET /graphs/{name}``."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Response
+
+from service.deps import KB, Writer
+
+router = APIRouter(tags=["activities"])
+
+
+@router.get("/activities", summary="Every stored activity (label and kind)")
+def list_activities(kb: KB) -> list[dict]:
+    return [{"label": a.label, "kind": a.kind, "iri": a.iri}
+            for a in kb.structures() if a.kind != "graph"]
+
+
+@router.get("/activities/{label}", summary="A stored activity with its structure")
+def get_activity(label: str, kb: KB) -> dict:
+    structure = kb.load(label)
+    return structure.to_dict()
+
+
+@router.delete("/activities/{label}", status_code=204, dependencies=[Writer],
+               summary="Forget a stored activity")
+def delete_activity(label: str, kb: KB) -> Response:
+    kb.load(label)  # 404 names the label when there is none
+    kb.delete(label)
+    return Response(status_code=204)
+
+
+@router.get("/graphs/{name}", summary="A task graph learned from demonstrations")
+def get_graph(name: str, kb: KB) -> dict:
+    return kb.load(name, kind="graph").to_dict()

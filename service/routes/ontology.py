@@ -1,0 +1,27 @@
+"""The TBox as seen by clients: ``GET /ontology/classes/{name}`` and ``GET /similarity``."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Query
+
+from reasoning import similarity, taxonomy
+from service.deps import KB
+
+router = APIRouter(tags=["ontology"])
+
+
+@router.get("/ontology/classes/{name}", summary="A class with its place in the taxonomy")
+def get_class(name: str, kb: KB) -> dict:
+    """Parents, children, siblings and depth (edges below its root, seed 003 eq. 1)."""
+    info = kb.class_info(name)
+    tax = taxonomy(kb)
+    return {"name": info.name, "iri": info.iri, "label": info.label, "comment": info.comment,
+            "parents": list(tax.parents[info.name]), "children": list(tax.children[info.name]),
+            "siblings": list(tax.siblings(info.name)), "depth": tax.depth[info.name],
+            "root": tax.root_of(info.name)}
+
+
+@router.get("/similarity", summary="Wu-Palmer similarity of two classes (seed 003 eq. 1)")
+def get_similarity(kb: KB, a: str = Query(..., description="a class name, e.g. Sweep"),
+                   b: str = Query(..., description="a class name, e.g. Wipe")) -> dict:
+    return similarity(kb, a, b).to_dict()

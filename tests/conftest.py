@@ -1,0 +1,60 @@
+"""Shared fixtures: a real on-disk KB, the seed cases, the real FastAPI app."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from kb import KnowledgeBase
+from kb import examples
+
+FIXTURES = Path(__file__).parent / "fixtures"
+TOKEN = "test-token"
+
+
+@pytest.fixture
+def kb_path(tmp_path: Path) -> Path:
+    return tmp_path / "kb.sqlite3"
+
+
+@pytest.fixture
+def kb(kb_path: Path):
+    with KnowledgeBase.open(kb_path) as store:
+        yield store
+
+
+@pytest.fixture(params=sorted(examples.ALL))
+def seed_case(request):
+    """Each named seed structure (kb/examples.py) in turn."""
+    return examples.ALL[request.param]()
+
+
+@pytest.fixture
+def client(kb_path: Path):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    with TestClient(create_app(kb_path, token=TOKEN)) as c:
+        yield c
+
+
+@pytest.fixture
+def auth() -> dict:
+    return {"Authorization": f"Bearer {TOKEN}"}
+
+
+@pytest.fixture
+def fixture_copy(tmp_path: Path):
+    """Copy a fixture file into tmp_path (so a test can check it is left untouched)."""
+    def copy(name: str) -> Path:
+        dst = tmp_path / name
+        shutil.copy(FIXTURES / name, dst)
+        return dst
+    return copy
+
+
+def file_digest(path: Path) -> bytes:
+    import hashlib
+    return hashlib.sha256(path.read_bytes()).digest()
