@@ -39,8 +39,18 @@ def export_graph(kb: KnowledgeBase, fmt: str) -> bytes:
     out = Graph()
     for prefix, iri in PREFIXES.items():
         out.bind(prefix, iri)
-    for t in kb.rdflib_graph().triples((None, None, None)):
-        out.add(t)
+    # owlready2 names blank nodes by number, which RDF/XML rejects as nodeIDs: rename them
+    blanks: dict = {}
+
+    def fresh(term):
+        if isinstance(term, BNode):
+            if term not in blanks:
+                blanks[term] = BNode()
+            return blanks[term]
+        return term
+
+    for s, p, o in kb.rdflib_graph().triples((None, None, None)):
+        out.add((fresh(s), p, fresh(o)))
     rdflib_fmt = FORMATS[fmt]
     if rdflib_fmt == "pretty-xml":
         rdflib_fmt = "xml"  # pretty-xml drops list-valued blank nodes' extra triples

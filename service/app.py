@@ -14,7 +14,8 @@ from fastapi import FastAPI
 
 from kb import KnowledgeBase
 from service import errors
-from service.routes import activities, health, ontology
+from service.routes import activities, health
+from service.routes import ontology as ontology_routes
 
 API_DESCRIPTION = """taskkb: teach robots tasks and keep what they learn in one OWL knowledge base.
 
@@ -38,6 +39,6 @@ def create_app(kb_path: str | Path | None = None, token: str | None = None,
     app.state.kb = kb
     app.state.token = token or None
     errors.install(app)
-    for module in (health, ontology, activities):
+    for module in (health, ontology_routes, activities):
         app.include_router(module.router)
     return app

@@ -1,0 +1,354 @@
+"""Run every example of ``docs/ontology.md`` against a real KB and compare with what the doc shows.
+
+The KB is a fresh embedded one (``KnowledgeBase.open()``) holding one structure of each kind,
+built from the seed examples below. The doc's examples are marked up like this:
+
+* a fenced ``sparql`` block followed by a fenced ``text`` block: the query and its output;
+* ``<!-- kb: extended -->`` on the line before a ``sparql`` fence: run that query against a KB
+  opened with the Turtle example of "Extending the TBox" (the ``turtle`` block after
+  ``<!-- file: ext.ttl -->``) as its extra ontology;
+* ``<!-- shape: LABEL -->`` before a ``turtle`` fence: that block is the stored triples of the
+  structure with that label (or graph name), as a CONSTRUCT over the store returns them.
+
+Outputs are printed as ``taskkb sparql --format tsv`` prints them (one row a line, unbound
+values empty), with columns aligned and IRIs shortened to the predeclared prefixes.
+
+    python docs/examples_check.py           # check; exit 1 when an output in the doc differs
+    python docs/examples_check.py --write   # rewrite the output blocks in docs/ontology.md
+    python docs/examples_check.py --cli     # also run each query through `taskkb sparql`
+
+Every SELECT is also run on rdflib's engine over the same store, and the check fails when the
+two engines disagree (``kb.sparql`` answers SELECT with owlready2's native engine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from contextlib import ExitStack
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+from rdflib import Graph, Literal, URIRef  # noqa: E402
+from rdflib.plugins.sparql import prepareQuery  # noqa: E402
+
+from kb import (BehaviorNetwork, Condition, KnowledgeBase, NetworkLink, NetworkNode,  # noqa: E402
+                ObjectState, Step, Task, TaskGraph, TaskItem, TaskMap, Todolist, TodoItem,
+                Transition, TransitionProperty, ZoneState)
+from kb.codec import slug  # noqa: E402
+from ontology.vocab import KB_NAMESPACE, PREFIXES  # noqa: E402
+
+DOC = HERE / "ontology.md"
+
+
+# --------------------------------------------------------------------------- the example KB
+
+def seed_structures() -> list:
+    """One structure of each kind, from the seeds (trimmed so the listings stay short)."""
+    # seed 000 fig. 6
+    alert = Task("sound the alert", [
+        TaskItem("1", "if", condition=Condition("sees", "Kevin", text="you see Kevin"),
+                 on_success="2", on_failure="3", text="if you see Kevin"),
+        TaskItem("2", activity="say", params={"text": "hi Kevin"}, text="say hi Kevin"),
+        TaskItem("3", activity="say", params={"text": "intruder alert"},
+                 text="say intruder alert"),
+    ], first="1")
+    # seed 000 fig. 12
+    robots = Todolist("talk about the robots",
+                      [TodoItem("give the QRIO tour"), TodoItem("give the AIBO tour")],
+                      max_num_tries=2)
+    # seed 001 section V-A (zone-frame positions of the saved sequence; each Place puts the
+    # object where the final state has it)
+    bowl_sink, glass_sink = (-0.1326, 0.0051, 0.0100), (-0.0512, 0.0123, -0.0256)
+    bowl_table, glass_table = (-0.0432, 0.0075, -0.0212), (-0.2226, 0.0148, -0.0164)
+    table = TaskMap("set the table", steps=[
+        Step("pick", "bowl", "sink", bowl_sink), Step("place", "bowl", "table", bowl_table),
+        Step("pick", "glass", "sink", glass_sink), Step("place", "glass", "table", glass_table),
+    ], final={
+        "table": ZoneState([ObjectState("bowl", "bowl", bowl_table),
+                            ObjectState("glass", "glass", glass_table)]),
+        "sink": ZoneState([]),
+    }, initial={
+        "table": ZoneState([]),
+        "sink": ZoneState([ObjectState("bowl", "bowl", bowl_sink),
+                           ObjectState("glass", "glass", glass_sink)]),
+    })
+    # seed 002 fig. 4: carry the box from the source to the green target and drop it there
+    box = BehaviorNetwork("deliver the box", [
+        NetworkNode("pickup", "PickUp(box)", {}, (4.0, 41.0), True),
+        NetworkNode("track", "Track(green)", {"angle": 0.0, "distance": 0.4}, (12.0, 39.0)),
+        NetworkNode("drop", "Drop(box)", {}, (40.0, 44.0), True),
+    ], [
+        NetworkLink("pickup", "track", "permanent"),
+        NetworkLink("track", "drop", "enabling"),
+        NetworkLink("pickup", "drop", "ordering"),
+    ])
+    # seed 003 fig. 3: pick and place, the destination a variable
+    cooking = TaskGraph("cooking", ["Reach", "Take", "PutSomethingSomewhere", "Release"], [
+        Transition("Reach", "Take", 2, [TransitionProperty("IsInHand", False, True)], ["Fruit"]),
+        Transition("Take", "PutSomethingSomewhere", 2,
+                   [TransitionProperty("HasDestination", None, None, variable=True)], ["Fruit"]),
+        Transition("PutSomethingSomewhere", "Release", 2,
+                   [TransitionProperty("IsInHand", True, False)], ["Fruit"]),
+    ], properties=["HasDestination", "IsInHand"], demonstrations=2)
+    return [alert, robots, table, box, cooking]
+
+
+def open_example_kb(path: Path | None = None, ontology: Path | None = None) -> KnowledgeBase:
+    kb = KnowledgeBase.open(path, ontology=ontology)
+    for s in seed_structures():
+        kb.save(s)
+        back = kb.load(s.label, s.kind)
+        assert back == s, f"{s.label}: stored and loaded structures differ:\n{s}\n{back}"
+    return kb
+
+
+# --------------------------------------------------------------------------- formatting
+
+_SHORT = sorted(((iri, p) for p, iri in PREFIXES.items()), key=lambda x: -len(x[0]))
+
+
+def short(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, str) and type(value) is not str or isinstance(value, URIRef):
+        text = str(value)  # an IRI (kb.codec.IRI or rdflib URIRef)
+        for iri, prefix in _SHORT:
+            if text.startswith(iri):
+                return f"{prefix}:{text[len(iri):]}"
+        return text
+    return str(value)
+
+
+def table(names: list[str], rows: list[list]) -> str:
+    cells = [names] + [[short(v) for v in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(names))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in cells]
+    if not rows:
+        lines.append("(no rows)")
+    return "\n".join(lines)
+
+
+def select_names(query: str) -> list[str]:
+    return [str(v) for v in prepareQuery(query, initNs=PREFIXES).algebra["PV"]]
+
+
+def _plain(v):
+    """A value as both engines should agree on it."""
+    if v is None:
+        return None
+    if isinstance(v, Literal):
+        v = v.toPython()
+    if isinstance(v, bool):
+        return v
+    if isinstance(v, (int, float)):
+        return round(float(v), 9)
+    return str(v)
+
+
+def run_query(kb: KnowledgeBase, query: str, problems: list[str]) -> str:
+    from kb.sparql import query_form
+    form = query_form(query)
+    result = kb.sparql(query)
+    if form == "ASK":
+        return "true" if result else "false"
+    if form in ("CONSTRUCT", "DESCRIBE"):
+        return turtle(result)
+    names = select_names(query)
+    rdflib_rows = [[_plain(v) for v in r]
+                   for r in kb.rdflib_graph().query(query, initNs=PREFIXES)]
+    native_rows = [[_plain(v) for v in r] for r in result]
+    ordered = re.search(r"\bORDER\s+BY\b", query, re.I) is not None
+    key = (lambda rows: rows) if ordered else (lambda rows: sorted(rows, key=repr))
+    if key(native_rows) != key(rdflib_rows):
+        problems.append(f"engines disagree on:\n{query}\n  kb.sparql: {native_rows}\n"
+                        f"  rdflib:    {rdflib_rows}")
+    return table(names, result)
+
+
+def turtle(graph: Graph, base: str | None = None) -> str:
+    out = Graph()
+    for prefix in ("tk", "rdf", "rdfs", "owl", "xsd"):
+        out.bind(prefix, PREFIXES[prefix])
+    for t in graph:
+        out.add(t)
+    text = out.serialize(format="turtle", base=base)
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("@prefix"))
+    return text.strip()
+
+
+def shape(kb: KnowledgeBase, label: str) -> str:
+    """The stored triples of one structure, as Turtle relative to its root IRI."""
+    space = "graph" if kb.exists(label, "graph") else "activity"
+    root = f"{KB_NAMESPACE}{space}/{slug(label)}"
+    g = kb.sparql(f"""CONSTRUCT {{ ?s ?p ?o }} WHERE {{ ?s ?p ?o .
+        FILTER(?s = <{root}> || STRSTARTS(STR(?s), '{root}/')) }}""")
+    return f"# root: <{root}>\n" + turtle(g, base=root + "/")
+
+
+# --------------------------------------------------------------------------- the doc's blocks
+
+FENCE = re.compile(r"^```(\w+)[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
+
+
+def blocks(doc: str) -> list[dict]:
+    out = []
+    for m in FENCE.finditer(doc):
+        before = doc[:m.start()].rstrip("\n").rsplit("\n", 1)[-1].strip()
+        out.append({"lang": m.group(1), "body": m.group(2), "start": m.start(2),
+                    "end": m.end(2), "directive": before})
+    return out
+
+
+def expected_outputs(doc: str, kbs: dict) -> tuple[list[tuple[dict, str]], list[str]]:
+    """Each output block with the text it should hold."""
+    problems: list[str] = []
+    found = blocks(doc)
+    pairs = []
+    for i, b in enumerate(found):
+        if b["lang"] == "sparql":
+            nxt = found[i + 1] if i + 1 < len(found) else None
+            between = doc[b["end"]:nxt["start"]] if nxt else ""
+            if nxt is None or nxt["lang"] != "text" or between.count("```") != 2 \
+                    or between.replace("```text", "").replace("```", "").strip():
+                problems.append(f"no ```text output block right after query:\n{b['body']}")
+                continue
+            which = "extended" if b["directive"] == "<!-- kb: extended -->" else "plain"
+            pairs.append((nxt, run_query(kbs[which](), b["body"], problems)))
+        m = re.fullmatch(r"<!-- shape: (.+?) -->", b["directive"])
+        if b["lang"] == "turtle" and m:
+            pairs.append((b, shape(kbs["plain"](), m.group(1))))
+    return pairs, problems
+
+
+def ext_turtle(doc: str) -> str | None:
+    for b in blocks(doc):
+        if b["lang"] == "turtle" and b["directive"] == "<!-- file: ext.ttl -->":
+            return b["body"]
+    return None
+
+
+def other_facts(kb: KnowledgeBase, problems: list[str]) -> None:
+    """Claims of the prose that no query block shows."""
+    if slug("Patrol the lab.") != "patrol-the-lab":
+        problems.append(f"slug('Patrol the lab.') is {slug('Patrol the lab.')!r}")
+    if not re.fullmatch(r"kevin-s-tour-[0-9a-f]{8}", slug("Kevin's tour")):
+        problems.append(f"slug(\"Kevin's tour\") is {slug(chr(75) + 'evin' + chr(39) + 's tour')!r}")
+    try:
+        from reasoning import wu_palmer
+    except ImportError:
+        return
+    for a, b, want in (("Sweep", "Wipe", 0.67), ("Unwrap", "Wipe", 0.4)):
+        got = wu_palmer(kb, a, b)
+        if round(got, 2) != want:
+            problems.append(f"wu_palmer({a}, {b}) = {got}, the doc says {want}")
+
+
+# --------------------------------------------------------------------------- the CLI cross-check
+
+def cli_check(doc: str, ext: Path | None, problems: list[str]) -> None:
+    """Run each query through ``taskkb sparql --format tsv`` and compare with ``kb.sparql``."""
+    exe = shutil.which("taskkb") or str(Path(sys.executable).with_name("taskkb"))
+    if not Path(exe).exists():
+        problems.append("--cli: no taskkb executable found")
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        for which, onto in (("plain", None), ("extended", ext)):
+            path = Path(tmp) / f"{which}.sqlite3"
+            open_example_kb(path, onto).close()
+        for b in blocks(doc):
+            if b["lang"] != "sparql":
+                continue
+            which = "extended" if b["directive"] == "<!-- kb: extended -->" else "plain"
+            cmd = [exe, "sparql", b["body"], "--kb", str(Path(tmp) / f"{which}.sqlite3"),
+                   "--format", "tsv"]
+            if which == "extended":
+                cmd += ["--ontology", str(ext)]
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode != 0:
+                problems.append(f"taskkb sparql failed ({proc.returncode}): "
+                                f"{proc.stderr.strip()}\n{b['body']}")
+                continue
+            with KnowledgeBase.open(Path(tmp) / f"{which}.sqlite3", ontology=onto_for(which, ext)) as kb:
+                from kb.sparql import query_form
+                form = query_form(b["body"])
+                if form != "SELECT":
+                    continue
+                rows = kb.sparql(b["body"])
+                want = "\n".join(["\t".join(select_names(b["body"]))] +
+                                 ["\t".join("" if v is None else str(v) for v in r) for r in rows])
+                if proc.stdout.rstrip("\n") != want:
+                    problems.append(f"taskkb sparql printed something else for:\n{b['body']}\n"
+                                    f"{proc.stdout}\nexpected:\n{want}")
+            print(f"cli ok: {b['body'].split(chr(10))[0][:70]}")
+
+
+def onto_for(which: str, ext: Path | None) -> Path | None:
+    return ext if which == "extended" else None
+
+
+# --------------------------------------------------------------------------- main
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--doc", type=Path, default=DOC)
+    ap.add_argument("--write", action="store_true", help="rewrite the output blocks")
+    ap.add_argument("--cli", action="store_true", help="also run the queries via taskkb sparql")
+    args = ap.parse_args(argv)
+    doc = args.doc.read_text(encoding="utf-8")
+
+    with ExitStack() as stack, tempfile.TemporaryDirectory() as tmp:
+        ext_path = None
+        ext_text = ext_turtle(doc)
+        if ext_text is not None:
+            ext_path = Path(tmp) / "ext.ttl"
+            ext_path.write_text(ext_text, encoding="utf-8")
+        opened: dict = {}
+
+        def lazy(which: str):
+            def get() -> KnowledgeBase:
+                if which not in opened:
+                    onto = ext_path if which == "extended" else None
+                    if which == "extended" and onto is None:
+                        raise SystemExit("a query needs the extended KB, but the doc has no "
+                                         "<!-- file: ext.ttl --> turtle block")
+                    opened[which] = stack.enter_context(open_example_kb(ontology=onto))
+                return opened[which]
+            return get
+
+        kbs = {"plain": lazy("plain"), "extended": lazy("extended")}
+        pairs, problems = expected_outputs(doc, kbs)
+        other_facts(kbs["plain"](), problems)
+        stale = []
+        new_doc = doc
+        for block, want in sorted(pairs, key=lambda p: -p[0]["start"]):
+            have = block["body"].rstrip("\n")
+            if have != want:
+                stale.append((have, want))
+                new_doc = new_doc[:block["start"]] + want + "\n" + new_doc[block["end"]:]
+        if args.cli:
+            cli_check(doc, ext_path, problems)
+
+    print(f"{len(pairs)} example outputs checked, {len(stale)} differ from {args.doc.name}")
+    if stale and args.write:
+        args.doc.write_text(new_doc, encoding="utf-8")
+        print(f"rewrote {len(stale)} output blocks in {args.doc}")
+    elif stale:
+        for have, want in stale:
+            sys.stdout.writelines(difflib.unified_diff(
+                have.splitlines(True), (want + "\n").splitlines(True), "doc", "kb"))
+            print()
+    for p in problems:
+        print("PROBLEM:", p)
+    return 1 if problems or (stale and not args.write) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""kb.sparql(): full SPARQL 1.1 over the store, native engine first, rdflib for the rest."""
+
+import pytest
+from rdflib import Graph, URIRef
+
+from kb import KnowledgeBase, examples
+from kb.codec import IRI
+from ontology.errors import SparqlError
+
+TK = "http://taskkb.org/ontology#"
+
+
+@pytest.fixture
+def stocked(kb):
+    for make in examples.ALL.values():
+        kb.save(make())
+    return kb
+
+
+def test_select_rows_are_plain_values(stocked):
+    rows = stocked.sparql('SELECT ?t ?n WHERE { ?t rdfs:label "talk about the robots" ; '
+                          'tk:maxNumTries ?n }')
+    assert rows == [["http://taskkb.org/kb/activity/talk-about-the-robots", 2]]
+    assert isinstance(rows[0][0], IRI) and isinstance(rows[0][1], int)
+
+
+def test_select_with_names(stocked):
+    names, rows = stocked.sparql_select("SELECT ?c ?l WHERE { ?c rdfs:subClassOf tk:Clean ; "
+                                        "rdfs:label ?l } ORDER BY ?l")
+    assert names == ["c", "l"]
+    assert rows == [[TK + "Sweep", "sweep"], [TK + "Wipe", "wipe"]]
+
+
+def test_two_hop_join_through_task_items(stocked):
+    rows = stocked.sparql('SELECT ?a WHERE { ?t rdfs:label "sound the alert" ; tk:hasItem ?i . '
+                          '?i tk:activityLabel ?a }')
+    assert sorted(r[0] for r in rows) == ["say", "say"]
+
+
+def test_subclass_path(stocked):
+    rows = stocked.sparql("SELECT ?c WHERE { ?c rdfs:subClassOf* tk:RemoveSomething }")
+    assert {r[0][len(TK):] for r in rows} == {"RemoveSomething", "Clean", "Wipe", "Sweep",
+                                              "Unwrap"}
+
+
+def test_ask(stocked):
+    assert stocked.sparql("ASK { tk:Wipe rdfs:subClassOf tk:Clean }") is True
+    assert stocked.sparql("ASK { tk:Wipe rdfs:subClassOf tk:Unwrap }") is False
+
+
+def test_construct_and_describe(stocked):
+    g = stocked.sparql("CONSTRUCT { ?c rdfs:subClassOf tk:Clean } WHERE "
+                       "{ ?c rdfs:subClassOf tk:Clean }")
+    assert isinstance(g, Graph) and len(g) == 2
+    d = stocked.sparql("DESCRIBE tk:Wipe")
+    assert (URIRef(TK + "Wipe"), None, None) in d
+
+
+def test_minus_falls_back_to_rdflib(stocked):
+    rows = stocked.sparql("SELECT ?c WHERE { ?c rdfs:subClassOf tk:Clean . "
+                          "MINUS { ?c rdfs:label \"sweep\" } }")
+    assert rows == [[TK + "Wipe"]]
+
+
+def test_update_is_applied_and_persisted(kb_path):
+    with KnowledgeBase.open(kb_path) as kb:
+        kb.sparql('INSERT DATA { kb:kevin a tk:Person ; rdfs:label "Kevin" }')
+        kb.sparql('INSERT { ?p tk:text "seen" } WHERE { ?p a tk:Person }')
+    with KnowledgeBase.open(kb_path) as kb:
+        assert kb.sparql('SELECT ?l ?t WHERE { kb:kevin rdfs:label ?l ; tk:text ?t }') == \
+            [["Kevin", "seen"]]
+        kb.sparql("DELETE WHERE { kb:kevin ?p ?o }")
+        assert kb.sparql("ASK { kb:kevin ?p ?o }") is False
+
+
+def test_update_to_tbox_is_seen_by_class_tables(kb):
+    kb.sparql('INSERT DATA { tk:Scrub a owl:Class ; rdfs:subClassOf tk:Clean ; '
+              'rdfs:label "scrub" }')
+    assert kb.class_info("Scrub").parents == ("Clean",)
+
+
+def test_unknown_iris_answer_empty_not_error(kb):
+    assert kb.sparql("SELECT ?x WHERE { ?x a tk:NoSuchClass }") == []
+
+
+@pytest.mark.parametrize("query,where", [
+    ("SELECT ?x WHERE { ?x ?y }", "line 1, column"),
+    ("SELECT ?x\nWHERE {\n  ?x a tk:Task .\n  FILTER( }", "line 4"),
+    ("INSERT DATA { kb:x rdfs:label }", "malformed SPARQL"),
+    ("FETCH ?x", "malformed SPARQL"),
+    ("   ", "empty SPARQL query"),
+])
+def test_malformed_queries_name_position(kb, query, where):
+    before = kb.triple_count()
+    with pytest.raises(SparqlError, match=where):
+        kb.sparql(query)
+    assert kb.triple_count() == before
+
+
+def test_prefixes_may_also_be_declared(kb):
+    q = "PREFIX tk: <http://taskkb.org/ontology#>\nASK { tk:Wipe rdfs:subClassOf tk:Clean }"
+    assert kb.sparql(q) is True
+    q = "PREFIX t: <http://taskkb.org/ontology#> SELECT ?c WHERE { ?c rdfs:subClassOf t:Clean }"
+    assert len(kb.sparql(q)) == 2

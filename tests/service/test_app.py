@@ -1,0 +1,82 @@
+"""The FastAPI skeleton: health, classes, similarity, activities, auth and error shapes."""
+
+import pytest
+
+from kb import KnowledgeBase, examples
+from tests.conftest import TOKEN
+
+
+def test_health(client):
+    assert client.get("/health").json() == {"status": "ok"}
+
+
+def test_class_endpoint(client):
+    body = client.get("/ontology/classes/Wipe").json()
+    assert body["name"] == "Wipe" and body["iri"] == "http://taskkb.org/ontology#Wipe"
+    assert body["parents"] == ["Clean"] and body["children"] == []
+    assert body["siblings"] == ["Sweep"] and body["depth"] == 3
+    assert client.get("/ontology/classes/tk:Clean").json()["children"] == ["Sweep", "Wipe"]
+
+
+def test_unknown_class_is_404_naming_it(client):
+    r = client.get("/ontology/classes/Wipee")
+    assert r.status_code == 404
+    assert "Wipee" in r.json()["detail"] and "Wipe" in r.json()["detail"]
+
+
+def test_similarity_endpoint(client):
+    body = client.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json()
+    assert body["a"] == "Sweep" and body["b"] == "Wipe" and body["common"] == "Clean"
+    assert round(body["similarity"], 2) == 0.67
+
+
+def test_missing_parameter_is_422_with_string_detail(client):
+    r = client.get("/similarity", params={"a": "Sweep"})
+    assert r.status_code == 422
+    assert isinstance(r.json()["detail"], str) and "b" in r.json()["detail"]
+
+
+def test_activities_read_and_delete_with_token(kb_path):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    with KnowledgeBase.open(kb_path) as kb:
+        kb.save(examples.talk_about_the_robots())
+    with TestClient(create_app(kb_path, token=TOKEN)) as client:
+        body = client.get("/activities/Talk about the robots").json()
+        assert body["kind"] == "todolist" and body["max_num_tries"] == 2
+        assert [a["label"] for a in client.get("/activities").json()] == ["talk about the robots"]
+        r = client.delete("/activities/talk about the robots")
+        assert r.status_code == 401 and "Bearer" in r.json()["detail"]
+        r = client.delete("/activities/talk about the robots",
+                          headers={"Authorization": "Bearer wrong"})
+        assert r.status_code == 401
+        assert client.get("/activities/talk about the robots").status_code == 200
+        r = client.delete("/activities/talk about the robots",
+                          headers={"Authorization": f"Bearer {TOKEN}"})
+        assert r.status_code == 204
+        r = client.get("/activities/talk about the robots")
+        assert r.status_code == 404 and "talk about the robots" in r.json()["detail"]
+
+
+def test_graph_endpoint(kb_path):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    with KnowledgeBase.open(kb_path) as kb:
+        kb.save(examples.cooking_graph())
+    with TestClient(create_app(kb_path)) as client:
+        body = client.get("/graphs/cooking").json()
+        assert body["name"] == "cooking" and "Sweep" in body["nodes"]
+        edge = body["edges"][0]
+        assert set(edge) >= {"from", "to", "weight", "properties", "objects"}
+        assert client.get("/graphs/nothing").status_code == 404
+
+
+def test_bad_kb_file_fails_at_creation(tmp_path):
+    from ontology.errors import KBFileError
+    from service.app import create_app
+    bad = tmp_path / "kb.sqlite3"
+    bad.write_text("garbage")
+    with pytest.raises(KBFileError, match="kb.sqlite3"):
+        create_app(bad)

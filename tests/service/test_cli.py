@@ -1,0 +1,97 @@
+"""The taskkb console script, run as a user runs it: exit codes and one-line errors."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import FIXTURES
+
+
+def taskkb(*args, env_kb=None, cwd=None):
+    env = dict(os.environ)
+    if env_kb:
+        env["TASKKB_KB"] = str(env_kb)
+    return subprocess.run([sys.executable, "-m", "service.cli", *args], capture_output=True,
+                          text=True, env=env, cwd=cwd, timeout=300)
+
+
+def assert_one_line_failure(r):
+    assert r.returncode != 0
+    assert "Traceback" not in r.stderr and "Traceback" not in r.stdout
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_sparql_select_on_a_fresh_kb(kb_path):
+    r = taskkb("sparql", "SELECT ?c WHERE { ?c rdfs:subClassOf tk:Clean }", "--kb", str(kb_path),
+               "--format", "tsv")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0] == "c"
+    assert sorted(r.stdout.splitlines()[1:]) == ["http://taskkb.org/ontology#Sweep",
+                                                  "http://taskkb.org/ontology#Wipe"]
+
+
+def test_sparql_ask_update_and_default_kb_from_env(kb_path):
+    assert taskkb("sparql", 'INSERT DATA { kb:paul a tk:Person }', env_kb=kb_path).returncode == 0
+    r = taskkb("sparql", "ASK { kb:paul a tk:Person }", env_kb=kb_path)
+    assert r.returncode == 0 and r.stdout.strip() == "true"
+
+
+def test_malformed_query_is_one_line(kb_path):
+    r = taskkb("sparql", "SELECT ?x WHERE { ?x ?y }", "--kb", str(kb_path))
+    assert_one_line_failure(r)
+    assert "line 1, column" in r.stderr
+
+
+def test_corrupt_kb_is_one_line(tmp_path):
+    bad = tmp_path / "kb.sqlite3"
+    bad.write_bytes(b"\x00garbage" * 50)
+    r = taskkb("sparql", "ASK { ?s ?p ?o }", "--kb", str(bad))
+    assert_one_line_failure(r)
+    assert "kb.sqlite3" in r.stderr
+
+
+def test_export_then_import(tmp_path):
+    a, b, out = tmp_path / "a.sqlite3", tmp_path / "b.sqlite3", tmp_path / "kb.ttl"
+    assert taskkb("sparql", 'INSERT DATA { kb:kevin a tk:Person ; rdfs:label "Kevin" }',
+                  "--kb", str(a)).returncode == 0
+    r = taskkb("export", "--kb", str(a), "--format", "turtle", "--output", str(out))
+    assert r.returncode == 0, r.stderr and out.stat().st_size > 1000
+    r = taskkb("import", str(out), "--kb", str(b))
+    assert r.returncode == 0, r.stderr
+    assert "imported" in r.stdout
+    r = taskkb("sparql", 'SELECT ?l WHERE { kb:kevin rdfs:label ?l }', "--kb", str(b),
+               "--format", "tsv")
+    assert r.stdout.splitlines() == ["l", "Kevin"]
+
+
+def test_import_of_malformed_file_is_one_line(kb_path):
+    r = taskkb("import", str(FIXTURES / "malformed.owl"), "--kb", str(kb_path))
+    assert_one_line_failure(r)
+    assert "malformed.owl:7" in r.stderr
+
+
+def test_export_to_xml_stdout(kb_path):
+    r = taskkb("export", "--kb", str(kb_path), "--format", "xml")
+    assert r.returncode == 0 and r.stdout.lstrip().startswith("<?xml")
+
+
+def test_bad_option_values(kb_path):
+    assert_one_line_failure(taskkb("export", "--kb", str(kb_path), "--format", "json"))
+    assert_one_line_failure(taskkb("sparql", "ASK {}", "--kb", str(kb_path), "--format", "yaml"))
+
+
+def test_help_lists_every_subcommand():
+    r = taskkb("--help")
+    for name in ("demo", "serve", "sparql", "teach", "export", "import"):
+        assert name in r.stdout
+
+
+def test_demo_writes_a_report(tmp_path):
+    r = taskkb("demo", "--output", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "Sim(Sweep, Wipe) = 0.67" in report and "Sim(Unwrap, Wipe) = 0.40" in report
+    assert "ROUND TRIP DIFFERS" not in report and "round trip identical" in report
