@@ -1,8 +1,8 @@
 """The FastAPI application: ``create_app(kb_path=None, token=None, ontology=None)``.
 
 The KB is opened when the app is created (so a bad KB or ontology file fails at once, with its
-name) and closed at shutdown. Routers live in ``service/routes/``; errors become HTTP answers in
-``service/errors.py``. Later capabilities add their routers here.
+name) and closed at shutdown. Routers live in ``service/routes/`` (one module per resource, found
+by name); errors become HTTP answers in ``service/errors.py``.
 """
 
 from __future__ import annotations
@@ -12,10 +12,11 @@ from pathlib import Path
 
 from fastapi import FastAPI
 
+import importlib
+import pkgutil
+
 from kb import KnowledgeBase
-from service import errors
-from service.routes import activities, health
-from service.routes import ontology as ontology_routes
+from service import errors, routes
 
 API_DESCRIPTION = """taskkb: teach robots tasks and keep what they learn in one OWL knowledge base.
 
@@ -39,6 +40,17 @@ def create_app(kb_path: str | Path | None = None, token: str | None = None,
     app.state.kb = kb
     app.state.token = token or None
     errors.install(app)
-    for module in (health, ontology_routes, activities):
+    for module in route_modules():
         app.include_router(module.router)
     return app
+
+
+def route_modules() -> list:
+    """Every ``service/routes/*.py`` with a ``router``, in name order: a capability adds its
+    endpoints by adding a module there."""
+    out = []
+    for info in sorted(pkgutil.iter_modules(routes.__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{routes.__name__}.{info.name}")
+        if hasattr(module, "router"):
+            out.append(module)
+    return out

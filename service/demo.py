@@ -2,8 +2,8 @@
 
 Builds a fresh embedded KB, stores the seed scenarios' structures, reads them back through the
 Python API and SPARQL, shows the seed-003 similarity figures, exports the KB and writes a report.
-Each capability adds its scenario here (teaching by dialog and running on the robot, one-shot
-task maps, behavior networks, task-graph inference) as it lands.
+Each capability adds its scenario as a module in ``service/scenarios/`` (teaching by dialog and
+running on the robot, one-shot task maps, behavior networks, task-graph inference).
 """
 
 from __future__ import annotations
@@ -50,6 +50,21 @@ def _short(v) -> str:
         if s.startswith(ns):
             return prefix + s[len(ns):]
     return s
+
+
+def scenario_modules() -> list:
+    """Every ``service/scenarios/*.py`` (a module with ``TITLE`` and ``run(kb, say, output)``),
+    in name order: each capability adds its seed scenario to the demo by adding a module."""
+    import importlib
+    import pkgutil
+
+    from service import scenarios
+    out = []
+    for info in sorted(pkgutil.iter_modules(scenarios.__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{scenarios.__name__}.{info.name}")
+        if hasattr(module, "run"):
+            out.append(module)
+    return out
 
 
 def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
@@ -102,8 +117,10 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
         export.write_bytes(kb.export("turtle"))
         say(f"## Export: the whole KB as Turtle: {export} ({export.stat().st_size} bytes)")
         say("")
-        say("Teaching by dialog and running on the simulated robot, one-shot task maps, "
-            "behavior networks and task inference add their scenarios here as they land.")
+        for scenario in scenario_modules():
+            say(f"## {scenario.TITLE}")
+            scenario.run(kb, say, output)
+            say("")
     say(f"Finished in {time.perf_counter() - t0:.1f} s.")
     report = output / "report.md"
     report.write_text("\n".join(lines) + "\n")

@@ -1,0 +1,746 @@
+"""Storage benchmark for issue 2 ("the foundation"): the embedded store against rdflib and pyoxigraph.
+
+One run measures, side by side and on the same data, for each KB size (stored dialog-trained tasks):
+
+* generating the KB (tasks encoded by ``kb.codec`` and written in one transaction), exporting it
+  as N-Triples, and storing / replacing / loading / deleting one task through the public
+  ``KnowledgeBase.save`` / ``load`` / ``delete`` on the large KB;
+* opening the existing KB file with ``KnowledgeBase.open(path)``, each open in a fresh process;
+* five SPARQL queries (label lookup, a two-hop join, ``rdfs:subClassOf*`` over the TBox, a
+  selective and an unselective ``subClassOf*`` join with the ABox) on every engine:
+
+  ``ours``      ``kb.sparql()``: the router (owlready2's native engine for SELECT), a new query
+                text per call where the query has a parameter, exactly as a client would send it;
+  ``prepared``  owlready2's native engine with the query prepared once and the label bound as a
+                parameter (``??1``) -- the floor for ours; the kb API does not expose it;
+  ``fallback``  rdflib's SPARQL engine over owlready2's rdflib adapter on the same SQLite store --
+                what the router uses for ASK/CONSTRUCT/DESCRIBE and for any SELECT owlready2
+                cannot translate;
+  ``pyoxigraph`` the exported N-Triples bulk-loaded into an in-memory ``pyoxigraph.Store``;
+  ``rdflib``    the exported N-Triples parsed into an in-memory ``rdflib.Graph``.
+
+Every engine runs in its own subprocess (so memory is its own and caches do not carry over); the
+parent enforces a time limit on every step and reports ``> N s (cut off)`` instead of hanging
+(rdflib's join planner can take minutes, DESIGN.md). Results of each query are compared across
+engines, so a fast wrong answer shows up as a mismatch.
+
+Run: ``python benchmarks/bench_store.py --sizes 10000,100000`` (``--quick`` for a 500-task smoke
+run). It prints a table and writes ``benchmarks/results/store.json`` (and ``store.md``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import platform
+import queue
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+if str(ROOT) not in sys.path:  # run from a checkout without installing
+    sys.path.insert(0, str(ROOT))
+
+ENGINES = ("ours", "prepared", "fallback", "pyoxigraph", "rdflib")
+ENGINE_TITLES = {
+    "ours": "ours: kb.sparql()",
+    "prepared": "owlready2 prepared+bound",
+    "fallback": "router fallback (rdflib on owlready2)",
+    "pyoxigraph": "pyoxigraph (in-memory)",
+    "rdflib": "rdflib (in-memory Graph)",
+}
+
+PREFIXES = ("PREFIX tk: <http://taskkb.org/ontology#> "
+            "PREFIX rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> "
+            "PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#> ")
+
+#: name -> (query with {label} where the label goes, one-line description). ``{label}`` is filled
+#: with a different stored task's label on every call.
+QUERIES: dict[str, tuple[str, str]] = {
+    "label": ('SELECT ?t WHERE {{ ?t rdfs:label {label} }}',
+              "label lookup: the task with one rdfs:label"),
+    "two_hop": ('SELECT ?a WHERE {{ ?t rdfs:label {label} ; tk:hasItem ?i . '
+                '?i tk:activityLabel ?a }}',
+                "two-hop join: task by label -> tk:hasItem -> tk:activityLabel"),
+    "path_tbox": ('SELECT ?c WHERE {{ ?c rdfs:subClassOf* tk:Activity }}',
+                  "rdfs:subClassOf* over the TBox (all classes below tk:Activity)"),
+    "path_join": ('SELECT ?i WHERE {{ ?t rdfs:label {label} ; tk:hasItem ?i . ?i rdf:type ?k . '
+                  '?k rdfs:subClassOf* tk:TaskItem }}',
+                  "selective subClassOf* join: one task's items whose class is below tk:TaskItem"),
+    "path_count": ('SELECT (COUNT(?i) AS ?n) WHERE {{ ?i rdf:type ?k . '
+                   '?k rdfs:subClassOf* tk:TaskItem }}',
+                   "unselective subClassOf* join: count every item whose class is below tk:TaskItem"),
+}
+
+PERSONS = ("Kevin", "Hiro", "Ana", "Ravi", "Mei", "Tom")
+LOCATIONS = ("door", "lab center", "QRIO table", "AIBO pen", "kitchen", "window")
+XSD_STRING_SUFFIX = b'"^^<http://www.w3.org/2001/XMLSchema#string> .\n'
+
+
+# ============================================================================ data
+
+def make_task(i: int, label: str | None = None, variant: int = 0):
+    """A dialog-trained task (seed 000 fig. 2 shape): an "if" item on a condition, then "say",
+    "go to" and (every other task) "ask"/"go to" items with params, linked by success/failure."""
+    from kb.structures import Condition, Task, TaskItem
+    person = PERSONS[i % len(PERSONS)]
+    place = LOCATIONS[(i + variant) % len(LOCATIONS)]
+    four = i % 2 == 1
+    items = [
+        TaskItem("1", "if", condition=Condition("sees", person, i % 3 == 0, f"you see {person}"),
+                 on_success="2", on_failure="3"),
+        TaskItem("2", "activity", activity="say", params={"text": f"hello {person} ({i})"},
+                 on_success="4" if four else None),
+        TaskItem("3", "activity", activity="go to", params={"location": place}, on_success="1"),
+    ]
+    if four:
+        items.append(TaskItem("4", "activity", activity="ask" if i % 4 == 1 else "go to",
+                              params={"person": person} if i % 4 == 1 else {"location": "door"}))
+    return Task(label or f"task {i}", items, "1")
+
+
+def label_of(k: int) -> str:
+    return f"task {k}"
+
+
+def label_sequence(size: int, count: int, salt: int = 0) -> list[int]:
+    """Deterministic, spread-out task numbers (the same for every engine)."""
+    return [(j * 7919 + 13 + salt * 104729) % size for j in range(count)]
+
+
+# ============================================================================ measuring helpers
+
+def rss_mb() -> dict:
+    out = {}
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith(("VmRSS:", "VmHWM:")):
+                out[line.split(":")[0]] = int(line.split()[1]) / 1024
+    return {"rss_mb": round(out.get("VmRSS", 0), 1), "peak_rss_mb": round(out.get("VmHWM", 0), 1)}
+
+
+def summarize(times: list[float]) -> dict:
+    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times),
+            "n": len(times)}
+
+
+def canonical(rows: list[list[str]]) -> dict:
+    flat = sorted("\t".join(r) for r in rows)
+    return {"rows": len(flat), "sha1": hashlib.sha1("\n".join(flat).encode()).hexdigest()[:12],
+            "sample": flat[:3]}
+
+
+def emit(obj: dict) -> None:
+    sys.stdout.write(json.dumps(obj) + "\n")
+    sys.stdout.flush()
+
+
+def timed_reps(call, labels: list[str], reps: int, budget: float) -> tuple[dict, list]:
+    """Run ``call(label)`` once as warm-up (reported as ``first_s``), then up to ``reps`` timed
+    calls, stopping after ``budget`` seconds once 3 are done. A warm-up slower than ``budget``
+    is the only measurement (n=1) -- no point repeating a multi-second query."""
+    t = time.perf_counter()
+    result = call(labels[0])
+    first = time.perf_counter() - t
+    if first > budget:
+        return {"first_s": first, **summarize([first])}, result
+    times: list[float] = []
+    spent = 0.0
+    for j in range(reps):
+        lab = labels[(j + 1) % len(labels)]
+        t = time.perf_counter()
+        call(lab)
+        dt = time.perf_counter() - t
+        times.append(dt)
+        spent += dt
+        if len(times) >= 3 and spent > budget:
+            break
+    return {"first_s": first, **summarize(times)}, result
+
+
+# ============================================================================ workers (subprocesses)
+
+def worker_generate(args) -> None:
+    """Create the KB at ``args.kb`` with ``args.size`` tasks in one transaction; export N-Triples."""
+    from kb import KnowledgeBase
+    from kb.codec import encode
+    kb_path, nt_path = Path(args.kb), Path(args.nt)
+    for suffix in ("", "-journal", "-wal", "-shm"):
+        Path(str(kb_path) + suffix).unlink(missing_ok=True)
+    t = time.perf_counter()
+    kb = KnowledgeBase.open(kb_path)
+    created = time.perf_counter() - t
+    tbox_triples = kb.triple_count()
+    emit({"event": "start", "step": "generate"})
+    t = time.perf_counter()
+    with kb._write():  # one transaction for the whole bulk load (kb.save is one per task)
+        for i in range(args.size):
+            _root, triples = encode(make_task(i), kb.class_iri)
+            kb._insert(triples)
+    gen = time.perf_counter() - t
+    triples = kb.triple_count()
+    emit({"event": "result", "step": "generate", "create_s": created, "generate_s": gen,
+          "tasks": args.size, "tasks_per_s": args.size / gen, "triples": triples,
+          "tbox_triples": tbox_triples, "abox_triples": triples - tbox_triples,
+          "kb_file_mb": kb_path.stat().st_size / 1e6, **rss_mb()})
+    emit({"event": "start", "step": "export"})
+    t = time.perf_counter()
+    raw = nt_path.with_suffix(".raw.nt")
+    kb.world.save(str(raw), format="ntriples")
+    kb.close()
+    # RDF 1.1 writes xsd:string literals without a datatype; rdflib 7 does not treat
+    # "x"^^xsd:string and "x" as the same term, so normalise (pyoxigraph does either way).
+    with open(raw, "rb") as src, open(nt_path, "wb") as dst:
+        for line in src:
+            if line.endswith(XSD_STRING_SUFFIX):
+                line = line[:-len(XSD_STRING_SUFFIX)] + b'" .\n'
+            dst.write(line)
+    raw.unlink()
+    emit({"event": "result", "step": "export", "export_s": time.perf_counter() - t,
+          "nt_file_mb": nt_path.stat().st_size / 1e6})
+
+
+def worker_open(args) -> None:
+    """One cold open in this fresh process: import time, ``KnowledgeBase.open`` time, memory."""
+    t0 = time.perf_counter()
+    from kb import KnowledgeBase
+    t1 = time.perf_counter()
+    kb = KnowledgeBase.open(args.kb)
+    t2 = time.perf_counter()
+    rows = kb.sparql('SELECT ?t WHERE { ?t rdfs:label "task 1" }')
+    t3 = time.perf_counter()
+    mem = rss_mb()
+    kb.close()
+    emit({"event": "result", "step": "open", "import_s": t1 - t0, "open_s": t2 - t1,
+          "first_query_s": t3 - t2, "rows": len(rows), **mem})
+
+
+def _literal(label: str) -> str:
+    return json.dumps(label)  # a SPARQL string literal (labels are plain ASCII here)
+
+
+def worker_engine(args) -> None:
+    """Load one engine, then run the query steps (and, for ``ours``, the write steps)."""
+    engine = args.engine
+    steps = args.steps.split(",")
+    labels = [label_of(k) for k in label_sequence(args.size, args.reps + 1)]
+    base = rss_mb()
+    emit({"event": "start", "step": "load"})
+    t = time.perf_counter()
+    kb = None
+    if engine in ("ours", "prepared", "fallback"):
+        from kb import KnowledgeBase
+        kb = KnowledgeBase.open(args.kb)
+        if engine == "fallback":
+            kb.rdflib_graph()
+        loaded = None
+    elif engine == "pyoxigraph":
+        import pyoxigraph
+        store = pyoxigraph.Store()
+        store.bulk_load(path=args.nt, format=pyoxigraph.RdfFormat.N_TRIPLES)
+        loaded = len(store)
+    elif engine == "rdflib":
+        import rdflib
+        graph = rdflib.Graph()
+        graph.parse(args.nt, format="nt")
+        loaded = len(graph)
+    else:
+        raise SystemExit(f"unknown engine {engine!r}")
+    load_s = time.perf_counter() - t
+    after = rss_mb()
+    emit({"event": "result", "step": "load", "load_s": load_s, "triples": loaded,
+          "rss_before_mb": base["rss_mb"], **after,
+          "rss_delta_mb": round(after["rss_mb"] - base["rss_mb"], 1)})
+
+    def runner(name: str):
+        template = QUERIES[name][0]
+        has_param = "{label}" in template
+        if engine == "ours":
+            def call(label):
+                rows = kb.sparql(template.format(label=_literal(label)))
+                return [[str(v) for v in r] for r in rows]
+            return call
+        if engine == "prepared":
+            from kb.sparql import _with_prefixes
+            prepared = kb.world.prepare_sparql(_with_prefixes(template.format(label="??1")),
+                                               error_on_undefined_entities=False)
+            conv = kb._sparql
+
+            def call(label):
+                raw = list(prepared.execute_raw((label,) if has_param else ()))
+                return raw
+            call.convert = lambda raw: [[str(conv._resource(r[0])) if prepared.column_types[0]
+                                         == "objs" else str(r[0])] for r in raw]
+            return call
+        if engine == "fallback":
+            def call(label):
+                rows = kb._sparql._rdflib_query(template.format(label=_literal(label)), "SELECT")
+                return [[str(v) for v in r] for r in rows]
+            return call
+        if engine == "pyoxigraph":
+            def call(label):
+                return [[t.value for t in sol] for sol in
+                        store.query(PREFIXES + template.format(label=_literal(label)))]
+            return call
+
+        def call(label):  # rdflib
+            return [[str(t) for t in row] for row in
+                    graph.query(PREFIXES + template.format(label=_literal(label)))]
+        return call
+
+    for name in steps:
+        if name in QUERIES:
+            emit({"event": "start", "step": name})
+            call = runner(name)
+            stats, result = timed_reps(call, labels, args.reps, args.budget)
+            convert = getattr(call, "convert", None)
+            rows = convert(result) if convert else result
+            emit({"event": "result", "step": name, "label": labels[0], **stats,
+                  "result": canonical(rows)})
+        elif name in WRITE_STEPS:
+            emit({"event": "start", "step": name})
+            emit({"event": "result", "step": name, **WRITE_STEPS[name](kb, args)})
+    emit({"event": "result", "step": "memory_end", **rss_mb()})
+    if kb is not None:
+        kb.close()
+
+
+def _write_save_new(kb, args) -> dict:
+    kb.save(make_task(0, "bench warm-up task"))  # first save builds the class cache
+    kb.delete("bench warm-up task")
+    times = []
+    for j in range(args.writes):
+        task = make_task(j, f"bench new task {j}")
+        t = time.perf_counter()
+        kb.save(task)
+        times.append(time.perf_counter() - t)
+    return summarize(times)
+
+
+def _write_save_replace(kb, args) -> dict:
+    times = []
+    for j in range(args.writes):
+        task = make_task(j + 1, f"bench new task {j}", variant=1)  # other shape: 3 <-> 4 items
+        t = time.perf_counter()
+        kb.save(task)
+        times.append(time.perf_counter() - t)
+    return summarize(times)
+
+
+def _write_load(kb, args) -> dict:
+    times = []
+    for k in label_sequence(args.size, args.writes, salt=1):
+        t = time.perf_counter()
+        kb.load(label_of(k))
+        times.append(time.perf_counter() - t)
+    return summarize(times)
+
+
+def _write_delete(kb, args) -> dict:
+    times = []
+    for j in range(args.writes):
+        t = time.perf_counter()
+        kb.delete(f"bench new task {j}")
+        times.append(time.perf_counter() - t)
+    return {**summarize(times), "triples_after": kb.triple_count()}
+
+
+WRITE_STEPS = {"save_new": _write_save_new, "save_replace": _write_save_replace,
+               "load_task": _write_load, "delete": _write_delete}
+
+
+# ============================================================================ the parent
+
+class Worker:
+    """A worker subprocess whose JSON-lines output is read with a deadline per step."""
+
+    def __init__(self, argv: list[str], log: Path) -> None:
+        self.log = open(log, "ab")
+        self.proc = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), *argv],
+                                     stdout=subprocess.PIPE, stderr=self.log, cwd=str(ROOT))
+        self.lines: queue.Queue = queue.Queue()
+        threading.Thread(target=self._pump, daemon=True).start()
+
+    def _pump(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.put(line)
+        self.lines.put(None)
+
+    def next(self, timeout: float) -> dict | None:
+        """The next message, ``None`` at end of output; raises ``queue.Empty`` on timeout."""
+        line = self.lines.get(timeout=timeout)
+        return None if line is None else json.loads(line)
+
+    def kill(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()  # our own child, by its handle
+        self.proc.wait()
+
+    def close(self) -> int:
+        rc = self.proc.wait()
+        self.log.close()
+        return rc
+
+
+def run_steps(argv: list[str], steps: list[str], limits: dict[str, float], log: Path,
+              say) -> dict[str, dict]:
+    """Run a worker for ``steps``; a step over its limit is recorded as cut off, the worker is
+    killed and restarted for the remaining steps (``load`` is redone, not re-reported)."""
+    results: dict[str, dict] = {}
+    remaining = list(steps)
+    while True:
+        todo = [s for s in remaining if s not in results]
+        if not todo and "load" in results or ("load" in results and results["load"].get("cut_off")):
+            break
+        query_steps = [s for s in todo if s != "load"]
+        w = Worker(argv + ["--steps", ",".join(query_steps)], log)
+        current, started = None, time.perf_counter()
+        try:
+            while True:
+                limit = limits.get(current, limits["default"]) if current else limits["load"]
+                msg = w.next(timeout=max(0.1, limit - (time.perf_counter() - started)))
+                if msg is None:
+                    break
+                if msg["event"] == "start":
+                    current, started = msg["step"], time.perf_counter()
+                    continue
+                step = msg.pop("step")
+                msg.pop("event")
+                if step == "load" and "load" in results:
+                    current = None
+                    continue
+                results[step] = msg
+                say(step, msg)
+                current, started = None, time.perf_counter()
+        except queue.Empty:
+            step = current or "load"
+            results[step] = {"cut_off": True, "limit_s": limits.get(step, limits["default"])}
+            say(step, results[step])
+            w.kill()
+            w.close()
+            if step == "load":
+                for s in todo:
+                    results.setdefault(s, {"skipped": "load cut off"})
+                break
+            continue
+        rc = w.close()
+        if rc != 0:
+            for s in todo:
+                results.setdefault(s, {"error": f"worker exited with {rc}; see {log}"})
+        break
+    return results
+
+
+def machine_info() -> dict:
+    import importlib.metadata as md
+    import sqlite3
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    mem = None
+    try:
+        with open("/proc/meminfo") as fh:
+            mem = round(int(fh.readline().split()[1]) / 1024 / 1024, 1)
+    except OSError:
+        pass
+    versions = {}
+    for pkg in ("owlready2", "rdflib", "pyoxigraph", "taskkb"):
+        try:
+            versions[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            versions[pkg] = None
+    versions["sqlite"] = sqlite3.sqlite_version
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                capture_output=True, text=True).stdout.strip()
+    except OSError:
+        commit = None
+    return {"nproc": os.cpu_count(), "usable_cpus": len(os.sched_getaffinity(0)), "cpu": cpu,
+            "memory_gb": mem, "python": platform.python_version(),
+            "platform": platform.platform(), "packages": versions, "git_commit": commit}
+
+
+# ---------------------------------------------------------------------------- formatting
+
+def fmt_time(r: dict | None, key: str = "median_s") -> str:
+    if not r:
+        return "-"
+    if r.get("cut_off"):
+        return f"> {r['limit_s']:.0f} s (cut off)"
+    if "error" in r or "skipped" in r:
+        return "n/a"
+    s = r[key]
+    if s >= 1:
+        return f"{s:.2f} s"
+    if s >= 1e-3:
+        return f"{s * 1e3:.2f} ms"
+    return f"{s * 1e6:.0f} us"
+
+
+def ratio(r: dict | None, ours: dict | None) -> str:
+    if not r or not ours or ours.get("cut_off") or "median_s" not in ours:
+        return ""
+    if r.get("cut_off"):
+        return f"> {r['limit_s'] / ours['median_s']:.0f}x"
+    if "median_s" not in r:
+        return ""
+    x = r["median_s"] / ours["median_s"]
+    return f"{x:.2g}x" if x < 10 else f"{x:.0f}x"
+
+
+def mismatches(engines: dict) -> dict[str, list[str]]:
+    """Per query, the engines whose answer differs from ours."""
+    out: dict[str, list[str]] = {}
+    for q in QUERIES:
+        ref = engines.get("ours", {}).get(q, {}).get("result")
+        if not ref:
+            continue
+        bad = [e for e in ENGINES if e != "ours" and engines.get(e, {}).get(q, {}).get("result")
+               and (engines[e][q]["result"]["rows"], engines[e][q]["result"]["sha1"])
+               != (ref["rows"], ref["sha1"])]
+        if bad:
+            out[q] = bad
+    return out
+
+
+def size_report(n: int, res: dict, markdown: bool) -> str:
+    lines: list[str] = []
+    kb = res.get("kb", {})
+    opens = res.get("open", {})
+    eng = res.get("engines", {})
+    ours = eng.get("ours", {})
+
+    def table(header: list[str], rows: list[list[str]]) -> None:
+        if markdown:
+            lines.append("| " + " | ".join(header) + " |")
+            lines.append("|" + "|".join(" --- " for _ in header) + "|")
+            lines.extend("| " + " | ".join(r) + " |" for r in rows)
+        else:
+            widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
+            for r in [header, ["-" * w for w in widths], *rows]:
+                lines.append("  ".join(str(x).ljust(w) for x, w in zip(r, widths)).rstrip())
+        lines.append("")
+
+    gen = kb.get("generate", {})
+    exp = kb.get("export", {})
+    title = f"{n:,} tasks ({gen.get('triples', 0):,} triples, {gen.get('abox_triples', 0):,} in the ABox)"
+    lines.append(f"#### {title}" if markdown else f"=== {title} ===")
+    lines.append("")
+    if gen:
+        lines.append(f"Generation (bulk, one transaction): {gen['generate_s']:.1f} s "
+                     f"({gen['tasks_per_s']:,.0f} tasks/s); KB file {gen['kb_file_mb']:.0f} MB; "
+                     f"N-Triples export {exp.get('export_s', 0):.1f} s "
+                     f"({exp.get('nt_file_mb', 0):.0f} MB).")
+        lines.append("")
+    rows = []
+    if opens.get("runs"):
+        o = opens
+        rows.append(["KnowledgeBase.open(path), fresh process", fmt_time(o["open"]),
+                     f"min {fmt_time(o['open'], 'min_s')}, max {fmt_time(o['open'], 'max_s')}, "
+                     f"n={o['open']['n']}; import kb {fmt_time(o['import'])}; first query after "
+                     f"open {fmt_time(o['first_query'])}; RSS {o['rss_mb']:.0f} MB"])
+    for step, what in (("save_new", "kb.save(new task)"), ("save_replace", "kb.save(replace same label)"),
+                       ("load_task", "kb.load(label)"), ("delete", "kb.delete(label)")):
+        r = ours.get(step)
+        if r:
+            extra = "" if "median_s" not in r else f"min {fmt_time(r, 'min_s')}, max {fmt_time(r, 'max_s')}, n={r['n']}"
+            rows.append([what, fmt_time(r), extra])
+    if rows:
+        table(["store operation", "median", "details"], rows)
+
+    header = ["", *[ENGINE_TITLES[e] for e in ENGINES]]
+    load_row = ["load / open"]
+    mem_row = ["RSS after load (delta)"]
+    for e in ENGINES:
+        ld = eng.get(e, {}).get("load")
+        load_row.append(fmt_time(ld, "load_s") if ld and "load_s" in ld else fmt_time(ld))
+        mem_row.append(f"{ld['rss_mb']:.0f} MB (+{ld['rss_delta_mb']:.0f})" if ld and "rss_mb" in ld else "-")
+    qrows = [load_row, mem_row]
+    for q in QUERIES:
+        row = [q]
+        for e in ENGINES:
+            r = eng.get(e, {}).get(q)
+            cell = fmt_time(r)
+            rt = ratio(r, ours.get(q)) if e != "ours" else ""
+            if rt:
+                cell += f" ({rt})"
+            if r and "n" in r:
+                cell += f" n={r['n']}"
+            row.append(cell)
+        qrows.append(row)
+    first = ["label, first call"]
+    for e in ENGINES:
+        r = eng.get(e, {}).get("label")
+        first.append(fmt_time(r, "first_s") if r and "first_s" in r else fmt_time(r))
+    qrows.append(first)
+    table(header, qrows)
+    bad = mismatches(eng)
+    if bad:
+        lines.append("RESULT MISMATCH vs ours: " + "; ".join(f"{q}: {', '.join(es)}" for q, es in bad.items()))
+    else:
+        lines.append("All engines returned the same rows as ours for every query they finished.")
+    lines.append("")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------- main
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--sizes", default="10000,100000",
+                   help="comma-separated KB sizes in stored tasks (default 10000,100000)")
+    p.add_argument("--quick", action="store_true", help="smoke run: 500 tasks, few repetitions")
+    p.add_argument("--engines", default=",".join(ENGINES), help="subset of " + ",".join(ENGINES))
+    p.add_argument("--reps", type=int, default=25, help="timed repetitions per query (max)")
+    p.add_argument("--budget", type=float, default=3.0,
+                   help="seconds of repetitions per query before stopping early (min 3 reps)")
+    p.add_argument("--opens", type=int, default=5, help="fresh-process opens per size")
+    p.add_argument("--writes", type=int, default=50, help="kb.save/load/delete calls per size")
+    p.add_argument("--step-timeout", type=float, default=60.0,
+                   help="seconds a query step may take before it is cut off")
+    p.add_argument("--load-timeout", type=float, default=300.0,
+                   help="seconds an engine may take to load before it is cut off")
+    p.add_argument("--workdir", help="where KB and N-Triples files go (default: a temp dir)")
+    p.add_argument("--keep", action="store_true", help="keep the generated files")
+    p.add_argument("--output", default=str(HERE / "results" / "store.json"))
+    # worker mode (internal)
+    p.add_argument("--worker", choices=("generate", "open", "engine"), help=argparse.SUPPRESS)
+    p.add_argument("--engine", help=argparse.SUPPRESS)
+    p.add_argument("--kb", help=argparse.SUPPRESS)
+    p.add_argument("--nt", help=argparse.SUPPRESS)
+    p.add_argument("--size", type=int, help=argparse.SUPPRESS)
+    p.add_argument("--steps", default="", help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.quick:
+        args.sizes = "500"
+        args.reps = min(args.reps, 5)
+        args.opens = min(args.opens, 2)
+        args.writes = min(args.writes, 5)
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    if args.worker == "generate":
+        worker_generate(args)
+        return 0
+    if args.worker == "open":
+        worker_open(args)
+        return 0
+    if args.worker == "engine":
+        worker_engine(args)
+        return 0
+
+    sizes = [int(s.replace("_", "")) for s in args.sizes.split(",") if s.strip()]
+    engines = [e for e in args.engines.split(",") if e]
+    for e in engines:
+        if e not in ENGINES:
+            raise SystemExit(f"--engines: unknown engine {e!r}; one of {', '.join(ENGINES)}")
+    workdir = Path(args.workdir or tempfile.mkdtemp(prefix="taskkb-bench-"))
+    workdir.mkdir(parents=True, exist_ok=True)
+    log = workdir / "workers.log"
+    out_path = Path(args.output)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    report = {"benchmark": "store (issue 2)", "machine": machine_info(),
+              "config": {"sizes": sizes, "engines": engines, "reps": args.reps,
+                         "budget_s": args.budget, "opens": args.opens, "writes": args.writes,
+                         "step_timeout_s": args.step_timeout, "load_timeout_s": args.load_timeout,
+                         "queries": {k: {"sparql": v[0].replace("{{", "{").replace("}}", "}"),
+                                         "what": v[1]} for k, v in QUERIES.items()}},
+              "sizes": {}}
+    m = report["machine"]
+    print(f"machine: {m['nproc']} CPUs ({m['cpu']}), {m['memory_gb']} GB, Python {m['python']}, "
+          + ", ".join(f"{k} {v}" for k, v in m["packages"].items()), flush=True)
+    print(f"workdir: {workdir}  (worker stderr: {log})", flush=True)
+
+    def say_for(prefix):
+        def say(step, msg):
+            if msg.get("cut_off"):
+                text = f"> {msg['limit_s']:.0f} s (cut off)"
+            elif "median_s" in msg:
+                text = f"median {fmt_time(msg)} n={msg['n']}"
+            elif "load_s" in msg:
+                text = f"{msg['load_s']:.2f} s, RSS {msg['rss_mb']:.0f} MB"
+            else:
+                text = ", ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}"
+                                 for k, v in msg.items() if not isinstance(v, dict))
+            print(f"  [{time.perf_counter() - started:6.0f}s] {prefix} {step}: {text}", flush=True)
+        return say
+
+    try:
+        for n in sizes:
+            print(f"\n--- {n:,} tasks", flush=True)
+            kb_path, nt_path = workdir / f"kb_{n}.sqlite3", workdir / f"kb_{n}.nt"
+            res: dict = {"kb": {}, "open": {}, "engines": {}}
+            report["sizes"][str(n)] = res
+            base = ["--kb", str(kb_path), "--nt", str(nt_path), "--size", str(n)]
+            gen_limit = max(600.0, n * 0.01)
+            res["kb"] = run_steps(["--worker", "generate", *base], ["load", "generate", "export"],
+                                  {"load": gen_limit, "default": gen_limit}, log, say_for("kb"))
+            res["kb"].pop("load", None)
+            if "generate_s" not in res["kb"].get("generate", {}):
+                print(f"  generation failed; see {log}", flush=True)
+                continue
+            runs = []
+            for _ in range(args.opens):
+                r = run_steps(["--worker", "open", *base], ["load", "open"],
+                              {"load": 120.0, "default": 120.0}, log, lambda *a: None)
+                if "open_s" in r.get("open", {}):
+                    runs.append(r["open"])
+            if runs:
+                res["open"] = {"runs": runs,
+                               "open": summarize([r["open_s"] for r in runs]),
+                               "import": summarize([r["import_s"] for r in runs]),
+                               "first_query": summarize([r["first_query_s"] for r in runs]),
+                               "rss_mb": statistics.median(r["rss_mb"] for r in runs)}
+                print(f"  [{time.perf_counter() - started:6.0f}s] open: median "
+                      f"{fmt_time(res['open']['open'])} of {len(runs)} fresh processes", flush=True)
+            for e in engines:
+                steps = ["load", *QUERIES]
+                if e == "ours":
+                    steps += list(WRITE_STEPS)
+                argv = ["--worker", "engine", "--engine", e, *base, "--reps", str(args.reps),
+                        "--budget", str(args.budget), "--writes", str(args.writes)]
+                limits = {"load": args.load_timeout, "default": args.step_timeout}
+                res["engines"][e] = run_steps(argv, steps, limits, log, say_for(e))
+            res["mismatches"] = mismatches(res["engines"])
+            report["elapsed_s"] = time.perf_counter() - started
+            out_path.write_text(json.dumps(report, indent=1) + "\n")
+    finally:
+        if not args.keep and not args.workdir:
+            shutil.rmtree(workdir, ignore_errors=True)
+        elif not args.keep:
+            for f in workdir.glob("kb_*"):
+                f.unlink(missing_ok=True)
+
+    report["elapsed_s"] = time.perf_counter() - started
+    out_path.write_text(json.dumps(report, indent=1) + "\n")
+    text = "\n".join(size_report(int(n), r, False) for n, r in report["sizes"].items())
+    md = "\n".join(size_report(int(n), r, True) for n, r in report["sizes"].items())
+    out_path.with_suffix(".md").write_text(md)
+    print("\n" + text)
+    print("ratios are engine time / ours (kb.sparql) time: 3x = three times slower than ours, "
+          "0.3x = faster.")
+    print(f"total {report['elapsed_s']:.0f} s; results in {out_path} and {out_path.with_suffix('.md')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
