@@ -115,6 +115,7 @@ class KnowledgeBase:
         self._tmpdir = tmpdir
         self._lock = threading.RLock()
         self._tbox_version = 0
+        self._data_version = 0
         self._classes: dict[str, ClassInfo] | None = None
         self._class_by_iri: dict[str, ClassInfo] = {}
         self._abox = world.get_ontology(KB_NAMESPACE)
@@ -198,6 +199,7 @@ class KnowledgeBase:
                 raise
             else:
                 self._world.graph.commit()
+                self._data_version += 1
 
     @contextmanager
     def _read(self) -> Iterator[None]:
@@ -213,6 +215,11 @@ class KnowledgeBase:
     def tbox_version(self) -> int:
         """Grows whenever the TBox may have changed (open, import, SPARQL update); caches key on it."""
         return self._tbox_version
+
+    @property
+    def data_version(self) -> int:
+        """Grows with every committed write; caches of stored structures key on it."""
+        return self._data_version
 
     def _ensure_meta(self) -> None:
         db = self._world.graph.db

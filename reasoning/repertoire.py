@@ -1,0 +1,171 @@
+"""The Activity Repertoire: natural-language label -> activity, across every kind in the KB.
+
+Seed 000 section III: "the collective map that associates natural language symbolic labels to
+known activities". Here it spans the primitive behaviors of the TBox (the ``rdfs:label`` of each
+leaf below ``tk:Behavior``: "go to", "say", "pick up", ...) and every stored activity (tasks,
+todolists, task maps, behavior networks, inferred tasks), so any kind can call any other by label.
+
+Matching is tolerant of case, articles and small wording differences:
+
+* labels and queries are normalised (case-folded, punctuation and the articles a/an/the dropped,
+  whitespace collapsed); equal normal forms score 1.0;
+* otherwise candidates that share a word or a character trigram with the query are scored by
+  ``difflib.SequenceMatcher`` on the normal forms, and those scoring at least ``min_score``
+  (0.6) come back best first -- the "did you mean" list.
+
+An inverted index over words and trigrams keeps a lookup sub-millisecond with 100,000 stored
+activities; it is rebuilt only when the KB's data or TBox change.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+import weakref
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+
+from ontology.errors import ValidationError
+
+_ARTICLES = {"a", "an", "the"}
+_WORD = re.compile(r"[a-z0-9]+")
+#: primitive behaviors' kind name
+BEHAVIOR = "behavior"
+
+
+def normalize(text: str) -> str:
+    """Case-folded words without punctuation or articles: "Go to the Door!" -> "go to door"."""
+    return " ".join(w for w in _WORD.findall(text.casefold()) if w not in _ARTICLES)
+
+
+def _trigrams(key: str) -> set[str]:
+    padded = f"  {key} "
+    return {padded[i:i + 3] for i in range(len(padded) - 2)}
+
+
+@dataclass(frozen=True)
+class Match:
+    """One repertoire entry matched to a query, with how well (1.0: same label)."""
+
+    label: str
+    kind: str
+    score: float
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "kind": self.kind, "score": round(self.score, 4)}
+
+
+class Repertoire:
+    """An index over (label, kind) entries; build with :func:`repertoire`."""
+
+    def __init__(self, entries: list[tuple[str, str]]) -> None:
+        self.entries: dict[str, tuple[str, str]] = {}
+        for label, kind in entries:
+            key = normalize(label)
+            if key:
+                # stored activities win over behaviors of the same name (they were taught)
+                if key not in self.entries or self.entries[key][1] == BEHAVIOR:
+                    self.entries[key] = (label, kind)
+        self._by_word: dict[str, set[str]] = defaultdict(set)
+        self._by_gram: dict[str, set[str]] = defaultdict(set)
+        for key in self.entries:
+            for w in key.split():
+                self._by_word[w].add(key)
+            for g in _trigrams(key):
+                self._by_gram[g].add(key)
+        self._gram_cutoff = max(50, len(self.entries) // 20)
+
+    def __len__(self) -> int:
+        return len(self.entries)
+
+    def exact(self, text: str) -> Match | None:
+        hit = self.entries.get(normalize(text))
+        return Match(hit[0], hit[1], 1.0) if hit else None
+
+    def lookup(self, text: str, limit: int = 5, min_score: float = 0.6) -> list[Match]:
+        """The best matches for ``text``, best first; an exact match comes alone first."""
+        key = normalize(text)
+        if not key:
+            return []
+        out: list[Match] = []
+        if key in self.entries:
+            label, kind = self.entries[key]
+            out.append(Match(label, kind, 1.0))
+        for cand in self._candidates(key):
+            if cand == key:
+                continue
+            score = difflib.SequenceMatcher(None, key, cand).ratio()
+            if score >= min_score:
+                label, kind = self.entries[cand]
+                out.append(Match(label, kind, score))
+        out.sort(key=lambda m: (-m.score, normalize(m.label)))
+        return out[:limit]
+
+    def _candidates(self, key: str, cap: int = 200) -> list[str]:
+        votes: Counter = Counter()
+        for w in key.split():
+            posting = self._by_word.get(w, ())
+            if len(posting) <= self._gram_cutoff:
+                votes.update(posting)
+        for g in _trigrams(key):
+            posting = self._by_gram.get(g, ())
+            if len(posting) <= self._gram_cutoff:
+                votes.update(posting)
+        return [k for k, _ in votes.most_common(cap)]
+
+    def prefix(self, text: str) -> tuple[Match, str] | None:
+        """The longest entry whose words start ``text``, and the rest of ``text`` as written.
+
+        ``prefix("Go to the door")`` -> (Match("go to", "behavior", 1.0), "the door"): how an
+        utterance names an activity and its parameters (seed 000, "Go to the door"). Articles
+        inside the label are optional, as everywhere in the repertoire.
+        """
+        spans = []  # (normalised word, end offset in text) for each non-article word
+        for m in _WORD.finditer(text.casefold()):
+            if m.group(0) not in _ARTICLES:
+                spans.append((m.group(0), m.end()))
+        for n in range(len(spans), 0, -1):
+            key = " ".join(w for w, _ in spans[:n])
+            if key in self.entries:
+                label, kind = self.entries[key]
+                rest = text[spans[n - 1][1]:].strip(" ,.;:!?")
+                return Match(label, kind, 1.0), rest
+        return None
+
+
+_CACHE: "weakref.WeakKeyDictionary[object, tuple[tuple[int, int], Repertoire]]" = \
+    weakref.WeakKeyDictionary()
+
+
+def behavior_entries(kb) -> list[tuple[str, str]]:
+    """The primitive behaviors: labelled leaves below tk:Behavior."""
+    from reasoning.taxonomy import taxonomy
+    tax = taxonomy(kb)
+    classes = kb.classes()
+    if "Behavior" not in tax:
+        return []
+    out = []
+    for name in tax.descendants("Behavior"):
+        if name != "Behavior" and not tax.children.get(name) and classes[name].label:
+            out.append((classes[name].label, BEHAVIOR))
+    return out
+
+
+def repertoire(kb) -> Repertoire:
+    """The repertoire of ``kb``, rebuilt only when its data or TBox changed."""
+    version = (kb.data_version, kb.tbox_version)
+    cached = _CACHE.get(kb)
+    if cached is not None and cached[0] == version:
+        return cached[1]
+    entries = behavior_entries(kb)
+    entries += [(a.label, a.kind) for a in kb.structures() if a.kind != "graph"]
+    rep = Repertoire(entries)
+    _CACHE[kb] = (version, rep)
+    return rep
+
+
+def lookup(kb, text: str, limit: int = 5) -> list[Match]:
+    """Best matches for ``text`` in ``kb``'s repertoire (what ``GET /repertoire?q=`` answers)."""
+    if not isinstance(text, str) or not normalize(text):
+        raise ValidationError("q: give some words to look up, e.g. 'patrol the lab'")
+    return repertoire(kb).lookup(text, limit=limit)

@@ -1,0 +1,17 @@
+"""``GET /repertoire?q=TEXT``: label lookup across every kind (seed 000 section III)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Query
+
+from reasoning.repertoire import lookup
+from service.deps import KB
+
+router = APIRouter(tags=["repertoire"])
+
+
+@router.get("/repertoire", summary="Find activities by natural-language label")
+def get_repertoire(kb: KB, q: str = Query(..., description="e.g. 'patrol the lab'"),
+                   limit: int = Query(5, ge=1, le=50)) -> list[dict]:
+    """Best first: an exact (case/article-insensitive) match scores 1.0, near misses less."""
+    return [m.to_dict() for m in lookup(kb, q, limit=limit)]
