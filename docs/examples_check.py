@@ -42,7 +42,8 @@ from rdflib.plugins.sparql import prepareQuery  # noqa: E402
 from kb import (BehaviorNetwork, Condition, KnowledgeBase, NetworkLink, NetworkNode,  # noqa: E402
                 ObjectState, Step, Task, TaskGraph, TaskItem, TaskMap, Todolist, TodoItem,
                 Transition, TransitionProperty, ZoneState)
-from kb.codec import slug  # noqa: E402
+from kb.codec import IRI, slug  # noqa: E402
+from kb.sparql import query_form  # noqa: E402
 from ontology.vocab import KB_NAMESPACE, PREFIXES  # noqa: E402
 
 DOC = HERE / "ontology.md"
@@ -118,8 +119,8 @@ _SHORT = sorted(((iri, p) for p, iri in PREFIXES.items()), key=lambda x: -len(x[
 def short(value) -> str:
     if value is None:
         return ""
-    if isinstance(value, str) and type(value) is not str or isinstance(value, URIRef):
-        text = str(value)  # an IRI (kb.codec.IRI or rdflib URIRef)
+    if isinstance(value, (IRI, URIRef)):
+        text = str(value)
         for iri, prefix in _SHORT:
             if text.startswith(iri):
                 return f"{prefix}:{text[len(iri):]}"
@@ -154,7 +155,6 @@ def _plain(v):
 
 
 def run_query(kb: KnowledgeBase, query: str, problems: list[str]) -> str:
-    from kb.sparql import query_form
     form = query_form(query)
     result = kb.sparql(query)
     if form == "ASK":
@@ -181,7 +181,10 @@ def turtle(graph: Graph, base: str | None = None) -> str:
         out.add(t)
     text = out.serialize(format="turtle", base=base)
     text = "\n".join(line for line in text.splitlines() if not line.startswith("@prefix"))
-    return text.strip()
+    if base:  # rdflib writes @base but not relative IRIs; "<item/1>" reads better
+        text = text.replace(f"<{base}", "<").replace("@base <>", f"@base <{base}>")
+    # "x"^^xsd:string and "x" are the same literal in RDF 1.1
+    return text.replace('"^^xsd:string', '"').strip()
 
 
 def shape(kb: KnowledgeBase, label: str) -> str:
@@ -190,7 +193,7 @@ def shape(kb: KnowledgeBase, label: str) -> str:
     root = f"{KB_NAMESPACE}{space}/{slug(label)}"
     g = kb.sparql(f"""CONSTRUCT {{ ?s ?p ?o }} WHERE {{ ?s ?p ?o .
         FILTER(?s = <{root}> || STRSTARTS(STR(?s), '{root}/')) }}""")
-    return f"# root: <{root}>\n" + turtle(g, base=root + "/")
+    return turtle(g, base=root + "/")
 
 
 # --------------------------------------------------------------------------- the doc's blocks
@@ -235,63 +238,85 @@ def ext_turtle(doc: str) -> str | None:
     return None
 
 
-def other_facts(kb: KnowledgeBase, problems: list[str]) -> None:
-    """Claims of the prose that no query block shows."""
-    if slug("Patrol the lab.") != "patrol-the-lab":
-        problems.append(f"slug('Patrol the lab.') is {slug('Patrol the lab.')!r}")
-    if not re.fullmatch(r"kevin-s-tour-[0-9a-f]{8}", slug("Kevin's tour")):
-        problems.append(f"slug(\"Kevin's tour\") is {slug(chr(75) + 'evin' + chr(39) + 's tour')!r}")
+def other_facts(kb: KnowledgeBase, ext: Path | None, problems: list[str]) -> None:
+    """Claims of the prose that no example block shows."""
+    for label, want in (("Patrol the lab.", r"patrol-the-lab"),
+                        ("Kevin's tour", r"kevin-s-tour-[0-9a-f]{8}")):
+        if not re.fullmatch(want, slug(label)):
+            problems.append(f"slug({label!r}) is {slug(label)!r}, the doc says {want}")
+    from ontology.errors import ConflictError  # one label space for activities ...
+    try:
+        kb.save(Todolist("sound the alert", [TodoItem("say")]))
+        problems.append("a todolist could take the label of a stored task")
+    except ConflictError:
+        pass
+    kb.save(TaskGraph("sound the alert"))  # ... and another for task graphs
+    kb.delete("sound the alert", "graph")
     try:
         from reasoning import wu_palmer
     except ImportError:
+        wu_palmer = None
+    if wu_palmer is not None:
+        for a, b, want in (("Sweep", "Wipe", 0.67), ("Unwrap", "Wipe", 0.4)):
+            got = wu_palmer(kb, a, b)
+            if round(got, 2) != want:
+                problems.append(f"wu_palmer({a}, {b}) = {got}, the doc says {want}")
+    if ext is None:
         return
-    for a, b, want in (("Sweep", "Wipe", 0.67), ("Unwrap", "Wipe", 0.4)):
-        got = wu_palmer(kb, a, b)
-        if round(got, 2) != want:
-            problems.append(f"wu_palmer({a}, {b}) = {got}, the doc says {want}")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "kb.sqlite3"
+        KnowledgeBase.open(path, ontology=ext).close()
+        with KnowledgeBase.open(path) as again:  # the KB keeps its extension
+            if not again.sparql("ASK { <http://example.org/kitchen#Mop> rdfs:subClassOf tk:Clean }"):
+                problems.append("a KB reopened without its extension lost the extension's classes")
+            if wu_palmer is not None and round(wu_palmer(again, "Mop", "Wipe"), 2) != 0.67:
+                problems.append("wu_palmer(Mop, Wipe) is not 0.67 with the extension")
+        if shutil.which("java"):  # HermiT refuses an unsatisfiable class
+            bad = Path(tmp) / "bad.ttl"
+            bad.write_text("@prefix tk: <http://taskkb.org/ontology#> .\n"
+                           "<http://example.org/bad#Weird> a <http://www.w3.org/2002/07/owl#Class> ;"
+                           " <http://www.w3.org/2000/01/rdf-schema#subClassOf> tk:Activity, "
+                           "tk:Property .\n", encoding="utf-8")
+            try:
+                KnowledgeBase.open(path, ontology=bad).close()
+                problems.append("an extension below both tk:Activity and tk:Property was accepted")
+            except Exception as exc:  # OntologyError
+                if "unsatisfiable" not in str(exc):
+                    problems.append(f"unexpected error for an unsatisfiable extension: {exc}")
 
 
 # --------------------------------------------------------------------------- the CLI cross-check
 
 def cli_check(doc: str, ext: Path | None, problems: list[str]) -> None:
-    """Run each query through ``taskkb sparql --format tsv`` and compare with ``kb.sparql``."""
+    """Run each SELECT through ``taskkb sparql --format tsv``; compare with ``kb.sparql``."""
     exe = shutil.which("taskkb") or str(Path(sys.executable).with_name("taskkb"))
     if not Path(exe).exists():
         problems.append("--cli: no taskkb executable found")
         return
     with tempfile.TemporaryDirectory() as tmp:
-        for which, onto in (("plain", None), ("extended", ext)):
-            path = Path(tmp) / f"{which}.sqlite3"
-            open_example_kb(path, onto).close()
         for b in blocks(doc):
-            if b["lang"] != "sparql":
+            if b["lang"] != "sparql" or query_form(b["body"]) != "SELECT":
                 continue
-            which = "extended" if b["directive"] == "<!-- kb: extended -->" else "plain"
-            cmd = [exe, "sparql", b["body"], "--kb", str(Path(tmp) / f"{which}.sqlite3"),
-                   "--format", "tsv"]
-            if which == "extended":
-                cmd += ["--ontology", str(ext)]
+            onto = ext if b["directive"] == "<!-- kb: extended -->" else None
+            path = Path(tmp) / ("extended.sqlite3" if onto else "plain.sqlite3")
+            if not path.exists():
+                open_example_kb(path, onto).close()
+            with KnowledgeBase.open(path, ontology=onto) as kb:
+                rows = kb.sparql(b["body"])
+            want = "\n".join(["\t".join(select_names(b["body"]))]
+                             + ["\t".join("" if v is None else str(v) for v in r) for r in rows])
+            cmd = [exe, "sparql", b["body"], "--kb", str(path), "--format", "tsv"]
+            if onto:
+                cmd += ["--ontology", str(onto)]
             proc = subprocess.run(cmd, capture_output=True, text=True)
             if proc.returncode != 0:
-                problems.append(f"taskkb sparql failed ({proc.returncode}): "
-                                f"{proc.stderr.strip()}\n{b['body']}")
-                continue
-            with KnowledgeBase.open(Path(tmp) / f"{which}.sqlite3", ontology=onto_for(which, ext)) as kb:
-                from kb.sparql import query_form
-                form = query_form(b["body"])
-                if form != "SELECT":
-                    continue
-                rows = kb.sparql(b["body"])
-                want = "\n".join(["\t".join(select_names(b["body"]))] +
-                                 ["\t".join("" if v is None else str(v) for v in r) for r in rows])
-                if proc.stdout.rstrip("\n") != want:
-                    problems.append(f"taskkb sparql printed something else for:\n{b['body']}\n"
-                                    f"{proc.stdout}\nexpected:\n{want}")
-            print(f"cli ok: {b['body'].split(chr(10))[0][:70]}")
-
-
-def onto_for(which: str, ext: Path | None) -> Path | None:
-    return ext if which == "extended" else None
+                problems.append(f"taskkb sparql exited {proc.returncode}: {proc.stderr.strip()}"
+                                f"\n{b['body']}")
+            elif proc.stdout.rstrip("\n") != want:
+                problems.append(f"taskkb sparql printed something else for:\n{b['body']}\n"
+                                f"{proc.stdout}\nkb.sparql gave:\n{want}")
+            else:
+                print(f"taskkb sparql agrees: {b['body'].splitlines()[0][:60]}")
 
 
 # --------------------------------------------------------------------------- main
@@ -325,7 +350,7 @@ def main(argv: list[str] | None = None) -> int:
 
         kbs = {"plain": lazy("plain"), "extended": lazy("extended")}
         pairs, problems = expected_outputs(doc, kbs)
-        other_facts(kbs["plain"](), problems)
+        other_facts(kbs["plain"](), ext_path, problems)
         stale = []
         new_doc = doc
         for block, want in sorted(pairs, key=lambda p: -p[0]["start"]):

@@ -158,7 +158,8 @@ def class_tables(tbox: TBox) -> list[str]:
     out: list[str] = []
     for root in tbox.roots():
         members = [root] + tbox.descendants(root)
-        out += [f"#### Below `{short(root)}` ({len(members)} classes)", "",
+        count = f"{len(members)} class{'' if len(members) == 1 else 'es'}"
+        out += [f"#### Below `{short(root)}` ({count})", "",
                 "| class | parent | depth | label | meaning |",
                 "| --- | --- | --- | --- | --- |"]
 
@@ -201,16 +202,15 @@ def generated_section(tbox: TBox, owl_path: Path) -> str:
     lines = [BEGIN, "",
              f"Generated from `{src}` (owl:versionInfo {tbox.version or '—'}): {n[0]} classes, "
              f"{n[1]} object properties, {n[2]} datatype properties, {n[3]} annotation "
-             "properties, "
-             f"{len(tbox.disjoint)} disjointness axioms. *Depth* counts from the top class of "
-             "each tree (0); for activities it is the depth Wu-Palmer uses. A property without a "
-             "domain may be used on any structure element.", "",
+             f"properties, {len(tbox.disjoint)} disjointness axioms. *Depth* counts from the "
+             "top class of each tree (0); for activities it is the depth Wu-Palmer uses. A "
+             "property without a domain (—) is used on subjects of several classes.", "",
              "### Classes", ""]
     lines += class_tables(tbox)
     lines += ["### Object properties", "", *property_table(tbox.object_properties),
               "### Datatype properties", "", *property_table(tbox.data_properties),
               "### Annotation properties", "",
-              "Their values are IRIs of TBox classes (see *References to classes* above).", "",
+              "Their values are IRIs of TBox classes (see *References to classes are annotation values*).", "",
               *property_table(tbox.annotation_properties, annotation=True),
               "### Disjointness axioms", "",
               "| axiom | classes |", "| --- | --- |"]
@@ -255,7 +255,8 @@ def _header(name: str, rankdir: str, note: str) -> list[str]:
             f'  graph [fontname="Helvetica", fontsize=11, labelloc=t, label="{note}"];',
             '  node [shape=box, style="rounded,filled", fontname="Helvetica", fontsize=11, '
             'height=0.25, margin="0.08,0.03"];',
-            '  edge [dir=back, arrowtail=onormal, arrowhead=none, color="#555555"];']
+            '  edge [dir=back, arrowtail=onormal, arrowhead=none, color="#555555", '
+            'fontname="Helvetica"];']
 
 
 def _kind_classes(tbox: TBox) -> frozenset:
@@ -290,9 +291,11 @@ def dot_overview(tbox: TBox) -> str:
                 shown.append(c)
                 parents = [p for p in tbox.classes[c].parents if p in tbox.classes]
                 c = parents[0] if parents else None
-    for extra in ("UserDefinedProperty", "InferredTask"):
-        if TK + extra in tbox.classes and TK + extra not in shown:
-            shown.append(TK + extra)
+    udp = TK + "UserDefinedProperty"
+    extras = [TK + "InferredTask", udp] + (tbox.descendants(udp) if udp in tbox.classes else [])
+    for extra in extras:
+        if extra in tbox.classes and extra not in shown:
+            shown.append(extra)
     for r in tbox.roots():
         if r not in shown:
             shown.append(r)
