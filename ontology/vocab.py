@@ -41,11 +41,11 @@ DATA_PROPERTIES: tuple[str, ...] = (
     "resume", "predicate", "subject", "negated", "text", "activityLabel", "params", "itemId",
     "position", "maxNumTries", "weight", "fromValue", "toValue", "isVariable", "demonstrations",
     "behaviorType", "target", "intervalStart", "intervalEnd", "salient", "primitive", "objectId",
-    "objectType", "zone", "x", "y", "z", "yaw", "hasPose", "createdAt",
+    "objectType", "zone", "x", "y", "z", "yaw", "hasPose", "fromGraph", "createdAt",
 )
 
 ANNOTATION_PROPERTIES: tuple[str, ...] = (
-    "activityClass", "propertyClass", "objectClass", "graphProperty",
+    "activityClass", "propertyClass", "objectClass", "graphProperty", "valueClass",
 )
 
 TERMS: frozenset[str] = frozenset(CLASSES + OBJECT_PROPERTIES + DATA_PROPERTIES + ANNOTATION_PROPERTIES)
