@@ -1,0 +1,417 @@
+"""The execution map: plan a task map from the observed state, and repair it while it runs
+(seed 001, section IV, figs. 2-4 and 7; section V-B).
+
+:func:`plan` turns a learned :class:`~kb.structures.TaskMap` and the initial state the robot
+observes into the steps of this one execution, in four phases:
+
+0. **Match.** Each object of the map is bound to an observed object: same ``id`` first, else an
+   unbound observed object of the same ``type`` (the one closest to the map object's final spot,
+   preferring its final zone). Observed objects bound to nothing are *foreign*.
+1. **Prune what already holds** (fig. 4 "Place(S0, A)", fig. 7). An object already in its final
+   zone within ``tolerance`` of its final position keeps none of its steps.
+2. **Prune what does not influence the end** (fig. 4 "Place(S1, C)"). Steps on an object the
+   final state does not hold are dropped when that object is not in any zone now; if it is in a
+   zone, a lone Pick takes it away (as the demonstration's Pick without Place did).
+3. **Move what is elsewhere** (fig. 2). Every remaining object is picked where it *is* (its
+   observed zone and position: the bowl on the table in the wrong spot is picked from the table,
+   fig. 5) and placed at its final position; objects keep the order in which the map first
+   touched them, so an unchanged scene gives back the task map (section V-B, first test).
+   An object the teacher brought in from outside the zones (its first step is a Place) and that
+   no zone holds now keeps its lone Place (fig. 4, "Place(S1, B)").
+4. **Free the spot first** (fig. 2 "not free", fig. 4 "Pick(S0, C)"). Before a Place, any object
+   within ``clearance`` of the target that is not at its own final spot is moved away first:
+   picked and placed on free space in another zone (the third case of section IV), or, when
+   there is no other zone, picked alone (set aside outside the zones, as fig. 4 shows). A task
+   object moved aside is later picked from where it was put.
+
+Any other object the final state needs that is not observed in any zone makes it
+unreachable: :class:`UnreachableError` (a :class:`ValidationError`) names it.
+
+At execution time :class:`Monitor` is the deterministic finite-state machine of section IV: after
+every step the caller reports the perceived state and what the gripper holds; the step is
+assessed against its expected effect (:func:`step_achieved`), and on failure it is retried
+(``retry``, while the step's precondition still holds) or the rest is planned anew from the
+perceived state (``replan``, e.g. after an object slipped out of the gripper). Readings and the
+fault model are in ``docs/taskmaps.md``.
+
+Nothing here does I/O.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from kb.structures import ObjectState, Step, TaskMap, ZoneState
+from ontology.errors import ValidationError
+from reasoning.task_map import POSITION_TOLERANCE, Zones, check_snapshots, planar_distance
+
+#: planar distance (m) within which another object blocks a Place (a bowl's footprint ~ 8 cm)
+CLEARANCE = 0.08
+#: half extents (m) of a zone's free area in its own frame, when the caller gives none
+DEFAULT_EXTENT = (0.35, 0.25)
+#: grid spacing (m) of the free-space search
+GRID = 0.05
+
+
+class UnreachableError(ValidationError):
+    """The final state needs an object that is in no zone of the observed scene."""
+
+
+@dataclass
+class ExecutionMap:
+    """The planned steps and a record of what the planner did, phase by phase."""
+
+    steps: list[Step]
+    pruned: list[tuple[Step, str]] = field(default_factory=list)  # (task-map step, why)
+    added: list[tuple[Step, str]] = field(default_factory=list)  # (new step, why)
+    binding: dict[str, str] = field(default_factory=dict)  # task-map id -> observed id
+
+    def to_dict(self) -> dict:
+        return {"steps": [s.to_dict() for s in self.steps],
+                "pruned": [dict(s.to_dict(), reason=r) for s, r in self.pruned],
+                "added": [dict(s.to_dict(), reason=r) for s, r in self.added],
+                "binding": dict(self.binding)}
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _where(state: Zones, oid: str) -> tuple[str, ObjectState] | None:
+    for zone, zs in state.items():
+        for o in zs.objects:
+            if o.id == oid:
+                return zone, o
+    return None
+
+
+def _bind(task_map: TaskMap, observed: Zones) -> dict[str, str]:
+    """Phase 0: task-map object id -> observed object id (id first, then type)."""
+    types: dict[str, str] = {}
+    for zs in list(task_map.initial.values()) + list(task_map.final.values()):
+        for o in zs.objects:
+            types.setdefault(o.id, o.type)
+    final_at = {o.id: (z, o.pos) for z, zs in task_map.final.items() for o in zs.objects}
+    order = _object_order(task_map)
+    for oid in order:
+        types.setdefault(oid, oid)
+    obs = {o.id: (z, o) for z, zs in observed.items() for o in zs.objects}
+    binding: dict[str, str] = {}
+    for oid in order:
+        if oid in obs and obs[oid][1].type == types[oid]:
+            binding[oid] = oid
+    taken = set(binding.values())
+    for oid in order:
+        if oid in binding:
+            continue
+        best = None
+        for cand, (zone, o) in obs.items():
+            if cand in taken or o.type != types[oid]:
+                continue
+            if oid in final_at:
+                fz, fpos = final_at[oid]
+                key = (zone != fz, planar_distance(o.pos, fpos) if zone == fz else 0.0, cand)
+            else:
+                key = (False, 0.0, cand)
+            if best is None or key < best[0]:
+                best = (key, cand)
+        if best is not None:
+            binding[oid] = best[1]
+            taken.add(best[1])
+    return binding
+
+
+def _object_order(task_map: TaskMap) -> list[str]:
+    """Objects in the order the map first touches them, then final-state objects it never did."""
+    order: list[str] = []
+    for s in task_map.steps:
+        if s.object not in order:
+            order.append(s.object)
+    for zs in task_map.final.values():
+        for o in zs.objects:
+            if o.id not in order:
+                order.append(o.id)
+    return order
+
+
+def free_spot(state: Zones, zone: str, keep_clear: Iterable[tuple[float, float, float]] = (),
+              clearance: float = CLEARANCE,
+              extent: tuple[float, float] = DEFAULT_EXTENT) -> tuple[float, float, float] | None:
+    """The free point of ``zone`` nearest its centre: ``clearance`` from every object there and
+    from every spot in ``keep_clear``; None when the zone is full."""
+    hx, hy = extent
+    nx, ny = int(hx // GRID), int(hy // GRID)
+    blockers = [o.pos for o in state.get(zone, ZoneState([])).objects] + list(keep_clear)
+    z = 0.0
+    if state.get(zone) and state[zone].objects:
+        z = min(o.pos[2] for o in state[zone].objects)
+    cells = sorted(((i * GRID) ** 2 + (j * GRID) ** 2, i * GRID, j * GRID)
+                   for i in range(-nx, nx + 1) for j in range(-ny, ny + 1))
+    for _, x, y in cells:
+        if all(planar_distance((x, y), b) > clearance for b in blockers):
+            return (round(x, 4), round(y, 4), z)
+    return None
+
+
+def _apply(state: Zones, step: Step, hand: list[ObjectState]) -> None:
+    """Advance the simulated state by one step (the robot holds at most one object)."""
+    if step.primitive == "pick":
+        zs = state.setdefault(step.zone, ZoneState([]))
+        for o in zs.objects:
+            if o.id == step.object:
+                zs.objects.remove(o)
+                hand.append(o)
+                return
+    else:
+        obj = next((o for o in hand if o.id == step.object), None)
+        if obj is not None:
+            hand.remove(obj)
+        otype = obj.type if obj else step.object
+        state.setdefault(step.zone, ZoneState([])).objects.append(
+            ObjectState(step.object, otype, step.pos))
+
+
+# --------------------------------------------------------------------------- the planner
+
+
+def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERANCE,
+         clearance: float = CLEARANCE,
+         extents: dict[str, tuple[float, float]] | None = None) -> ExecutionMap:
+    """The execution map for ``task_map`` from the ``observed`` initial state (section IV).
+
+    ``extents`` gives each zone's free-area half extents (m) for the obstruction phase. Raises
+    :class:`UnreachableError` naming an object the final state needs and no zone holds, and
+    :class:`ValidationError` for an observed zone the task map does not know.
+    """
+    extents = extents or {}
+    check_snapshots([observed], "initial") if observed else None
+    known = set(task_map.final) | set(task_map.initial) | {s.zone for s in task_map.steps}
+    for zone in observed:
+        if zone not in known:
+            raise ValidationError(f"initial.{zone}: unknown zone {zone!r}; the task map "
+                                  f"{task_map.label!r} knows {', '.join(sorted(known))}")
+    binding = _bind(task_map, observed)
+    final_at = {o.id: (z, o) for z, zs in task_map.final.items() for o in zs.objects}
+    order = _object_order(task_map)
+    state: Zones = copy.deepcopy(observed)
+    steps_of: dict[str, list[Step]] = {}
+    for s in task_map.steps:
+        steps_of.setdefault(s.object, []).append(s)
+    out = ExecutionMap([], binding=dict(binding))
+
+    # targets: observed id -> (zone, pos); phase 1 and 2 decide who needs moving
+    todo: list[tuple[str, str, tuple[float, float, float]]] = []  # (observed id, zone, pos)
+    takeaway: list[str] = []
+    at_final: set[str] = set()
+    for oid in order:
+        obs_id = binding.get(oid)
+        here = _where(state, obs_id) if obs_id else None
+        if oid in final_at:
+            fzone, fobj = final_at[oid]
+            first = steps_of.get(oid, [None])[0]
+            if here is None and first is not None and first.primitive == "place":
+                # the teacher brought it in from outside the zones (fig. 4, Place(S1, B)):
+                # the robot fetches it the same way, so the Place stays
+                todo.append((oid, fzone, fobj.pos))
+                continue
+            if here is None:
+                raise UnreachableError(
+                    f"initial: the final state of {task_map.label!r} needs {fobj.type} "
+                    f"{oid!r} in zone {fzone!r}, but no {fobj.type} is in any zone of the scene")
+            zone, o = here
+            if zone == fzone and planar_distance(o.pos, fobj.pos) <= tolerance:
+                at_final.add(obs_id)
+                for s in steps_of.get(oid, []):
+                    out.pruned.append((s, f"phase 1: {oid} is already at its final position "
+                                          f"in {fzone}"))
+                continue
+            todo.append((obs_id, fzone, fobj.pos))
+        else:
+            if here is None:
+                for s in steps_of.get(oid, []):
+                    out.pruned.append((s, f"phase 2: {oid} is not in the final state and not "
+                                          "in the scene"))
+                continue
+            takeaway.append(obs_id)
+            for s in steps_of.get(oid, []):
+                if s.primitive == "place":
+                    out.pruned.append((s, f"phase 2: {oid} is not in the final state"))
+    final_spots = {z: [fo.pos for _, (fz, fo) in final_at.items() if fz == z]
+                   for z in set(task_map.final) | set(state)}
+
+    original = {(s.primitive, s.object, s.zone) for s in task_map.steps}
+    hand: list[ObjectState] = []
+
+    def emit(step: Step, why: str | None = None) -> None:
+        out.steps.append(step)
+        _apply(state, step, hand)
+        src = _unbind(binding, step.object)
+        if why is not None or (step.primitive, src, step.zone) not in original:
+            out.added.append((step, why or "phase 3: picked where it is now"))
+
+    for obs_id, fzone, fpos in todo:
+        outside = obs_id not in binding.values()
+        if _where(state, obs_id) is None and not outside:  # set aside earlier: in no zone
+            continue
+        for blocker in [b for b in state.get(fzone, ZoneState([])).objects
+                        if b.id != obs_id and b.id not in at_final
+                        and planar_distance(b.pos, fpos) <= clearance]:
+            _clear(blocker, fzone, state, final_spots, clearance, extents, emit, hand)
+        here = _where(state, obs_id)
+        if here is not None:
+            emit(Step("pick", obs_id, here[0], here[1].pos))
+        emit(Step("place", obs_id, fzone, fpos))
+    for obs_id in takeaway:
+        here = _where(state, obs_id)
+        if here is not None:
+            emit(Step("pick", obs_id, here[0], here[1].pos))
+            hand.clear()
+    return out
+
+
+def _clear(blocker: ObjectState, zone: str, state: Zones, final_spots: dict, clearance: float,
+           extents: dict, emit, hand: list[ObjectState]) -> None:
+    """Fig. 2, "final position not free": move ``blocker`` out of ``zone`` first, to free space
+    in another zone (section IV, third case), or set it aside when there is no other zone."""
+    why = f"phase 4: {blocker.id} blocks the final position in {zone}"
+    emit(Step("pick", blocker.id, zone, blocker.pos), why)
+    for other in sorted(z for z in state if z != zone):
+        spot = free_spot(state, other, final_spots.get(other, []), clearance,
+                         extents.get(other, DEFAULT_EXTENT))
+        if spot is not None:
+            emit(Step("place", blocker.id, other, spot), f"{why}; moved to free space in {other}")
+            return
+    hand.clear()  # set aside outside the zones of interest (fig. 4: a Pick alone)
+
+
+def _unbind(binding: dict[str, str], obs_id: str) -> str:
+    for k, v in binding.items():
+        if v == obs_id:
+            return k
+    return obs_id
+
+
+# --------------------------------------------------------------------------- assessing a step
+
+
+def step_achieved(step: Step, observed: Zones, holding: str | None,
+                  tolerance: float = POSITION_TOLERANCE) -> bool:
+    """Whether ``step``'s effect holds in the perceived state (section IV, last paragraph).
+
+    A Pick holds when the gripper has the object and it is no longer in the zone; a Place holds
+    when the gripper is empty of it and it rests in the zone within ``tolerance`` of the target.
+    """
+    here = _where(observed, step.object)
+    if step.primitive == "pick":
+        return holding == step.object and (here is None or here[0] != step.zone)
+    return (holding != step.object and here is not None and here[0] == step.zone
+            and planar_distance(here[1].pos, step.pos) <= tolerance)
+
+
+def step_possible(step: Step, observed: Zones, holding: str | None) -> bool:
+    """Whether retrying ``step`` makes sense: a Pick's object still in its zone (and the hand
+    free), a Place's object still in the hand."""
+    if step.primitive == "pick":
+        here = _where(observed, step.object)
+        return holding is None and here is not None and here[0] == step.zone
+    return holding == step.object
+
+
+class Monitor:
+    """The execution-time supervisor (section IV): step by step, assess, retry or replan.
+
+    Use::
+
+        m = Monitor(task_map, observed)
+        while (step := m.current) is not None:
+            ...run step on the robot...
+            decision = m.report(perceived_state, holding)   # "next", "retry", "replan", "fail"
+
+    ``events`` collects ``{"event": "retry"|"replan", ...}`` records for the transcript.
+    """
+
+    def __init__(self, task_map: TaskMap, observed: Zones, max_retries: int = 2,
+                 max_replans: int = 3, **plan_options) -> None:
+        self.task_map = task_map
+        self.options = plan_options
+        self.max_retries = max_retries
+        self.max_replans = max_replans
+        self.execution = plan(task_map, observed, **plan_options)
+        self.steps: list[Step] = list(self.execution.steps)
+        self.index = 0
+        self.tries = 0
+        self.replans = 0
+        self.events: list[dict] = []
+        self.reason = ""
+
+    @property
+    def current(self) -> Step | None:
+        return self.steps[self.index] if self.index < len(self.steps) else None
+
+    @property
+    def done(self) -> bool:
+        return self.index >= len(self.steps)
+
+    def report(self, observed: Zones, holding: str | None) -> str:
+        """Assess the current step against ``observed`` and decide what happens next."""
+        step = self.current
+        if step is None:
+            return "done"
+        tol = self.options.get("tolerance", POSITION_TOLERANCE)
+        if step_achieved(step, observed, holding, tol):
+            self.index += 1
+            self.tries = 0
+            return "next" if not self.done else "done"
+        if self.tries < self.max_retries and step_possible(step, observed, holding):
+            self.tries += 1
+            self.events.append({"event": "retry", "primitive": step.primitive,
+                                "object": step.object, "zone": step.zone, "try": self.tries + 1})
+            return "retry"
+        if self.replans >= self.max_replans:
+            self.reason = (f"{step.primitive} {step.object} in {step.zone} failed "
+                           f"{self.tries + 1} times and {self.replans} replans did not help")
+            return "fail"
+        self.replans += 1
+        try:
+            if holding is not None:
+                # the hand is not empty (a Place failed but the object is held): finish it
+                plan_state = copy.deepcopy(observed)
+                self.steps = self._replan_holding(plan_state, holding, step)
+            else:
+                self.steps = list(plan(self.task_map, observed, **self.options).steps)
+        except ValidationError as exc:
+            self.reason = str(exc)
+            return "fail"
+        self.index = 0
+        self.tries = 0
+        self.events.append({"event": "replan", "after": f"{step.primitive} {step.object}",
+                            "steps": [s.to_dict() for s in self.steps]})
+        return "replan" if self.steps else "done"
+
+    def _replan_holding(self, observed: Zones, holding: str, failed: Step) -> list[Step]:
+        rest = [s for s in self.steps[self.index:] if s.object == holding and
+                s.primitive == "place"][:1] or [failed]
+        after = copy.deepcopy(observed)
+        _apply(after, rest[0], [])
+        return rest + list(plan(self.task_map, after, **self.options).steps)
+
+
+def expected_state(task_map: TaskMap) -> Zones:
+    """The desired final state of every zone."""
+    return copy.deepcopy(task_map.final)
+
+
+def final_reached(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERANCE
+                  ) -> bool:
+    """Whether ``observed`` satisfies the map's final state (objects matched id, then type)."""
+    try:
+        return not plan(task_map, observed, tolerance=tolerance).steps
+    except ValidationError:
+        return False
+
+
+def distance(a: Iterable[float], b: Iterable[float]) -> float:
+    """3-D Euclidean distance (for reports)."""
+    return math.dist(tuple(a), tuple(b))
