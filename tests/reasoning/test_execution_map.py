@@ -1,0 +1,251 @@
+"""The execution-map planner and the execution monitor (seed 001 section IV, figs. 2-4, 7, V-B)."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from kb import examples
+from kb.structures import ObjectState as O
+from kb.structures import Step, ZoneState as Z
+from ontology.errors import ValidationError
+from reasoning.execution_map import (Monitor, UnreachableError, final_reached, free_spot, plan,
+                                     step_achieved)
+from reasoning.task_map import learn_task_map
+
+BOWL_T, GLASS_T = (-0.0432, 0.0075, -0.0212), (-0.2226, 0.0148, -0.0164)
+
+
+def brief(steps):
+    return [(s.primitive, s.object, s.zone) for s in steps]
+
+
+@pytest.fixture
+def table_map():
+    return examples.set_the_table()
+
+
+# --------------------------------------------------------------------------- section V-B
+
+
+def test_first_perform_test_all_on_the_sink_copies_the_task_map(table_map):
+    """V-B first test: objects on the sink at other positions -> the 4 primitives, same order."""
+    start = {"table": Z([]), "sink": Z([O("bowl", "bowl", (0.10, -0.05, 0.01)),
+                                        O("glass", "glass", (0.20, 0.05, 0.0))])}
+    em = plan(table_map, start)
+    assert brief(em.steps) == brief(table_map.steps)
+    assert em.steps[0].pos == (0.10, -0.05, 0.01)  # picked where it is now
+    assert em.steps[1].pos == BOWL_T and em.steps[3].pos == GLASS_T
+    assert em.pruned == []
+
+
+def test_fig7_bowl_already_in_place_keeps_only_the_glass_steps(table_map):
+    """V-B second test as the text tells it: the bowl already on the table at its final spot,
+    so its two primitives are pruned and only the glass is moved."""
+    start = {"table": Z([O("bowl", "bowl", (BOWL_T[0] + 0.01, BOWL_T[1], BOWL_T[2]))]),
+             "sink": Z([O("glass", "glass", (0.0, 0.0, 0.0))])}
+    em = plan(table_map, start)
+    assert brief(em.steps) == [("pick", "glass", "sink"), ("place", "glass", "table")]
+    assert {s.object for s, _ in em.pruned} == {"bowl"}
+    assert all("phase 1" in why for _, why in em.pruned)
+
+
+def test_fig7_caption_glass_already_in_place_keeps_the_first_two_primitives(table_map):
+    """Fig. 7's caption (and "the third and fourth primitives are removed"): the glass steps go."""
+    start = {"table": Z([O("glass", "glass", GLASS_T)]),
+             "sink": Z([O("bowl", "bowl", (0.0, 0.0, 0.0))])}
+    em = plan(table_map, start)
+    assert em.steps == [Step("pick", "bowl", "sink", (0.0, 0.0, 0.0)), table_map.steps[1]]
+
+
+def test_fig5_bowl_on_the_table_in_the_wrong_position_is_shifted(table_map):
+    """Fig. 5: the bowl is on the table but elsewhere: it is shifted there, then the glass."""
+    start = {"table": Z([O("bowl", "bowl", (0.15, 0.10, -0.02))]),
+             "sink": Z([O("glass", "glass", (0.0, 0.0, 0.0))])}
+    em = plan(table_map, start)
+    assert brief(em.steps) == [("pick", "bowl", "table"), ("place", "bowl", "table"),
+                               ("pick", "glass", "sink"), ("place", "glass", "table")]
+
+
+def test_objects_with_other_ids_are_matched_by_type(table_map):
+    start = {"table": Z([]), "sink": Z([O("obj-7", "glass", (0, 0, 0)),
+                                        O("obj-3", "bowl", (0.1, 0, 0))])}
+    em = plan(table_map, start)
+    assert brief(em.steps) == [("pick", "obj-3", "sink"), ("place", "obj-3", "table"),
+                               ("pick", "obj-7", "sink"), ("place", "obj-7", "table")]
+    assert em.binding == {"bowl": "obj-3", "glass": "obj-7"}
+
+
+def test_type_matching_prefers_the_object_already_in_place():
+    tm = learn_task_map("two cups", [
+        {"t": Z([]), "s": Z([O("c1", "cup", (0, 0, 0)), O("c2", "cup", (0.2, 0, 0))])},
+        {"t": Z([O("c1", "cup", (0.1, 0.1, 0))]), "s": Z([O("c2", "cup", (0.2, 0, 0))])}])
+    start = {"t": Z([O("x", "cup", (0.1, 0.1, 0))]), "s": Z([O("y", "cup", (0.2, 0, 0))])}
+    assert plan(tm, start).steps == []
+
+
+# --------------------------------------------------------------------------- fig. 4
+
+
+A, B, C = (0.0, 0.0, 0.0), (0.20, 0.0, 0.0), (0.10, 0.15, 0.0)
+
+
+@pytest.fixture
+def fig4_map():
+    """One zone, three objects: A placed, C placed, C taken away, B placed (B and C brought in
+    from outside the zone of interest)."""
+    return learn_task_map("fig 4", [
+        {"table": Z([])},
+        {"table": Z([O("A", "A", A)])},
+        {"table": Z([O("A", "A", A), O("C", "C", C)])},
+        {"table": Z([O("A", "A", A), O("B", "B", B)])},
+    ])
+
+
+def test_fig4_learned_map(fig4_map):
+    assert brief(fig4_map.steps) == [("place", "A", "table"), ("place", "C", "table"),
+                                     ("pick", "C", "table"), ("place", "B", "table")]
+    assert sorted(o.id for o in fig4_map.final["table"].objects) == ["A", "B"]
+
+
+def test_fig4_planner_prunes_a_and_c_and_first_takes_the_obstruction_away(fig4_map):
+    """Fig. 4: Place(A) pruned (phase 1), the steps on C pruned (phase 2), a Pick of the
+    obstructing object D added before Place(B) (phase 4; one zone, so it is set aside)."""
+    start = {"table": Z([O("A", "A", A), O("D", "D", (B[0] + 0.02, B[1] + 0.01, 0.0))])}
+    em = plan(fig4_map, start)
+    assert brief(em.steps) == [("pick", "D", "table"), ("place", "B", "table")]
+    reasons = {(s.primitive, s.object): why for s, why in em.pruned}
+    assert "phase 1" in reasons[("place", "A")]
+    assert "phase 2" in reasons[("place", "C")] and "phase 2" in reasons[("pick", "C")]
+    assert [(s.object, why.split(":")[0]) for s, why in em.added] == [("D", "phase 4")]
+
+
+def test_fig4_with_b_in_the_zone_at_the_wrong_spot(fig4_map):
+    start = {"table": Z([O("A", "A", A), O("B", "B", (-0.2, -0.1, 0.0)),
+                         O("D", "D", (B[0], B[1] + 0.03, 0.0))])}
+    em = plan(fig4_map, start)
+    assert brief(em.steps) == [("pick", "D", "table"), ("pick", "B", "table"),
+                               ("place", "B", "table")]
+
+
+def test_obstruction_goes_to_free_space_in_another_zone(table_map):
+    """Section IV, third case: an object not in the final configuration blocks the bowl's spot;
+    it is moved first to free space on the sink, clear of every object there."""
+    start = {"table": Z([O("plate", "plate", (BOWL_T[0] + 0.03, BOWL_T[1], BOWL_T[2]))]),
+             "sink": Z([O("bowl", "bowl", (0.0, 0.0, 0.0)), O("glass", "glass", (0.1, 0.0, 0.0))])}
+    em = plan(table_map, start)
+    assert brief(em.steps) == [("pick", "plate", "table"), ("place", "plate", "sink"),
+                               ("pick", "bowl", "sink"), ("place", "bowl", "table"),
+                               ("pick", "glass", "sink"), ("place", "glass", "table")]
+    spot = em.steps[1].pos
+    for pos in ((0.0, 0.0), (0.1, 0.0)):
+        assert ((spot[0] - pos[0]) ** 2 + (spot[1] - pos[1]) ** 2) ** 0.5 > 0.08
+
+
+def test_an_object_in_place_never_counts_as_an_obstruction(table_map):
+    close = (BOWL_T[0], BOWL_T[1] + 0.05, BOWL_T[2])
+    tm = copy.deepcopy(table_map)
+    tm.final["table"].objects[1].pos = close  # the glass's final spot next to the bowl's
+    tm.steps[3].pos = close
+    start = {"table": Z([O("glass", "glass", close)]), "sink": Z([O("bowl", "bowl", (0, 0, 0))])}
+    assert brief(plan(tm, start).steps) == [("pick", "bowl", "sink"), ("place", "bowl", "table")]
+
+
+def test_object_only_in_the_demo_is_taken_away_when_present():
+    tm = learn_task_map("clear", [{"t": Z([O("c", "cup", (0, 0, 0))])}, {"t": Z([])}])
+    assert brief(plan(tm, {"t": Z([O("c", "cup", (0.1, 0, 0))])}).steps) == [("pick", "c", "t")]
+    assert plan(tm, {"t": Z([])}).steps == []
+
+
+def test_free_spot_respects_objects_and_reserved_spots():
+    state = {"z": Z([O("a", "x", (0.0, 0.0, 0.0))])}
+    spot = free_spot(state, "z", keep_clear=[(0.1, 0.0, 0.0)], extent=(0.2, 0.2))
+    assert spot is not None
+    assert ((spot[0]) ** 2 + spot[1] ** 2) ** 0.5 > 0.08
+    assert ((spot[0] - 0.1) ** 2 + spot[1] ** 2) ** 0.5 > 0.08
+    assert free_spot(state, "z", extent=(0.02, 0.02)) is None
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+def test_unreachable_final_state_names_the_object(table_map):
+    start = {"table": Z([]), "sink": Z([O("bowl", "bowl", (0, 0, 0))])}
+    with pytest.raises(UnreachableError, match="glass 'glass'.*'table'"):
+        plan(table_map, start)
+
+
+def test_unknown_zone_in_the_initial_state(table_map):
+    with pytest.raises(ValidationError, match="unknown zone 'fridge'"):
+        plan(table_map, {"fridge": Z([])})
+
+
+def test_duplicate_ids_across_zones(table_map):
+    start = {"table": Z([O("bowl", "bowl", (0, 0, 0))]), "sink": Z([O("bowl", "bowl", (0, 0, 0)),
+                                                                     O("glass", "glass", (0, 0, 0))])}
+    with pytest.raises(ValidationError, match="also in zone"):
+        plan(table_map, start)
+
+
+# --------------------------------------------------------------------------- the monitor
+
+
+def _after(state, step, holding):
+    """What a perfect robot leaves after ``step``."""
+    state = copy.deepcopy(state)
+    for zs in state.values():
+        zs.objects = [o for o in zs.objects if o.id != step.object]
+    if step.primitive == "place":
+        state[step.zone].objects.append(O(step.object, step.object, step.pos))
+        return state, None
+    return state, step.object
+
+
+def test_monitor_runs_a_perfect_execution_to_the_final_state(table_map):
+    state = copy.deepcopy(table_map.initial)
+    m = Monitor(table_map, state)
+    holding = None
+    while m.current is not None:
+        state, holding = _after(state, m.current, holding)
+        assert m.report(state, holding) in ("next", "done")
+    assert m.events == [] and final_reached(table_map, state)
+
+
+def test_monitor_retries_a_failed_grasp_then_goes_on(table_map):
+    state = copy.deepcopy(table_map.initial)
+    m = Monitor(table_map, state, max_retries=2)
+    assert m.report(state, None) == "retry"  # the grasp missed: the bowl is still on the sink
+    assert m.events[-1]["event"] == "retry" and m.events[-1]["object"] == "bowl"
+    state, holding = _after(state, m.current, None)
+    assert m.report(state, holding) == "next"
+
+
+def test_monitor_replans_when_the_object_slipped_while_driving(table_map):
+    state = copy.deepcopy(table_map.initial)
+    m = Monitor(table_map, state)
+    state, holding = _after(state, m.current, None)
+    m.report(state, holding)
+    # the bowl fell back onto the sink at another spot on the way: the Place did not happen
+    state["sink"].objects.append(O("bowl", "bowl", (0.15, 0.1, 0.0)))
+    assert m.report(state, None) == "replan"
+    assert m.events[-1]["event"] == "replan"
+    assert m.current == Step("pick", "bowl", "sink", (0.15, 0.1, 0.0))
+
+
+def test_monitor_fails_naming_the_lost_object(table_map):
+    state = copy.deepcopy(table_map.initial)
+    m = Monitor(table_map, state)
+    state, holding = _after(state, m.current, None)
+    m.report(state, holding)
+    assert m.report(state, None) == "fail"  # lost on the floor: in no zone any more
+    assert "bowl" in m.reason
+
+
+def test_step_achieved_needs_the_right_zone_and_position():
+    step = Step("place", "b", "t", (0.0, 0.0, 0.0))
+    assert step_achieved(step, {"t": Z([O("b", "bowl", (0.01, 0, 0))])}, None)
+    assert not step_achieved(step, {"t": Z([O("b", "bowl", (0.2, 0, 0))])}, None)
+    assert not step_achieved(step, {"t": Z([]), "s": Z([O("b", "bowl", (0, 0, 0))])}, None)
+    assert step_achieved(Step("pick", "b", "t"), {"t": Z([])}, "b")
+    assert not step_achieved(Step("pick", "b", "t"), {"t": Z([O("b", "bowl", (0, 0, 0))])}, None)
