@@ -1,0 +1,148 @@
+"""``POST /taskmaps`` and ``POST /taskmaps/{label}/plan`` on the real app and the real KB."""
+
+from __future__ import annotations
+
+import pytest
+
+BOWL_SINK, GLASS_SINK = [-0.1326, 0.0051, 0.0100], [-0.0512, 0.0123, -0.0256]
+BOWL_T, GLASS_T = [-0.0432, 0.0075, -0.0212], [-0.2226, 0.0148, -0.0164]
+
+
+def obj(i, t, pos):
+    return {"id": i, "type": t, "pos": pos}
+
+
+SNAPSHOTS = [
+    {"table": {"pose": [2.0, 0.0, 0.0], "objects": []},
+     "sink": {"pose": [0.0, 2.0, 1.57], "objects": [obj("bowl", "bowl", BOWL_SINK),
+                                                    obj("glass", "glass", GLASS_SINK)]}},
+    {"table": {"objects": [obj("bowl", "bowl", BOWL_T)]},
+     "sink": {"objects": [obj("glass", "glass", GLASS_SINK)]}},
+    {"table": {"objects": [obj("bowl", "bowl", BOWL_T), obj("glass", "glass", GLASS_T)]},
+     "sink": {"objects": []}},
+]
+
+
+def learn(client, auth, label="set the table", snapshots=SNAPSHOTS):
+    return client.post("/taskmaps", json={"label": label, "snapshots": snapshots}, headers=auth)
+
+
+def test_learn_returns_and_stores_the_map(client, auth):
+    r = learn(client, auth)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["label"] == "set the table"
+    assert [(s["primitive"], s["object"], s["zone"]) for s in body["steps"]] == [
+        ("pick", "bowl", "sink"), ("place", "bowl", "table"),
+        ("pick", "glass", "sink"), ("place", "glass", "table")]
+    assert body["steps"][1]["pos"] == BOWL_T
+    assert {o["id"] for o in body["final"]["table"]["objects"]} == {"bowl", "glass"}
+    assert body["final"]["sink"]["objects"] == []
+    stored = client.get("/activities/set the table").json()
+    assert stored["kind"] == "taskmap" and stored["steps"] == body["steps"]
+    hits = client.get("/repertoire", params={"q": "set the table"}).json()
+    assert {"label": "set the table", "kind": "taskmap"} in [
+        {"label": h["label"], "kind": h["kind"]} for h in hits]
+
+
+def test_learning_needs_the_token(client):
+    r = client.post("/taskmaps", json={"label": "x", "snapshots": SNAPSHOTS})
+    assert r.status_code == 401
+    assert client.get("/activities/x").status_code == 404
+
+
+@pytest.mark.parametrize("initial, expected", [
+    # V-B first test: all on the sink -> the task map
+    ({"table": {"objects": []}, "sink": {"objects": [obj("bowl", "bowl", [0.1, 0, 0]),
+                                                     obj("glass", "glass", [0.2, 0, 0])]}},
+     [("pick", "bowl", "sink"), ("place", "bowl", "table"), ("pick", "glass", "sink"),
+      ("place", "glass", "table")]),
+    # V-B second test (fig. 7): the bowl already on the table in the right position
+    ({"table": {"objects": [obj("b9", "bowl", BOWL_T)]},
+      "sink": {"objects": [obj("g9", "glass", [0.2, 0, 0])]}},
+     [("pick", "g9", "sink"), ("place", "g9", "table")]),
+])
+def test_plan_from_the_papers_start_states(client, auth, initial, expected):
+    learn(client, auth)
+    before = client.get("/activities/set the table").json()
+    r = client.post("/taskmaps/set the table/plan", json={"initial": initial})
+    assert r.status_code == 200, r.text
+    assert [(s["primitive"], s["object"], s["zone"]) for s in r.json()["steps"]] == expected
+    assert client.get("/activities/set the table").json() == before  # planning stores nothing
+
+
+BAD_LEARN = [
+    ({"label": "x"}, 422, "snapshots: missing"),
+    ({"snapshots": SNAPSHOTS}, 422, "label: missing"),
+    ([1, 2], 422, "expected a JSON object"),
+    ({"label": "x", "snapshots": {"table": {}}}, 422, "expected a list"),
+    ({"label": "x", "snapshots": []}, 422, "at least two"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], SNAPSHOTS[0]]}, 422, "no change"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"fridge": {"objects": []}}]}, 422,
+     "unknown zone 'fridge'"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
+        {"type": "bowl", "pos": [0, 0, 0]}]}}]}, 422, r"objects\[0\].id: missing"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
+        {"id": "b", "pos": [0, 0, 0]}]}}]}, 422, "type: missing"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
+        obj("b", "bowl", [0, 0, 0]), obj("b", "bowl", [1, 0, 0])]}}]}, 422, "not unique"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [obj("bowl", "bowl", [0, 0, 0])]},
+                                                  "sink": {"objects": [obj("bowl", "bowl", [0, 0, 0])]}}]},
+     422, "also in zone"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
+        obj("b", "bowl", [0, "a", 0])]}}]}, 422, r"pos\[1\]: expected a number"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
+        obj("b", "bowl", [0, 0])]}}]}, 422, "expected 3 numbers"),
+    ({"label": "", "snapshots": SNAPSHOTS}, 422, "label: must not be empty"),
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": "full"}]}, 422, "expected a JSON object"),
+]
+
+
+@pytest.mark.parametrize("body, code, needle", BAD_LEARN)
+def test_bad_demonstrations_are_rejected_and_store_nothing(client, auth, body, code, needle):
+    before = client.get("/activities").json()
+    r = client.post("/taskmaps", json=body, headers=auth)
+    assert r.status_code == code, r.text
+    import re
+    assert re.search(needle, r.json()["detail"]), r.json()["detail"]
+    assert client.get("/activities").json() == before
+
+
+def test_non_finite_position_is_rejected(client, auth):
+    raw = ('{"label": "x", "snapshots": [{"table": {"objects": []}}, {"table": {"objects": '
+           '[{"id": "b", "type": "bowl", "pos": [0, NaN, 0]}]}}]}')
+    r = client.post("/taskmaps", content=raw, headers=dict(auth, **{"content-type":
+                                                                    "application/json"}))
+    assert r.status_code == 422 and "finite" in r.json()["detail"]
+    assert client.get("/activities/x").status_code == 404
+
+
+def test_a_rejected_relearn_keeps_the_old_map(client, auth):
+    learn(client, auth)
+    before = client.get("/activities/set the table").json()
+    r = learn(client, auth, snapshots=[SNAPSHOTS[0], {"fridge": {"objects": []}}])
+    assert r.status_code == 422
+    assert client.get("/activities/set the table").json() == before
+
+
+@pytest.mark.parametrize("label, body, code, needle", [
+    ("nothing here", {"initial": {"table": {"objects": []}}}, 404, "nothing here"),
+    ("set the table", {}, 422, "initial: missing"),
+    ("set the table", {"initial": [1]}, 422, "expected an object of zones"),
+    ("set the table", {"initial": {"fridge": {"objects": []}}}, 422, "unknown zone 'fridge'"),
+    ("set the table", {"initial": {"table": {"objects": []}, "sink": {"objects": [
+        obj("bowl", "bowl", [0, 0, 0])]}}}, 422, "glass"),
+    ("set the table", {"initial": {"table": {"objects": [obj("bowl", "bowl", [0, 0, 0])]},
+                                   "sink": {"objects": [obj("bowl", "bowl", [0, 0, 0])]}}},
+     422, "also in zone"),
+])
+def test_bad_plan_requests(client, auth, label, body, code, needle):
+    learn(client, auth)
+    r = client.post(f"/taskmaps/{label}/plan", json=body)
+    assert r.status_code == code, r.text
+    assert needle in r.json()["detail"]
+
+
+def test_plan_for_an_activity_of_another_kind_is_404(client, auth, kb_path):
+    r = client.post("/taskmaps/patrol the lab/plan", json={"initial": {}})
+    assert r.status_code == 404
