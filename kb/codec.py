@@ -21,8 +21,9 @@ from collections import defaultdict
 from typing import Any, Callable, Iterable
 from urllib.parse import quote
 
-from kb.structures import (BehaviorNetwork, Condition, Contingency, NetworkLink, NetworkNode,
-                           ObjectState, Step, Structure, Task, TaskGraph, TaskItem, TaskMap,
+from kb.structures import (BehaviorNetwork, Condition, Contingency, InferredTask, NetworkLink,
+                           NetworkNode, ObjectState, Step, Structure, Task, TaskGraph, TaskItem,
+                           TaskMap,
                            Todolist, TodoItem, Transition, TransitionProperty, ZoneState,
                            normalize_label)
 from ontology.errors import KBFileError
@@ -39,8 +40,9 @@ class IRI(str):
 Triple = tuple[str, str, Any]
 
 #: the class of each kind's root individual, and back
-KIND_CLASS = {"task": TK.Task, "todolist": TK.Todolist, "graph": TK.TaskGraph,
-              "network": TK.BehaviorNetwork, "taskmap": TK.TaskMap}
+KIND_CLASS = {"inferred": TK.InferredTask, "task": TK.Task, "todolist": TK.Todolist,
+              "graph": TK.TaskGraph, "network": TK.BehaviorNetwork, "taskmap": TK.TaskMap}
+#: most specific first: an inferred task is typed both tk:InferredTask and tk:Task
 CLASS_KIND = {v: k for k, v in KIND_CLASS.items()}
 ITEM_CLASS = {"activity": TK.TaskItem, "if": TK.IfItem, "while": TK.WhileItem,
               "exit": TK.ExitItem, "fail": TK.FailItem}
@@ -110,6 +112,9 @@ def encode(structure: Structure, class_iri: Callable[[str], str]) -> tuple[str, 
     w = _Writer()
     w.node(root, KIND_CLASS[structure.kind])
     w.add(root, RDFS_LABEL, structure.label)
+    if isinstance(structure, InferredTask):
+        w.node(root, TK.Task)
+        w.add(root, TK.fromGraph, structure.graph)
     if isinstance(structure, Task):
         _encode_task(w, root, structure)
     elif isinstance(structure, Todolist):
@@ -165,33 +170,55 @@ def _encode_task(w: _Writer, root: str, task: Task) -> None:
 
 
 def _encode_graph(w: _Writer, root: str, g: TaskGraph, class_iri: Callable[[str], str]) -> None:
-    w.add(root, TK.demonstrations, g.demonstrations)
-    vertex = {}
+    graph_root_triples(w, root, g, class_iri)
     for n, name in enumerate(g.vertices):
-        iri = w.node(_part(root, "vertex", name), TK.GraphVertex)
-        vertex[name] = IRI(iri)
-        w.add(root, TK.hasVertex, IRI(iri))
-        w.add(iri, TK.position, n)
-        w.add(iri, TK.activityClass, IRI(class_iri(name)))
+        graph_vertex_triples(w, root, n, name, class_iri)
+    for n, t in enumerate(g.transitions):
+        graph_transition_triples(w, root, n, t, class_iri)
+
+
+def vertex_iri(root: str, name: str) -> str:
+    return _part(root, "vertex", name)
+
+
+def transition_iri(root: str, n: int) -> str:
+    return _part(root, "transition", n)
+
+
+def graph_root_triples(w: _Writer, root: str, g: TaskGraph,
+                       class_iri: Callable[[str], str]) -> None:
+    """The graph's own scalar triples (demonstration count, P_g); parts link themselves."""
+    w.add(root, TK.demonstrations, g.demonstrations)
     for name in g.properties:
         w.add(root, TK.graphProperty, IRI(class_iri(name)))
-    for n, t in enumerate(g.transitions):
-        iri = w.node(_part(root, "transition", n), TK.Transition)
-        w.add(root, TK.hasTransition, IRI(iri))
-        w.add(iri, TK.position, n)
-        w.add(iri, TK.fromVertex, vertex[t.source])
-        w.add(iri, TK.toVertex, vertex[t.target])
-        w.add(iri, TK.weight, t.weight)
-        for k, obj in enumerate(t.objects):
-            w.add(iri, TK.objectClass, IRI(class_iri(obj)))
-        for k, p in enumerate(t.properties):
-            piri = w.node(_part(root, "transition", n, "property", k), TK.TransitionProperty)
-            w.add(iri, TK.hasTransitionProperty, IRI(piri))
-            w.add(piri, TK.position, k)
-            w.add(piri, TK.propertyClass, IRI(class_iri(p.property)))
-            w.add(piri, TK.isVariable, p.variable)
-            w.add(piri, TK.fromValue, json.dumps(p.before))
-            w.add(piri, TK.toValue, json.dumps(p.after))
+
+
+def graph_vertex_triples(w: _Writer, root: str, n: int, name: str,
+                         class_iri: Callable[[str], str]) -> None:
+    iri = w.node(vertex_iri(root, name), TK.GraphVertex)
+    w.add(root, TK.hasVertex, IRI(iri))
+    w.add(iri, TK.position, n)
+    w.add(iri, TK.activityClass, IRI(class_iri(name)))
+
+
+def graph_transition_triples(w: _Writer, root: str, n: int, t: Transition,
+                             class_iri: Callable[[str], str]) -> None:
+    iri = w.node(transition_iri(root, n), TK.Transition)
+    w.add(root, TK.hasTransition, IRI(iri))
+    w.add(iri, TK.position, n)
+    w.add(iri, TK.fromVertex, IRI(vertex_iri(root, t.source)))
+    w.add(iri, TK.toVertex, IRI(vertex_iri(root, t.target)))
+    w.add(iri, TK.weight, t.weight)
+    for obj in t.objects:
+        w.add(iri, TK.objectClass, IRI(class_iri(obj)))
+    for k, p in enumerate(t.properties):
+        piri = w.node(_part(root, "transition", n, "property", k), TK.TransitionProperty)
+        w.add(iri, TK.hasTransitionProperty, IRI(piri))
+        w.add(piri, TK.position, k)
+        w.add(piri, TK.propertyClass, IRI(class_iri(p.property)))
+        w.add(piri, TK.isVariable, p.variable)
+        w.add(piri, TK.fromValue, json.dumps(p.before))
+        w.add(piri, TK.toValue, json.dumps(p.after))
 
 
 def _encode_network(w: _Writer, root: str, net: BehaviorNetwork) -> None:
@@ -313,8 +340,12 @@ def decode(root: str, triples: Iterable[Triple], class_name: Callable[[str], str
     if root not in nodes:
         raise KBFileError(f"no structure stored at {root}")
     r = nodes[root]
-    kind = next((CLASS_KIND[t] for t in r.types() if t in CLASS_KIND), None)
+    kind = _most_specific_kind(r.types())
     label = str(r.one(RDFS_LABEL))
+    if kind == "inferred":
+        t = _decode_task(r, label)
+        return InferredTask(t.label, t.items, t.first, t.contingencies,
+                            str(r.one(TK.fromGraph, "")))
     if kind == "task":
         return _decode_task(r, label)
     if kind == "todolist":
@@ -327,6 +358,14 @@ def decode(root: str, triples: Iterable[Triple], class_name: Callable[[str], str
     if kind == "taskmap":
         return _decode_taskmap(r, label)
     raise KBFileError(f"{root} is not a stored structure of a known kind")
+
+
+def _most_specific_kind(types) -> str | None:
+    found = {CLASS_KIND[t] for t in types if t in CLASS_KIND}
+    for kind in KIND_CLASS:  # ordered most specific first
+        if kind in found:
+            return kind
+    return None
 
 
 def _condition(n: _Node) -> Condition:

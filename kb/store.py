@@ -338,6 +338,39 @@ class KnowledgeBase:
             self._insert(triples)
             return root
 
+    def update_graph(self, graph, vertices=(), transitions=()) -> str:
+        """Store a task graph incrementally: rewrite only the named vertices and transition
+        indices (plus the graph's own counts), so learning one demonstration into a large graph
+        costs what the demonstration touched (seed 003, Algorithm 1 updates edges in place).
+        Falls back to a whole save when the graph is not stored yet."""
+        from kb import codec
+        root = root_iri("graph", graph.name)
+        with self._write():
+            found = self._kind_at(root)
+            if found is None:
+                _, triples = encode(graph, self.class_iri)
+                self._insert(triples)
+                return root
+            if found != "graph":  # pragma: no cover - graphs have their own label space
+                raise ConflictError(f"{root} is not a task graph")
+            db = self._world.graph.db
+            rid = self._abbrev(root)
+            for pred in (codec.TK.demonstrations, codec.TK.graphProperty):
+                pid = self._abbrev(pred)
+                db.execute("DELETE FROM datas WHERE s=? AND p=?", (rid, pid))
+                db.execute("DELETE FROM objs WHERE s=? AND p=?", (rid, pid))
+            w = codec._Writer()
+            codec.graph_root_triples(w, root, graph, self.class_iri)
+            position = {name: n for n, name in enumerate(graph.vertices)}
+            for name in vertices:
+                self._delete_subjects(self._structure_subjects(codec.vertex_iri(root, name)))
+                codec.graph_vertex_triples(w, root, position[name], name, self.class_iri)
+            for n in transitions:
+                self._delete_subjects(self._structure_subjects(codec.transition_iri(root, n)))
+                codec.graph_transition_triples(w, root, n, graph.transitions[n], self.class_iri)
+            self._insert(w.triples)
+            return root
+
     def load(self, label: str, kind: str | None = None) -> Structure:
         """The stored structure with ``label`` (any activity kind, or ``kind='graph'``)."""
         with self._read():
@@ -381,8 +414,8 @@ class KnowledgeBase:
                     continue
                 for sid in w._get_obj_triples_po_s(rdf_type, cid):
                     iri = w._unabbreviate(sid)
-                    if not iri.startswith(KB_NAMESPACE):
-                        continue
+                    if not iri.startswith(KB_NAMESPACE) or self._kind_at(iri) != k:
+                        continue  # e.g. an inferred task is also typed tk:Task
                     labels = [w._to_python(o, d) for o, d in w._get_data_triples_sp_od(sid, label_p)]
                     out.append(ActivityInfo(str(labels[0]) if labels else iri, k, iri))
         return sorted(out, key=lambda a: normalize_label(a.label))
@@ -426,6 +459,61 @@ class KnowledgeBase:
                             else p for p in c.parents)
             result[name] = ClassInfo(c.name, c.iri, parents, c.label, c.comment)
         return result
+
+    def class_annotations(self, name: str, prop: str) -> list[str]:
+        """Class names (or IRIs) a class points to through annotation ``prop`` (e.g.
+        ``tk:valueClass``)."""
+        info = self.class_info(name)
+        with self._read():
+            w = self._world
+            sid, pid = self._abbrev(info.iri, False), self._abbrev(prop, False)
+            if sid is None or pid is None:
+                return []
+            return sorted(self.class_name(w._unabbreviate(o))
+                          for o in w._get_obj_triples_sp_o(sid, pid) if o > 0)
+
+    def individual_class(self, name: str) -> str | None:
+        """The class of the individual named ``name`` (``kb:<name>``, or by ``rdfs:label``), if
+        the KB has one outside its stored structures; None otherwise."""
+        classes = self.classes()
+        by_iri = {c.iri: c.name for c in classes.values()}
+        with self._read():
+            w = self._world
+            rdf_type = self._abbrev(RDF_TYPE)
+            sids = []
+            sid = self._abbrev(KB_NAMESPACE + name, False)
+            if sid is not None:
+                sids.append(sid)
+            label_p = self._abbrev(RDFS_LABEL)
+            sids += [r[0] for r in w.graph.db.execute(
+                "SELECT s FROM datas WHERE p=? AND o=? LIMIT 20", (label_p, name))]
+            for sid in sids:
+                iri = w._unabbreviate(sid)
+                if _is_structure_part(iri):
+                    continue
+                for oid in w._get_obj_triples_sp_o(sid, rdf_type):
+                    cls = by_iri.get(w._unabbreviate(oid)) if oid > 0 else None
+                    if cls and w._unabbreviate(oid) not in CLASS_KIND:
+                        return cls
+        return None
+
+    def instances_of(self, class_names) -> dict[str, str]:
+        """Named individuals (outside stored structures) typed with one of ``class_names``
+        exactly, as ``name -> class``; callers pass a whole subtree to get its members."""
+        out: dict[str, str] = {}
+        with self._read():
+            w = self._world
+            rdf_type = self._abbrev(RDF_TYPE)
+            for name in class_names:
+                cid = self._abbrev(self.class_iri(name), False)
+                if cid is None:
+                    continue
+                for sid in w._get_obj_triples_po_s(rdf_type, cid):
+                    if sid > 0:
+                        iri = w._unabbreviate(sid)
+                        if not _is_structure_part(iri):
+                            out[_local_name(iri)] = name
+        return out
 
     def class_iri(self, name: str) -> str:
         """The IRI of a class given by local name, ``tk:Name`` or full IRI (UnknownTermError)."""
@@ -504,6 +592,11 @@ class KnowledgeBase:
     @property
     def world(self) -> owlready2.World:
         return self._world
+
+
+def _is_structure_part(iri: str) -> bool:
+    rest = iri[len(KB_NAMESPACE):] if iri.startswith(KB_NAMESPACE) else ""
+    return rest.split("/")[0] in ("activity", "graph")
 
 
 def _local_name(iri: str) -> str:

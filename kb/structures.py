@@ -273,6 +273,28 @@ class Task:
 
 
 @dataclass
+class InferredTask(Task):
+    """A task whose activities were inferred from a task graph (seed 003, Algorithm 2), with
+    the variables filled in: each item runs an activity class (its label in ``activity``) with
+    the chosen property values in ``params``. Public kind "graph" (DESIGN.md repertoire)."""
+
+    kind: ClassVar[str] = "inferred"
+    graph: str = ""
+
+    def to_dict(self) -> dict:
+        out = super().to_dict()
+        out["kind"] = PUBLIC_KIND[self.kind]
+        out["graph"] = self.graph
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Any, where: str = "") -> InferredTask:
+        task = Task.from_dict(d, where)
+        graph = _str(d.get("graph", ""), _at(where, "graph"), allow_empty=True)
+        return cls(task.label, task.items, task.first, task.contingencies, graph)
+
+
+@dataclass
 class TodoItem:
     """One entry of a todolist: an activity with its parameters (seed 000 section IV-C)."""
 
@@ -590,5 +612,8 @@ class TaskMap:
 
 
 #: every storable kind, by its ``kind`` name
-KINDS: dict[str, type] = {c.kind: c for c in (Task, Todolist, TaskGraph, BehaviorNetwork, TaskMap)}
+KINDS: dict[str, type] = {c.kind: c for c in (Task, InferredTask, Todolist, TaskGraph,
+                                              BehaviorNetwork, TaskMap)}
+#: the kind names of the public contract, where the internal one differs
+PUBLIC_KIND = {"inferred": "graph"}
 Structure = Task | Todolist | TaskGraph | BehaviorNetwork | TaskMap

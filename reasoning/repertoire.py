@@ -158,7 +158,9 @@ def repertoire(kb) -> Repertoire:
     if cached is not None and cached[0] == version:
         return cached[1]
     entries = behavior_entries(kb)
-    entries += [(a.label, a.kind) for a in kb.structures() if a.kind != "graph"]
+    from kb.structures import PUBLIC_KIND
+    entries += [(a.label, PUBLIC_KIND.get(a.kind, a.kind)) for a in kb.structures()
+                if a.kind != "graph"]
     rep = Repertoire(entries)
     _CACHE[kb] = (version, rep)
     return rep

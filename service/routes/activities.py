@@ -1,9 +1,10 @@
-"""Stored activities: ``GET/DELETE /activities/{label}`` and ``GET /graphs/{name}``."""
+"""Stored activities: ``GET /activities``, ``GET/DELETE /activities/{label}``."""
 
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
+from kb.structures import PUBLIC_KIND
 from service.deps import KB, Writer
 
 router = APIRouter(tags=["activities"])
@@ -11,7 +12,7 @@ router = APIRouter(tags=["activities"])
 
 @router.get("/activities", summary="Every stored activity (label and kind)")
 def list_activities(kb: KB) -> list[dict]:
-    return [{"label": a.label, "kind": a.kind, "iri": a.iri}
+    return [{"label": a.label, "kind": PUBLIC_KIND.get(a.kind, a.kind), "iri": a.iri}
             for a in kb.structures() if a.kind != "graph"]
 
 
@@ -27,8 +28,3 @@ def delete_activity(label: str, kb: KB) -> Response:
     kb.load(label)  # 404 names the label when there is none
     kb.delete(label)
     return Response(status_code=204)
-
-
-@router.get("/graphs/{name}", summary="A task graph learned from demonstrations")
-def get_graph(name: str, kb: KB) -> dict:
-    return kb.load(name, kind="graph").to_dict()
