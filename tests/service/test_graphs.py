@@ -1,0 +1,98 @@
+"""Task-graph endpoints: demonstrations, the graph, inference, saving; auth and bad input."""
+
+import pytest
+
+from tests.conftest import TOKEN
+from tests.reasoning.test_task_inference import PICK_AND_PLACE, SORTING_SCENE, UNWRAP
+
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
+
+
+@pytest.fixture
+def taught(client):
+    for demo in (PICK_AND_PLACE, UNWRAP):
+        r = client.post("/graphs/sandwich/demonstrations", json={"steps": demo}, headers=AUTH)
+        assert r.status_code == 200, r.text
+    return client
+
+
+def test_demonstrations_build_the_graph(taught):
+    g = taught.get("/graphs/sandwich").json()
+    assert g["name"] == "sandwich" and "Unwrap" in g["nodes"]
+    edge = next(e for e in g["edges"] if e["from"] == "Reach")
+    assert edge["to"] == "Take" and edge["weight"] == 2 and edge["objects"] == ["Food"]
+    assert {"property", "from", "to", "variable"} <= set(edge["properties"][0])
+    assert [x["name"] for x in taught.get("/graphs").json()] == ["sandwich"]
+
+
+def test_infer_shape(taught):
+    r = taught.post("/graphs/sandwich/infer", json={"key": "PutSomethingSomewhere",
+                                                    "stop": "Release", "objects": SORTING_SCENE})
+    body = r.json()
+    assert body["activities"] == ["Reach", "Take", "PutSomethingSomewhere", "Release"]
+    assert body["key_match"]["activity"] == "PutSomethingSomewhere"
+    assert body["key_match"]["similarity"] == 1.0
+    assert body["stop_match"]["activity"] == "Release"
+    assert body["variables"][0]["property"] == "HasDestination"
+    assert body["variables"][0]["candidates"] == ["Box", "Trash", "SqueezeArea"]
+
+
+def test_wipe_request_over_http(taught):
+    body = taught.post("/graphs/sandwich/infer", json={"key": "Wipe", "stop": "Release",
+                                                       "start": "Take"}).json()
+    assert body["key_match"] == {"requested": "Wipe", "activity": "Unwrap", "similarity": 0.4,
+                                 "method": "backtrack", "path": ["Wipe", "Clean",
+                                                                 "RemoveSomething"]}
+
+
+def test_save_inferred_task(taught):
+    body = {"label": "put the orange into the trash",
+            "activities": ["Reach", "Take", "PutSomethingSomewhere", "Release"],
+            "values": [{"activity": "PutSomethingSomewhere", "property": "HasDestination",
+                        "value": "Trash"}]}
+    assert taught.post("/graphs/sandwich/tasks", json=body).status_code == 401
+    r = taught.post("/graphs/sandwich/tasks", json=body, headers=AUTH)
+    assert r.status_code == 201, r.text
+    got = taught.get("/activities/put the orange into the trash").json()
+    assert got["kind"] == "graph" and got["graph"] == "sandwich"
+    rep = taught.get("/repertoire", params={"q": "put orange into trash"}).json()
+    assert rep[0] == {"label": "put the orange into the trash", "kind": "graph", "score": 1.0}
+
+
+@pytest.mark.parametrize("body,status,words", [
+    ({"steps": [{"properties": {}}]}, 422, "steps[0].activity: missing"),
+    ({"steps": [{"activity": "Reach", "properties": 5}]}, 422, "steps[0].properties"),
+    ({"steps": [{"activity": "Box"}]}, 422, "not an activity class"),
+    ({"steps": []}, 422, "non-empty"),
+    ({"nope": 1}, 422, "steps"),
+])
+def test_bad_demonstrations_are_4xx_and_change_nothing(taught, body, status, words):
+    before = taught.get("/graphs/sandwich").json()
+    r = taught.post("/graphs/sandwich/demonstrations", json=body, headers=AUTH)
+    assert r.status_code == status and words in r.json()["detail"]
+    assert taught.get("/graphs/sandwich").json() == before
+
+
+def test_bad_json_body(taught):
+    r = taught.post("/graphs/sandwich/demonstrations", content=b"{not json",
+                    headers={**AUTH, "Content-Type": "application/json"})
+    assert r.status_code == 422 and "JSON" in r.json()["detail"]
+
+
+@pytest.mark.parametrize("name,body,status,words", [
+    ("nothing", {"key": "Take", "stop": "Release"}, 404, "nothing"),
+    ("sandwich", {"key": "Wpie", "stop": "Release"}, 404, "Wpie"),
+    ("sandwich", {"key": "Goto", "stop": "Release"}, 422, "no vertex"),
+    ("sandwich", {"key": "Unwrap", "stop": "Release", "start": "Release"}, 422, "no path"),
+    ("sandwich", {"stop": "Release"}, 422, "key"),
+    ("sandwich", {"key": ["Take"], "stop": "Release"}, 422, "key"),
+])
+def test_bad_inference_requests(taught, name, body, status, words):
+    r = taught.post(f"/graphs/{name}/infer", json=body)
+    assert r.status_code == status and words in r.json()["detail"]
+
+
+def test_demonstrations_need_the_token(taught):
+    r = taught.post("/graphs/other/demonstrations", json={"steps": PICK_AND_PLACE})
+    assert r.status_code == 401
+    assert taught.get("/graphs/other").status_code == 404
