@@ -18,6 +18,7 @@ import hashlib
 import json
 import re
 from collections import defaultdict
+from datetime import datetime, timezone
 from typing import Any, Callable, Iterable
 from urllib.parse import quote
 
@@ -112,6 +113,7 @@ def encode(structure: Structure, class_iri: Callable[[str], str]) -> tuple[str, 
     w = _Writer()
     w.node(root, KIND_CLASS[structure.kind])
     w.add(root, RDFS_LABEL, structure.label)
+    w.add(root, TK.createdAt, datetime.now(timezone.utc).replace(microsecond=0, tzinfo=None))
     if isinstance(structure, InferredTask):
         w.node(root, TK.Task)
         w.add(root, TK.fromGraph, structure.graph)

@@ -32,6 +32,11 @@ _DECLARED = re.compile(r"PREFIX\s+([\w.-]*):", re.IGNORECASE)
 _UPDATE_WORDS = ("INSERT", "DELETE", "LOAD", "CLEAR", "CREATE", "DROP", "COPY", "MOVE", "ADD",
                  "WITH")
 _CACHE_SIZE = 256
+# a trailing "ORDER BY ?a DESC(?b) LIMIT n OFFSET m" made only of plain variables
+_ORDER_TAIL = re.compile(
+    r"ORDER\s+BY\s+((?:(?:ASC|DESC)\s*\(\s*[?$]\w+\s*\)|[?$]\w+)(?:\s+|(?=[A-Za-z]|$)))+"
+    r"((?:\s*(?:LIMIT|OFFSET)\s+\d+)*)\s*$", re.IGNORECASE)
+_ORDER_KEY = re.compile(r"(ASC|DESC)?\s*\(?\s*[?$](\w+)\s*\)?", re.IGNORECASE)
 
 
 def query_form(query: str) -> str:
@@ -66,6 +71,21 @@ def _with_prefixes(query: str) -> str:
     declared = {m.group(1) for m in _DECLARED.finditer(query[:_PROLOGUE.match(query).end()])}
     missing = "".join(f"PREFIX {p}: <{iri}> " for p, iri in PREFIXES.items() if p not in declared)
     return missing + query
+
+
+def _order_key(value: Any) -> tuple:
+    """SPARQL 1.1 ORDER BY ranks: unbound, blank nodes, IRIs, then literals."""
+    if value is None:
+        return (0,)
+    if isinstance(value, IRI):
+        return (1, str(value)) if value.startswith("_:") else (2, str(value))
+    if isinstance(value, bool):
+        return (3, 0, float(value))
+    if isinstance(value, (int, float)):
+        return (3, 0, float(value))
+    if isinstance(value, str):
+        return (3, 1, value)
+    return (3, 2, str(value))
 
 
 def _term(value: Any) -> Any:
@@ -126,7 +146,32 @@ class SparqlEngine:
         return prepared
 
     def _native_select(self, query: str) -> tuple[list[str], list[list]] | None:
-        """Rows from owlready2's engine, or None when it cannot handle this query."""
+        """Rows from owlready2's engine, or None when it cannot handle this query.
+
+        owlready2 orders IRIs by internal id, not as SPARQL 1.1 says (unbound < blank < IRI <
+        literal, IRIs by their text); a trailing ORDER BY over plain variables is therefore
+        applied here, after the native engine has answered the unordered query.
+        """
+        tail = _ORDER_TAIL.search(query)
+        if tail is not None:
+            keys = [(m.group(1) or "ASC").upper() == "DESC" and (m.group(2), True)
+                    or (m.group(2), False) for m in _ORDER_KEY.finditer(tail.group(1))]
+            result = self._native_select_raw(query[:tail.start()])
+            if result is None:
+                return None
+            names, rows = result
+            if all(k in names for k, _ in keys):
+                for key, desc in reversed(keys):
+                    i = names.index(key)
+                    rows.sort(key=lambda r: _order_key(r[i]), reverse=desc)
+                limit = re.search(r"LIMIT\s+(\d+)", tail.group(2), re.IGNORECASE)
+                offset = re.search(r"OFFSET\s+(\d+)", tail.group(2), re.IGNORECASE)
+                start = int(offset.group(1)) if offset else 0
+                stop = start + int(limit.group(1)) if limit else None
+                return names, rows[start:stop]
+        return self._native_select_raw(query)
+
+    def _native_select_raw(self, query: str) -> tuple[list[str], list[list]] | None:
         try:
             prepared = self._prepare(query)
             raw = list(prepared.execute_raw())

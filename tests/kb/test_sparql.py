@@ -102,3 +102,25 @@ def test_prefixes_may_also_be_declared(kb):
     assert kb.sparql(q) is True
     q = "PREFIX t: <http://taskkb.org/ontology#> SELECT ?c WHERE { ?c rdfs:subClassOf t:Clean }"
     assert len(kb.sparql(q)) == 2
+
+
+def test_order_by_follows_sparql_not_internal_ids(kb):
+    """owlready2 orders IRIs by storid; the router re-sorts plain-variable ORDER BY."""
+    rows = kb.sparql("SELECT ?c WHERE { ?c rdfs:subClassOf tk:Behavior } ORDER BY ?c")
+    names = [r[0] for r in rows]
+    assert names == sorted(names) and len(names) > 5
+    rows = kb.sparql("SELECT ?c WHERE { ?c rdfs:subClassOf tk:RemoveSomething } "
+                     "ORDER BY DESC(?c)")
+    assert [r[0][len(TK):] for r in rows] == ["Unwrap", "Clean"]
+    rows = kb.sparql("SELECT ?c ?l WHERE { ?c rdfs:subClassOf tk:Behavior ; rdfs:label ?l } "
+                     "ORDER BY DESC(?l) LIMIT 2 OFFSET 1")
+    labels = [r[1] for r in kb.sparql("SELECT ?c ?l WHERE { ?c rdfs:subClassOf tk:Behavior ; "
+                                      "rdfs:label ?l }")]
+    assert [r[1] for r in rows] == sorted(labels, reverse=True)[1:3]
+
+
+def test_stored_structures_carry_a_timestamp(kb):
+    kb.save(examples.sound_the_alert())
+    (row,) = kb.sparql('SELECT ?d WHERE { ?t rdfs:label "sound the alert" ; tk:createdAt ?d }')
+    import datetime
+    assert isinstance(row[0], datetime.datetime)
