@@ -9,7 +9,7 @@ inverse_kinematics_husky_kuka.py`` does (``model.urdf`` has a static base and ca
 Driving is by wheel velocity (skid steer) in simulated physics, so obstacles stop the base.
 A skid-steered base slips when it turns; :meth:`Robot.drive` uses an effective track width
 three times the wheel separation, so a commanded yaw rate is roughly the one obtained.
-Top speed is 0.6 m/s, close to an indoor service robot's (the paper's transcripts imply about
+Top speed is 0.4 m/s, an indoor service robot's pace (the paper's transcripts imply about
 0.4-0.5 m/s between the lab's locations).
 
 The gripper is a fixed constraint between the arm's last link and the grasped object (made
@@ -22,6 +22,9 @@ hooks the manipulation executors build on.
 from __future__ import annotations
 
 import math
+import os
+import sys
+from contextlib import contextmanager
 
 import pybullet as p
 import pybullet_data
@@ -30,7 +33,7 @@ WHEELS = (2, 3, 4, 5)  # front-left, front-right, rear-left, rear-right
 WHEEL_RADIUS = 0.165
 EFFECTIVE_HALF_TRACK = 0.555 / 2 * 3.0
 WHEEL_FORCE = 100.0
-MAX_SPEED = 0.6  # m/s
+MAX_SPEED = 0.4  # m/s
 MAX_TURN = 1.2  # rad/s
 ARM_MOUNT = (0.0, 0.0, 0.5)  # kuka base in the husky base frame
 ARM_HOME = (0.0, 0.6, 0.0, -1.6, 0.0, 0.9, 0.0)  # folded above the top plate
@@ -40,6 +43,26 @@ GRASP_REACH = 0.15
 RADIUS = 0.55
 
 
+@contextmanager
+def quiet_stdout():
+    """Silence the C-level stdout while loading URDFs (the Husky's links without inertia make
+    pybullet print warnings that would drown transcripts)."""
+    try:
+        sys.stdout.flush()
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+        yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
 class Robot:
     """The Husky+Kuka in one pybullet client; ``body`` is the base, ``arm`` the Kuka."""
 
@@ -47,8 +70,9 @@ class Robot:
         self.client = client
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
         orn = p.getQuaternionFromEuler((0, 0, yaw))
-        self.body = p.loadURDF("husky/husky.urdf", [xy[0], xy[1], 0.15], orn,
-                               physicsClientId=client)
+        with quiet_stdout():
+            self.body = p.loadURDF("husky/husky.urdf", [xy[0], xy[1], 0.15], orn,
+                                   physicsClientId=client)
         mount = p.multiplyTransforms([xy[0], xy[1], 0.15], orn, ARM_MOUNT, [0, 0, 0, 1])
         self.arm = p.loadURDF("kuka_iiwa/model_free_base.urdf", mount[0], mount[1],
                               physicsClientId=client)

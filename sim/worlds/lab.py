@@ -34,3 +34,46 @@ SCENARIO = {
     "people": [],
     "targets": [],
 }
+
+
+def give_the_aibo_tour():
+    """Seed 000 section VII-B: "trained similarly" to the QRIO tour (fig. 11), with Paul."""
+    from kb.structures import Condition, Task, TaskItem
+    return Task("give the AIBO tour", [
+        TaskItem("1", activity="go to", params={"location": "AIBOs"}, on_success="2",
+                 text="come here"),
+        TaskItem("2", activity="say", params={"text": "these are the AIBOs"}, on_success="3"),
+        TaskItem("3", "if", condition=Condition("present", "Paul", text="Paul is there"),
+                 on_success="4", on_failure="5"),
+        TaskItem("4", activity="ask", params={"person": "Paul", "text": "talk about the AIBOs"},
+                 on_success="7"),
+        TaskItem("5", activity="say", params={"text": "unfortunately Paul is not around to "
+                                                      "talk about the AIBOs"}, on_success="6"),
+        TaskItem("6", "fail"),
+        TaskItem("7", activity="say", params={"text": "that concludes the AIBOs tour"}),
+    ], first="1")
+
+
+def give_the_lab_tour():
+    """Seed 000 fig. 13: come here (the door), welcome, talk about the robots, come here (the
+    lab center), thank you for visiting."""
+    from kb.structures import Task, TaskItem
+    return Task("give the lab tour", [
+        TaskItem("1", activity="go to", params={"location": "door"}, on_success="2",
+                 text="come here"),
+        TaskItem("2", activity="say", params={"text": "welcome to the multi-robot lab"},
+                 on_success="3"),
+        TaskItem("3", activity="talk about the robots", on_success="4"),
+        TaskItem("4", activity="go to", params={"location": "lab center"}, on_success="5",
+                 text="come here"),
+        TaskItem("5", activity="say", params={"text": "thank you for visiting"}),
+    ], first="1")
+
+
+def lab_tasks() -> list:
+    """Every structure the lab experiments run, in an order that can be stored one by one:
+    kb/examples.py's seed tasks and the two written out here."""
+    from kb import examples
+    return [examples.sound_the_alert(), examples.drive_around_the_lab(),
+            examples.patrol_the_lab(), examples.give_the_qrio_tour(), give_the_aibo_tour(),
+            examples.talk_about_the_robots(), give_the_lab_tour()]

@@ -1,0 +1,112 @@
+"""Running one activity in one world, headless, in simulated time: what ``POST /run`` does.
+
+:func:`run` resolves the label (primitive behavior or stored activity), loads the scenario
+into a fresh :class:`~sim.world.World`, and ticks the top-level loop of seed 000 fig. 1 at
+10 Hz: sense, let the :class:`~sim.activity.ActivitySelector` run the Current Activity List
+(the activity, then reactive obstacle avoidance at a higher priority), act, step the physics
+0.1 s. It stops when the activity ends or ``max_time`` sim seconds have passed ("timeout").
+The transcript is the activities' events stamped with the sim time (rounded to 0.1 s).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from ontology.errors import ValidationError
+from sim.activity import ActivitySelector
+from sim.behaviors import AvoidObstacles
+from sim.executors import Resolver
+from sim.scenario import Scenario, scenario_from
+from sim.status import Status
+from sim.world import TICK, World
+
+DEFAULT_MAX_TIME = 300.0
+MAX_TIME_CAP = 600.0
+
+
+@dataclass
+class RunResult:
+    """The outcome of a run: ``status`` is ``success``, ``fail`` or ``timeout``."""
+
+    status: str
+    sim_time: float
+    transcript: list[dict]
+    activity: str
+    path: list[tuple[float, float, float]] = field(default_factory=list)
+    scenario: Scenario | None = None
+    wall_time: float = 0.0
+    said: list[tuple[float, str, str | None]] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"activity": self.activity, "status": self.status,
+                "sim_time": round(self.sim_time, 2), "transcript": self.transcript}
+
+    def events(self, name: str) -> list[dict]:
+        return [e for e in self.transcript if e["event"] == name]
+
+
+def check_max_time(value: Any, where: str = "max_time") -> float:
+    if value is None:
+        return DEFAULT_MAX_TIME
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValidationError(f"{where}: expected a number of sim seconds, got "
+                              f"{type(value).__name__}")
+    if not 0 < value <= MAX_TIME_CAP:
+        raise ValidationError(f"{where}: must be more than 0 and at most {MAX_TIME_CAP:g} sim "
+                              f"seconds, got {value}")
+    return float(value)
+
+
+def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = None,
+        params: dict | None = None, seed: int = 0,
+        progress: Callable[[float, float], None] | None = None) -> RunResult:
+    """Run ``activity`` (a label, or a structure at hand) in ``world`` (a built-in world's
+    name, a SCENARIO dict or a :class:`Scenario`) for at most ``max_time`` sim seconds.
+
+    Raises :class:`NotFoundError` for an unknown label and :class:`ValidationError` for a
+    bad world or time limit, before anything runs. ``progress(sim_time, max_time)`` is called
+    about once per simulated second.
+    """
+    limit = check_max_time(max_time)
+    scenario = world if isinstance(world, Scenario) else scenario_from(world)
+    resolver = Resolver(kb)
+    if isinstance(activity, str):
+        top = resolver(activity, params)
+        label = activity
+    else:
+        top = resolver.build(activity, params)
+        label = activity.label
+    wall = time.perf_counter()
+    transcript: list[dict] = []
+    with World(scenario, seed=seed) as w:
+        selector = ActivitySelector()
+        selector.start(top, priority=0)
+        selector.start(AvoidObstacles(), priority=10)
+        status = "timeout"
+        next_progress = 1.0
+        while True:
+            sensors = w.sense()
+            command = selector.tick(sensors)
+            for ev in command.events:
+                transcript.append({"t": round(sensors.t, 1), **ev})
+            w.act(command)
+            ended = [s for a, s in selector.finished if a is top]
+            if ended:
+                status = ended[0].word
+                break
+            if w.t >= limit - 1e-9:
+                top.halt()
+                break
+            w.step(TICK)
+            if progress is not None and w.t >= next_progress:
+                progress(w.t, limit)
+                next_progress += 1.0
+        sim_time = w.t
+        path, said = list(w.path), list(w.said)
+    return RunResult(status, sim_time, transcript, label, path, scenario,
+                     time.perf_counter() - wall, said)
+
+
+__all__ = ["run", "RunResult", "Status", "DEFAULT_MAX_TIME", "MAX_TIME_CAP"]
