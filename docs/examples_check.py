@@ -24,6 +24,7 @@ two engines disagree (``kb.sparql`` answers SELECT with owlready2's native engin
 from __future__ import annotations
 
 import argparse
+import datetime
 import difflib
 import re
 import shutil
@@ -125,6 +126,8 @@ def short(value) -> str:
             if text.startswith(iri):
                 return f"{prefix}:{text[len(iri):]}"
         return text
+    if isinstance(value, datetime.datetime):
+        return "<createdAt timestamp>"  # differs on every run
     return str(value)
 
 
@@ -191,8 +194,10 @@ def shape(kb: KnowledgeBase, label: str) -> str:
     """The stored triples of one structure, as Turtle relative to its root IRI."""
     space = "graph" if kb.exists(label, "graph") else "activity"
     root = f"{KB_NAMESPACE}{space}/{slug(label)}"
+    # tk:createdAt is a timestamp, different on every run: left out of the listing
     g = kb.sparql(f"""CONSTRUCT {{ ?s ?p ?o }} WHERE {{ ?s ?p ?o .
-        FILTER(?s = <{root}> || STRSTARTS(STR(?s), '{root}/')) }}""")
+        FILTER(?s = <{root}> || STRSTARTS(STR(?s), '{root}/'))
+        FILTER(?p != tk:createdAt) }}""")
     return turtle(g, base=root + "/")
 
 
