@@ -1,0 +1,588 @@
+"""The teaching dialog: one session's modes, questions and replies (seed 000 sections V-VII).
+
+A :class:`Session` hears one utterance at a time and answers with the robot's replies; it
+keeps the trainings in progress as a stack (training "on the fly" nests to any depth), the
+question it is waiting on, where the teacher stands and what it said last. It never writes:
+each :class:`Turn` lists the structures to store (``saves``) and the labels to forget
+(``deletes``), and the caller applies them to the KB (``service/`` does), so this module stays
+pure -- it only reads the KB (the repertoire, stored activities to describe).
+
+The state machine (``docs/dialog.md`` draws it):
+
+* **execution mode** (no training open): a known activity is acknowledged ("Ok, I will patrol
+  the lab.") and returned as ``Turn.run``; "When I say T" / "Let me show you what to do when I
+  say T" / "Let's make a to-do list called L" open a training; "Describe T" and "What did you
+  say?" work; anything else: "I did not understand. Could you please repeat that?" (Table II).
+* **training a task** (fig. 4): special command, else flow command (Table I, via
+  :class:`reasoning.task_builder.TaskBuilder`), else activity from the repertoire, else the
+  offer to teach the words as a new task "on the fly". Questions the robot asks -- "Did you
+  want to teach me X?", "When I'm finished with that shall I resume T?", "Is this correct?",
+  "What shall I do if <not condition>?", "How many times shall I attempt each item before
+  giving up?" -- wait for their answer in the same frame.
+* **ending**: "Thank you" stores the task as is; "Is that understood?" reads it back; "Yes"
+  asks every unspecified otherwise case in item order, "No" restarts the training.
+
+Readings chosen where the paper is silent:
+
+* The robot answers every utterance; a plain acknowledgement is the reply "Ok." (section V:
+  "responds with an affirmative 'ok' after every user utterance"; the transcripts omit it).
+  Replies that say more carry their own "Ok" where the transcripts print one.
+* What is being trained is stored after every utterance that changed it (``saves``), so a
+  task is runnable at once even when the teacher never says "Thank you" (the transcripts of
+  figs. 7 and 13 end without it, and fig. 9 runs fig. 7's task). "No" to the readback puts
+  back what the label held before this training (or forgets it).
+* An utterance is all or nothing: when any of its commands is refused ("Otherwise" with no
+  open if, a condition the robot cannot check, "say" with nothing to say) the robot says why
+  and the session is exactly as before.
+* An unrecognised utterance close to a stored activity's label (similarity >= 0.8) first
+  gets "I don't understand. Did you mean L?"; "No" then offers to teach the words.
+* A new task taught on the fly is trained in the mode of the training it interrupts; once
+  it ends, it becomes the interrupted training's next item (or the contingency's activity, or
+  the answer to an otherwise question), and the robot says "Thank you. Let's continue training
+  T." Starting another training by its keyphrase while one is open is refused.
+* A question that is not answered ("Is this correct?" followed by more teaching) is dropped
+  and the utterance is handled as usual; the resume and tries questions insist on an answer.
+* A to-do list ended by "Thank you" attempts each item once (max_num_tries 1).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from kb.structures import Condition, Structure, Task, Todolist, normalize_label
+from ontology.errors import NotFoundError, ValidationError
+from reasoning import describe as desc
+from reasoning.task_builder import FlowError, TaskBuilder, TodolistBuilder
+from reasoning.utterance import (Utterance, classify, ground_label, is_no, is_nothing, is_yes,
+                                 key, nearest_label, parse_number, split_commands, tidy)
+
+#: longest utterance a session accepts (characters)
+MAX_UTTERANCE = 1000
+#: how close an unrecognised utterance must be to a label for "Did you mean ...?"
+DID_YOU_MEAN = 0.8
+
+OK = "Ok."
+BEGIN = "Ok, let's begin."
+TASK_DONE = "Task training is complete. Thank you."
+TODO_DONE = "To-do list training is complete. Thank you."
+TRIES_Q = "How many times shall I attempt each item before giving up?"
+NOT_UNDERSTOOD = "I did not understand. Could you please repeat that?"
+NOT_TRAINING = "We are not training anything right now."
+
+
+@dataclass
+class Turn:
+    """What one utterance produced: the robot's replies and the effects for the caller."""
+
+    replies: list[str]
+    mode: str  # "training" | "execution"
+    training: str | None
+    saves: list[Structure] = field(default_factory=list)
+    deletes: list[str] = field(default_factory=list)
+    #: in execution mode, the activity the teacher asked for: {"activity", "params"}
+    run: dict | None = None
+
+
+class _Refuse(Exception):
+    """An utterance the robot cannot act on: its message is the reply, nothing changes."""
+
+
+@dataclass
+class _Frame:
+    """One training in progress."""
+
+    builder: Any  # TaskBuilder | TodolistBuilder
+    observe: bool = False
+    said: str = ""  # the words the training was named with
+    state: str = "build"  # build | confirm | otherwise | tries | contingency | resume
+    event: Condition | None = None  # "Meanwhile if <event>" waiting for its activity
+    reaction: tuple[str, dict] | None = None  # contingency activity waiting for "resume?"
+    questions: list[str] = field(default_factory=list)  # unspecified if ids still to ask
+    prior: Structure | None = None
+    saved: bool = False
+
+    @property
+    def label(self) -> str:
+        return self.builder.label
+
+    @property
+    def kind(self) -> str:
+        return "todolist" if isinstance(self.builder, TodolistBuilder) else "task"
+
+
+class Session:
+    """One teaching dialog over ``kb`` (read only), with the semantic map ``locations``
+    ({label: [x, y]}) used to ground "come here" and the places of "go to"."""
+
+    def __init__(self, kb, locations: dict | None = None) -> None:
+        self.kb = kb
+        self.locations = dict(locations) if locations else None
+        self.stack: list[_Frame] = []
+        self.offer: dict | None = None  # {"kind": "teach"|"mean", "words", "match"}
+        self.teacher_at: str | None = None
+        self.last_said: list[str] = []
+        self.known: dict[str, tuple[str, str]] = {}  # drafts: normalised label -> (label, kind)
+        self.emitted: dict[str, dict] = {}
+        self._saves: list[Structure] = []
+        self._deletes: list[str] = []
+        self._run: dict | None = None
+
+    # ------------------------------------------------------------------ public
+    @property
+    def mode(self) -> str:
+        return "training" if self.stack else "execution"
+
+    @property
+    def training(self) -> str | None:
+        return self.stack[-1].label if self.stack else None
+
+    def hear(self, text: Any, teacher_at: Any = None) -> Turn:
+        """Handle one utterance; raises :class:`ValidationError` (naming ``text`` or
+        ``teacher_at``) for input that is not an utterance, before changing anything."""
+        if not isinstance(text, str):
+            raise ValidationError(f"text: expected a string, got {type(text).__name__}")
+        if len(text) > MAX_UTTERANCE:
+            raise ValidationError(f"text: longer than {MAX_UTTERANCE} characters "
+                                  f"({len(text)})")
+        where = self._ground_teacher(teacher_at) if teacher_at is not None else None
+        snapshot = self._snapshot()
+        self._saves, self._deletes, self._run = [], [], None
+        if where is not None:
+            self.teacher_at = where
+        try:
+            replies = self._utterance(text)
+        except _Refuse as why:
+            self._restore(snapshot)
+            self._saves, self._deletes, self._run = [], [], None
+            replies = [str(why)]
+        except Exception:
+            self._restore(snapshot)
+            raise
+        if replies and replies != ["\x00repeat"]:
+            self.last_said = list(replies)
+        elif replies == ["\x00repeat"]:
+            replies = list(self.last_said) or ["I have not said anything yet."]
+        self._autosave()
+        return Turn(replies, self.mode, self.training, list(self._saves), list(self._deletes),
+                    self._run)
+
+    # ------------------------------------------------------------------ state
+    _STATE = ("stack", "offer", "teacher_at", "last_said", "known", "emitted")
+
+    def _snapshot(self) -> dict:
+        return copy.deepcopy({k: getattr(self, k) for k in self._STATE})
+
+    def _restore(self, snap: dict) -> None:
+        for k, v in snap.items():
+            setattr(self, k, v)
+
+    def _ground_teacher(self, at: Any) -> str:
+        if isinstance(at, str):
+            if not at.strip():
+                raise ValidationError("teacher_at: must not be empty")
+            label = ground_label(at, self.locations)
+            if label is None:
+                raise ValidationError(f"teacher_at: {at!r} is not a place on the map "
+                                      f"({', '.join(sorted(self.locations, key=str.casefold))})")
+            return label
+        if isinstance(at, (list, tuple)) and len(at) == 2 and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in at):
+            if not self.locations:
+                raise ValidationError("teacher_at: there is no map to ground [x, y] on; "
+                                      "give a place label")
+            return nearest_label(at, self.locations)
+        raise ValidationError("teacher_at: expected a place label or [x, y], got "
+                              f"{at!r:.60}")
+
+    def _autosave(self) -> None:
+        for frame in self.stack:
+            if frame.builder.empty:
+                continue
+            self._emit(frame.builder.build(), frame)
+
+    def _emit(self, structure: Structure, frame: _Frame) -> None:
+        k = normalize_label(structure.label)
+        d = structure.to_dict()
+        if self.emitted.get(k) != d:
+            self._saves.append(structure)
+            self.emitted[k] = d
+        self.known[k] = (structure.label, structure.kind)
+        frame.saved = True
+
+    # ------------------------------------------------------------------ lexicon
+    def _repertoire(self):
+        from reasoning.repertoire import repertoire
+        return repertoire(self.kb)
+
+    def exact(self, text: str):
+        from reasoning.repertoire import Match, normalize
+        hit = self._repertoire().exact(text)
+        if hit is not None:
+            return hit
+        for label, kind in self.known.values():
+            if normalize(label) == normalize(text):
+                return Match(label, kind, 1.0)
+        return None
+
+    def prefix(self, text: str):
+        return self._repertoire().prefix(text)
+
+    def _is_activity(self, words: str) -> bool:
+        return self.exact(words) is not None
+
+    def _close_matches(self, words: str) -> list:
+        return [m for m in self._repertoire().lookup(words, limit=3, min_score=DID_YOU_MEAN)
+                if m.kind != "behavior"]
+
+    # ------------------------------------------------------------------ one utterance
+    def _utterance(self, text: str) -> list[str]:
+        if not tidy(text):
+            raise _Refuse("I did not hear anything.")
+        frame = self.stack[-1] if self.stack else None
+        asking = self.offer is not None or (frame is not None and frame.state != "build")
+        commands = [tidy(text)] if asking else split_commands(text, self._is_activity)
+        replies: list[str] = []
+        for cmd in commands or [tidy(text)]:
+            replies.extend(self._command(cmd))
+        if replies == ["\x00repeat"] * len(replies) and replies:
+            return ["\x00repeat"]
+        replies = [r for r in replies if r != "\x00repeat"]
+        real = [r for r in replies if r != OK]
+        return real or [OK]
+
+    def _command(self, cmd: str) -> list[str]:
+        u = classify(cmd, self, self.locations)
+        if u.kind == "special" and u.command == "repeat":
+            return ["\x00repeat"]
+        if u.kind == "special" and u.command == "describe":
+            return [self._describe(u.label)]
+        if self.offer is not None:
+            answered = self._answer_offer(u)
+            if answered is not None:
+                return answered
+        frame = self.stack[-1] if self.stack else None
+        if frame is not None and frame.state != "build":
+            answered = self._answer_question(frame, u)
+            if answered is not None:
+                return answered
+        if frame is None:
+            return self._execution(u)
+        return self._training(frame, u)
+
+    # ------------------------------------------------------------------ execution mode
+    def _execution(self, u: Utterance) -> list[str]:
+        if u.kind == "special":
+            if u.command in ("teach", "teach_observe", "todolist"):
+                return self._open(u)
+            if u.command == "thanks":
+                return ["You are welcome."]
+            if u.command in ("where", "understood"):
+                return [NOT_TRAINING]
+            if u.command in ("yes", "no"):
+                return ["I have not asked you anything."]
+            if u.command == "come_here":
+                if self.teacher_at is None:
+                    raise _Refuse("I do not know where you are.")
+                self._run = {"activity": "go to", "params": {"location": self.teacher_at}}
+                return [f"Ok, I will go to {desc._place(self.teacher_at)}."]
+        if u.kind == "flow":
+            raise _Refuse(NOT_TRAINING + " Say when I say and a name to teach me a task.")
+        if u.kind == "activity":
+            if u.error:
+                raise _Refuse(f"Sorry, {u.error}.")
+            self._run = {"activity": u.activity, "params": dict(u.params)}
+            return [f"Ok, I will {desc.activity_phrase(u.activity, u.params)}."]
+        if u.kind == "empty":
+            raise _Refuse("I did not hear anything.")
+        close = self._close_matches(u.text)
+        if close:
+            return [f"I did not understand. Did you mean {close[0].label}? "
+                    "Please say it again."]
+        return [NOT_UNDERSTOOD]
+
+    def _open(self, u: Utterance) -> list[str]:
+        if u.error:
+            raise _Refuse(f"Sorry, {u.error}: say what you will call it.")
+        if self.stack:
+            raise _Refuse(f"We are still training {self.stack[-1].label}. Say thank you to "
+                          "finish it first.")
+        kind = "todolist" if u.command == "todolist" else "task"
+        frame = self._new_frame(u.label, kind, observe=u.command == "teach_observe",
+                                said=u.label)
+        self.stack.append(frame)
+        return [BEGIN]
+
+    def _new_frame(self, label: str, kind: str, observe: bool, said: str) -> _Frame:
+        from reasoning.repertoire import normalize
+        if not normalize(label):
+            raise _Refuse(f"Sorry, {label!r} is not a name I can learn.")
+        hit = self._repertoire().exact(label)
+        if hit is not None and hit.kind == "behavior":
+            raise _Refuse(f"{hit.label} is one of my behaviors. Please choose another name.")
+        prior = None
+        if self.kb is not None and self.kb.exists(label):
+            prior = self.kb.load(label)
+            if prior.kind != kind:
+                what = "to-do list" if prior.kind == "todolist" else prior.kind
+                raise _Refuse(f"{prior.label} is already a {what}. Please choose another "
+                              "name.")
+        for frame in self.stack:
+            if normalize_label(frame.label) == normalize_label(label):
+                raise _Refuse(f"We are already training {frame.label}.")
+        builder = TodolistBuilder(label) if kind == "todolist" else TaskBuilder(label)
+        return _Frame(builder, observe=observe, said=said, prior=prior)
+
+    # ------------------------------------------------------------------ training mode
+    def _training(self, frame: _Frame, u: Utterance) -> list[str]:
+        if u.kind == "empty":
+            raise _Refuse("I did not hear anything.")
+        if u.kind == "special":
+            return self._training_special(frame, u)
+        if u.kind == "flow":
+            return self._flow(frame, u)
+        if u.kind == "activity":
+            if u.error:
+                raise _Refuse(f"Sorry, {u.error}.")
+            return self._accept(frame, u.activity, u.params, u.text)
+        return self._unrecognised(u.text)
+
+    def _training_special(self, frame: _Frame, u: Utterance) -> list[str]:
+        c = u.command
+        if c in ("teach", "teach_observe", "todolist"):
+            return self._open(u)
+        if c == "where":
+            return [self._where(frame)]
+        if c == "thanks":
+            return self._finish(frame)
+        if c == "understood":
+            if frame.builder.empty:
+                raise _Refuse(f"You have not taught me anything for {frame.label} yet.")
+            frame.state = "confirm"
+            return [f"Yes. {self._readback(frame)} Is this correct?"]
+        if c in ("yes", "no"):
+            raise _Refuse("I have not asked you anything.")
+        if c == "come_here":
+            if frame.kind == "todolist":
+                raise _Refuse("A to-do list is dictated: tell me the activities to add.")
+            if not frame.observe:
+                raise _Refuse("I am not following you in this training, so I do not know where "
+                              "here is. Say go to and the place.")
+            if self.teacher_at is None:
+                raise _Refuse("I cannot tell where you are standing. Please tell me the place.")
+            return self._accept(frame, "go to", {"location": self.teacher_at}, u.text)
+        raise _Refuse(NOT_UNDERSTOOD)
+
+    def _flow(self, frame: _Frame, u: Utterance) -> list[str]:
+        if frame.kind == "todolist":
+            raise _Refuse("A to-do list has no if, while or otherwise: tell me its items.")
+        if u.error:
+            raise _Refuse(u.error)
+        b: TaskBuilder = frame.builder
+        try:
+            if u.command == "if":
+                b.add_if(u.condition, u.text)
+            elif u.command == "while":
+                b.add_while(u.condition, u.text)
+            elif u.command == "otherwise":
+                b.otherwise()
+            elif u.command == "before":
+                b.before()
+            elif u.command == "after_that":
+                b.after_that()
+            elif u.command == "exit":
+                b.add_exit(u.text)
+            elif u.command == "fail":
+                b.add_fail(u.text)
+            elif u.command == "meanwhile":
+                frame.state, frame.event = "contingency", u.condition
+        except FlowError as exc:
+            raise _Refuse(f"I cannot do that: {exc}.") from None
+        return [OK]
+
+    def _accept(self, frame: _Frame, activity: str, params: dict, text: str) -> list[str]:
+        """An activity said (or just taught on the fly) where ``frame`` stands."""
+        if frame.state == "contingency":
+            frame.reaction, frame.state = (activity, dict(params)), "resume"
+            return [f"Ok. When I'm finished with that shall I resume {frame.label}?"]
+        if frame.state == "otherwise":
+            self._fill(frame, lambda b: b.add_activity(activity, params, text))
+            return self._next_question(frame)
+        frame.builder.add_activity(activity, params, text)
+        return [OK]
+
+    def _unrecognised(self, words: str) -> list[str]:
+        close = self._close_matches(words)
+        if close:
+            self.offer = {"kind": "mean", "words": words, "match": close[0]}
+            return [f"I don't understand. Did you mean {close[0].label}?"]
+        self.offer = {"kind": "teach", "words": words}
+        return [f"I don't understand. Did you want to teach me {words}?"]
+
+    def _where(self, frame: _Frame) -> str:
+        last = frame.builder.last_items(2)
+        if not last:
+            return f"You have not told me anything for {frame.label} yet. What shall I do first?"
+        if frame.kind == "todolist":
+            phrases = [desc.activity_phrase(i.activity, i.params) for i in last]
+        else:
+            phrases = [desc.item_phrase(i) for i in last]
+        return f"You previously said {', '.join(phrases)}. What shall I do next?"
+
+    def _readback(self, frame: _Frame) -> str:
+        s = frame.builder.build()
+        if isinstance(s, Todolist):
+            return desc.describe_todolist(s, with_tries=False)
+        return desc.describe(s)
+
+    def _describe(self, label: str | None) -> str:
+        for frame in self.stack:
+            if normalize_label(frame.label) == normalize_label(label or ""):
+                if frame.builder.empty:
+                    return f"You have not taught me anything for {frame.label} yet."
+                return desc.describe(frame.builder.build())
+        try:
+            return desc.describe_label(self.kb, label)
+        except NotFoundError:
+            close = self._close_matches(label or "")
+            hint = f" Did you mean {close[0].label}?" if close else ""
+            return f"I do not know {label}.{hint}"
+
+    # ------------------------------------------------------------------ questions
+    def _answer_offer(self, u: Utterance) -> list[str] | None:
+        offer, self.offer = self.offer, None
+        if offer["kind"] == "mean":
+            if u.command == "yes":
+                m = offer["match"]
+                frame = self.stack[-1]
+                return self._accept(frame, m.label, {}, m.label)
+            if u.command == "no":
+                self.offer = {"kind": "teach", "words": offer["words"]}
+                return [f"Did you want to teach me {offer['words']}?"]
+            return None
+        if u.command == "yes":
+            parent = self.stack[-1]
+            from reasoning.task_builder import TaskBuilder as _TB  # noqa: F401
+            from reasoning.utterance import task_label
+            label = task_label(offer["words"])
+            child = self._new_frame(label, "task", observe=parent.observe and
+                                    parent.kind == "task", said=offer["words"])
+            self.stack.append(child)
+            return [f"Ok, please begin teaching me {offer['words']}."]
+        if u.command == "no":
+            return ["Ok. Please say it another way."]
+        return None  # something else: the offer is dropped, the utterance handled as usual
+
+    def _answer_question(self, frame: _Frame, u: Utterance) -> list[str] | None:
+        st = frame.state
+        if st == "resume":
+            if u.command in ("yes", "no"):
+                activity, params = frame.reaction
+                frame.builder.add_contingency(frame.event, activity, params,
+                                              resume=u.command == "yes")
+                frame.state, frame.event, frame.reaction = "build", None, None
+                return [OK]
+            raise _Refuse(f"Please answer yes or no: when I'm finished with "
+                          f"{desc.activity_phrase(*frame.reaction)}, shall I resume "
+                          f"{frame.label}?")
+        if st == "tries":
+            n = parse_number(u.text)
+            if n is None:
+                raise _Refuse(f"Please tell me a number. {TRIES_Q}")
+            frame.builder.max_num_tries = n
+            return ["Ok. " + " ".join(self._complete(frame))]
+        if st == "confirm":
+            if u.command == "yes":
+                if frame.kind == "todolist":
+                    frame.state = "tries"
+                    return [TRIES_Q]
+                frame.questions = frame.builder.finish()
+                frame.state = "otherwise"
+                return self._next_question(frame, first=True)
+            if u.command == "no":
+                return self._restart(frame)
+            frame.state = "build"
+            return None
+        if st == "contingency":
+            if u.kind == "activity" and not u.error:
+                return None  # handled by _accept in the contingency state
+            if u.kind in ("unrecognised",):
+                return None
+            if u.kind == "special" and u.command in ("where", "thanks", "understood"):
+                raise _Refuse(f"First tell me what to do when "
+                              f"{desc.condition_phrase(frame.event)}.")
+            if u.kind == "activity":
+                raise _Refuse(f"Sorry, {u.error}.")
+            raise _Refuse(f"Tell me what to do when {desc.condition_phrase(frame.event)}.")
+        if st == "otherwise":
+            if u.kind == "special" and u.command == "thanks":
+                frame.questions = []
+                return self._complete(frame)
+            if is_nothing(u.text) or u.command == "no":
+                frame.questions.pop(0)
+                return self._next_question(frame)
+            if u.kind == "flow" and u.command in ("exit", "fail"):
+                self._fill(frame, (lambda b: b.add_exit(u.text)) if u.command == "exit"
+                           else (lambda b: b.add_fail(u.text)))
+                return self._next_question(frame)
+            if u.kind in ("activity", "unrecognised") and not u.error:
+                return None  # _accept / the teach offer fill it
+            if u.kind == "activity":
+                raise _Refuse(f"Sorry, {u.error}.")
+            raise _Refuse(f"Please tell me one thing to do, or say nothing. "
+                          f"{self._question(frame)}")
+        return None
+
+    def _fill(self, frame: _Frame, make) -> None:
+        if_id = frame.questions.pop(0)
+        frame.builder.fill_otherwise(if_id, make)
+
+    def _question(self, frame: _Frame) -> str:
+        cond = frame.builder.if_item(frame.questions[0]).condition
+        return f"What shall I do if {desc.condition_phrase(cond, negate=True)}?"
+
+    def _next_question(self, frame: _Frame, first: bool = False) -> list[str]:
+        if frame.questions:
+            return [("" if first else "Ok. ") + self._question(frame)]
+        return self._complete(frame)
+
+    def _restart(self, frame: _Frame) -> list[str]:
+        frame.builder.restart()
+        frame.state = "build"
+        k = normalize_label(frame.label)
+        if frame.saved:
+            if frame.prior is not None:
+                self._saves.append(frame.prior)
+                self.emitted[k] = frame.prior.to_dict()
+            else:
+                self._deletes.append(frame.label)
+                self.emitted.pop(k, None)
+                self.known.pop(k, None)
+            frame.saved = False
+        return [f"Ok, let's start again. Please teach me {frame.label} from the beginning."]
+
+    # ------------------------------------------------------------------ ending
+    def _finish(self, frame: _Frame) -> list[str]:
+        """"Thank you": store as is."""
+        if frame.kind == "task":
+            frame.builder.finish()
+        return self._complete(frame)
+
+    def _complete(self, frame: _Frame) -> list[str]:
+        self.stack.pop()
+        if frame.builder.empty:
+            replies = [f"You did not teach me anything, so I have not learned {frame.label}."]
+            if self.stack:
+                replies.append(f"Let's continue training {self.stack[-1].label}.")
+            return replies
+        self._emit(frame.builder.build(), frame)
+        if not self.stack:
+            return [TODO_DONE if frame.kind == "todolist" else TASK_DONE]
+        parent = self.stack[-1]
+        out = [f"Thank you. Let's continue training {parent.label}."]
+        follow = self._accept(parent, frame.label, {}, frame.said)
+        out.extend(r for r in follow if r != OK)
+        return [" ".join(out)]

@@ -1,0 +1,20 @@
+"""``GET /activities/{label}/description``: what "Describe T" says (seed 000 Table II).
+
+The words are built from the stored structure by :func:`reasoning.describe.describe_label`,
+so any stored activity reads back, however it was made; a primitive behavior answers too.
+Unknown label: 404 naming it.
+"""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from reasoning.describe import describe_label
+from service.deps import KB
+
+router = APIRouter(tags=["activities"])
+
+
+@router.get("/activities/{label}/description", summary="A stored activity in plain words")
+def describe_activity(label: str, kb: KB) -> dict:
+    return {"label": label, "text": describe_label(kb, label)}

@@ -1,0 +1,152 @@
+"""The teaching dialog over HTTP: ``POST /dialog`` and ``POST /dialog/{ID}`` (seed 000 V-VII).
+
+``POST /dialog`` ``{}`` -> ``{"session": ID}`` opens a session (optionally ``{"world":
+BUILT_IN_NAME or SCENARIO}`` picks the semantic map that grounds "come here" and "go to";
+default the built-in ``lab``). ``POST /dialog/{ID}`` ``{"text": UTTERANCE, "teacher_at": LABEL
+or [x, y] (optional)}`` -> ``{"replies", "mode", "training"}`` plus ``saved`` (labels stored by
+this utterance), ``forgotten`` and, in execution mode, ``run`` (the activity asked for, to hand
+to ``POST /run``). ``DELETE /dialog/{ID}`` ends a session early.
+
+The dialog itself is :class:`reasoning.dialog.Session`; this module keeps sessions in memory
+(at most :data:`MAX_SESSIONS`, the least recently used one dropped first; a session idle for
+:data:`SESSION_TTL` seconds expires) and applies each turn's saves and deletes to the KB.
+What a session taught is stored as it is taught, so dropping a session loses no task.
+"""
+
+from __future__ import annotations
+
+import secrets
+import threading
+import time
+from collections import OrderedDict
+from typing import Any, Callable
+
+from fastapi import APIRouter, Body, Request, Response
+
+from ontology.errors import NotFoundError, ValidationError
+from reasoning.dialog import MAX_UTTERANCE, Session, Turn
+from service.deps import KB, Writer
+
+router = APIRouter(tags=["dialog"])
+
+MAX_SESSIONS = 256
+SESSION_TTL = 3600.0
+FIELDS = ("text", "teacher_at")
+
+
+def world_locations(world: Any = "lab") -> dict | None:
+    """The semantic map {label: [x, y]} of a built-in world name or SCENARIO object."""
+    from sim.scenario import scenario_from
+    return {k: list(v) for k, v in scenario_from(world).locations.items()} or None
+
+
+def apply_turn(kb, turn: Turn) -> None:
+    """Store what a turn taught and forget what it undid."""
+    for structure in turn.saves:
+        kb.save(structure)
+    for label in turn.deletes:
+        if kb.exists(label):
+            kb.delete(label)
+
+
+class SessionStore:
+    """Dialog sessions by id, with a cap and an idle expiry (``clock`` for tests)."""
+
+    def __init__(self, cap: int = MAX_SESSIONS, ttl: float = SESSION_TTL,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.cap, self.ttl, self.clock = cap, ttl, clock
+        self._sessions: OrderedDict[str, tuple[Session, float]] = OrderedDict()
+        self.lock = threading.Lock()
+
+    def __len__(self) -> int:
+        return len(self._sessions)
+
+    def _expire(self) -> None:
+        now = self.clock()
+        for sid in [s for s, (_, seen) in self._sessions.items() if now - seen > self.ttl]:
+            del self._sessions[sid]
+
+    def open(self, session: Session) -> str:
+        with self.lock:
+            self._expire()
+            while len(self._sessions) >= self.cap:
+                self._sessions.popitem(last=False)
+            sid = secrets.token_urlsafe(12)
+            self._sessions[sid] = (session, self.clock())
+            return sid
+
+    def get(self, sid: str) -> Session:
+        with self.lock:
+            self._expire()
+            if sid not in self._sessions:
+                raise NotFoundError(f"no dialog session {sid!r} (it may have expired); start "
+                                    "one with POST /dialog")
+            session, _ = self._sessions.pop(sid)
+            self._sessions[sid] = (session, self.clock())
+            return session
+
+    def close(self, sid: str) -> None:
+        with self.lock:
+            if self._sessions.pop(sid, None) is None:
+                raise NotFoundError(f"no dialog session {sid!r}")
+
+
+def sessions(request: Request) -> SessionStore:
+    store = getattr(request.app.state, "dialogs", None)
+    if store is None:
+        store = request.app.state.dialogs = SessionStore()
+    return store
+
+
+@router.post("/dialog", dependencies=[Writer], summary="Start a teaching dialog")
+def open_dialog(request: Request, kb: KB, body: Any = Body(default=None,
+                                                           examples=[{}, {"world": "lab"}])
+                ) -> dict:
+    if body is None:
+        body = {}
+    if not isinstance(body, dict):
+        raise ValidationError(f"body: expected an object, got {type(body).__name__}")
+    unknown = [k for k in body if k != "world"]
+    if unknown:
+        raise ValidationError(f"{unknown[0]}: unknown field (fields: world)")
+    locations = world_locations(body.get("world", "lab"))
+    sid = sessions(request).open(Session(kb, locations))
+    return {"session": sid}
+
+
+@router.post("/dialog/{session_id}", dependencies=[Writer],
+             summary="Say one utterance to the robot",
+             description="Answers the robot's replies, whether it is training (and what) or "
+                         "in execution mode. What is taught is stored as it is taught.")
+def hear(session_id: str, request: Request, kb: KB,
+         body: Any = Body(..., examples=[{"text": "When I say sound the alert"},
+                                         {"text": "Come here", "teacher_at": "door"}])) -> dict:
+    session = sessions(request).get(session_id)
+    if not isinstance(body, dict):
+        raise ValidationError(f"body: expected an object with 'text', got "
+                              f"{type(body).__name__}")
+    unknown = [k for k in body if k not in FIELDS]
+    if unknown:
+        raise ValidationError(f"{unknown[0]}: unknown field (fields: {', '.join(FIELDS)})")
+    text = body.get("text")
+    if text is None:
+        raise ValidationError("text: missing")
+    if not isinstance(text, str):
+        raise ValidationError(f"text: expected a string, got {type(text).__name__}")
+    if not text.strip():
+        raise ValidationError("text: must not be empty")
+    if len(text) > MAX_UTTERANCE:
+        raise ValidationError(f"text: longer than {MAX_UTTERANCE} characters ({len(text)})")
+    with sessions(request).lock:
+        turn = session.hear(text, body.get("teacher_at"))
+        apply_turn(kb, turn)
+    return {"replies": turn.replies, "mode": turn.mode, "training": turn.training,
+            "saved": [s.label for s in turn.saves], "forgotten": list(turn.deletes),
+            "run": turn.run}
+
+
+@router.delete("/dialog/{session_id}", status_code=204, dependencies=[Writer],
+               summary="End a teaching dialog")
+def close_dialog(session_id: str, request: Request) -> Response:
+    sessions(request).close(session_id)
+    return Response(status_code=204)
