@@ -49,11 +49,14 @@ def quiet_stdout():
     pybullet print warnings that would drown transcripts)."""
     try:
         sys.stdout.flush()
-        fd = sys.stdout.fileno()
     except (AttributeError, OSError, ValueError):
+        pass
+    fd = 1
+    try:
+        saved = os.dup(fd)
+    except OSError:
         yield
         return
-    saved = os.dup(fd)
     try:
         with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), fd)

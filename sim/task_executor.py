@@ -71,7 +71,8 @@ class TaskActivity(Activity):
         self._items = {it.id: it for it in task.items}
 
     def initialise(self) -> None:
-        self.current: str | None = self.task.first
+        self.current: str | None = self.task.first or (self.task.items[0].id
+                                                       if self.task.items else None)
         self.child: Activity | None = None
         self.child_item: TaskItem | None = None
         self.started = False

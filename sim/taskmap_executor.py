@@ -1,0 +1,314 @@
+"""Executing a task map on the mobile manipulator (seed 001 section IV and V-B).
+
+:class:`TaskMapActivity` is the executor of kind ``taskmap`` (registered with
+:mod:`sim.executors`). On its first tick it reads the zone states the robot perceives
+(``sensors.extra["zones"]``, filled by :mod:`sim.manipulation`), plans the execution map
+(:func:`reasoning.execution_map.plan`), and then runs it step by step under the
+:class:`~reasoning.execution_map.Monitor`: after every Pick or Place it perceives again, and the
+monitor decides whether to go on, ``retry`` the step or ``replan`` the rest.
+
+A Pick drives to the zone (the :class:`~sim.behaviors.Goto` behavior to a staging point in
+front of it, then a short docking leg that stops with the bumper under the zone's edge, facing
+along the zone's +x axis), moves the end effector above the object with inverse kinematics,
+lowers it, closes the gripper, lifts and folds the arm. A Place drives to the target zone the
+same way and lowers the object onto its zone-frame position, correcting for where in the
+gripper the object sits. Before the next drive the robot backs out of the zone. A Pick whose
+object has no later Place in the execution map (an obstruction with nowhere to go, fig. 4)
+ends with the object held; the next Pick first sets it aside on the floor beside the robot,
+outside every zone.
+
+Transcript events: ``task_start`` (``label``, ``kind``), ``plan`` (the execution map with what
+was pruned and added), ``pick`` / ``place`` (``object``, ``zone``) and ``pick_end`` /
+``place_end`` (``object``, ``zone``, ``status``), ``goto`` / ``goto_end`` from the drives,
+``fault`` (an injected fault, :mod:`sim.manipulation`), ``retry``, ``replan``, ``set_aside``,
+``task_end`` (``status``, and ``reason`` on failure: an unreachable final state names the
+object). The activity never blocks: its script is a generator advanced one tick per call.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Generator
+
+from kb.structures import Step, TaskMap
+from ontology.errors import ValidationError
+from reasoning.execution_map import Monitor, final_reached
+from sim import robot as robot_mod
+from sim.activity import Activity, Command, Sensors
+from sim.behaviors import Goto, _wrap
+from sim.executors import register
+from sim.manipulation import ZoneGeometry, shape_of
+from sim.status import Status
+
+STAGING = 1.0  # m in front of the zone's edge where Goto brings the robot
+DOCK = 0.45  # m from the robot's centre to the zone's edge when docked
+BACK_OUT = 0.7  # m the robot reverses out of a zone before driving on
+ABOVE = 0.22  # m above the object's top for the approach of the gripper
+GRIP = 0.03  # m between the end effector and the object's top when grasping
+ARM_TOL = 0.02  # m
+ARM_TICKS = 40  # ticks (4 s) an arm motion may take at most
+REACH = 0.05  # m: the free area of a zone ends this far beyond its centre in x (arm reach)
+
+
+def reachable_area(geo: ZoneGeometry) -> tuple[float, float, float, float]:
+    """The part of a zone's top the arm reaches from the docked pose (zone frame)."""
+    hx, hy = geo.half
+    return (-hx + 0.04, min(hx - 0.04, REACH), -hy + 0.06, hy - 0.06)
+
+
+class TaskMapActivity(Activity):
+    """Run a :class:`~kb.structures.TaskMap` with planning, monitoring and repair."""
+
+    name = "taskmap"
+    resource = "base"
+
+    def __init__(self, task_map: TaskMap, params: dict | None = None) -> None:
+        super().__init__(task_map.label)
+        self.task_map = task_map
+        params = params or {}
+        self.max_retries = int(params.get("max_retries", 2))
+        self.max_replans = int(params.get("max_replans", 3))
+        self.execution: list[Step] = []
+
+    # ------------------------------------------------------------------ lifecycle
+    def initialise(self) -> None:
+        self.script = self._run()
+        self.sensors: Sensors | None = None
+        self.command: Command | None = None
+        self.docked_at: tuple[float, float] | None = None
+        self.monitor: Monitor | None = None
+
+    def update(self, sensors: Sensors, command: Command) -> Status:
+        self.sensors, self.command = sensors, command
+        for fault in sensors.extra.get("faults", []):
+            command.emit("fault", **fault)
+        try:
+            next(self.script)
+        except StopIteration as stop:
+            return stop.value
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if self.command is not None:
+            self.command.drive(0.0, 0.0, self.label)
+
+    # ------------------------------------------------------------------ the script
+    def _run(self) -> Generator[None, None, Status]:
+        cmd = self.command
+        zones = self.sensors.extra.get("zones")
+        cmd.emit("task_start", label=self.label, kind="taskmap")
+        if not zones:
+            cmd.emit("task_end", label=self.label, status="fail",
+                     reason="this world has no zones of interest to perceive")
+            return Status.FAILURE
+        self.geometry: dict[str, ZoneGeometry] = self.sensors.extra["zone_geometry"]
+        self.types: dict[str, str] = self.sensors.extra.get("object_types", {})
+        missing = sorted({s.zone for s in self.task_map.steps} - set(self.geometry))
+        if missing:
+            cmd.emit("task_end", label=self.label, status="fail",
+                     reason=f"the task map works on zone {missing[0]!r}, which this world "
+                            f"does not have (zones: {', '.join(sorted(self.geometry))})")
+            return Status.FAILURE
+        known = set(self.task_map.final) | set(self.task_map.initial) | {
+            s.zone for s in self.task_map.steps}
+        zones = {z: s for z, s in zones.items() if z in known}
+        areas = {z: reachable_area(g) for z, g in self.geometry.items()}
+        try:
+            self.monitor = Monitor(self.task_map, zones, max_retries=self.max_retries,
+                                   max_replans=self.max_replans, extents=areas)
+        except ValidationError as exc:
+            cmd.emit("task_end", label=self.label, status="fail", reason=str(exc))
+            return Status.FAILURE
+        m = self.monitor
+        self.execution = list(m.steps)
+        cmd.emit("plan", steps=[s.to_dict() for s in m.steps], **{
+            k: v for k, v in m.execution.to_dict().items() if k in ("pruned", "added")})
+        seen_events = 0
+        while True:
+            step = m.current
+            if step is None:
+                zones = self._zones(known)
+                if final_reached(self.task_map, zones):
+                    yield from self._back_out()
+                    self.command.emit("task_end", label=self.label, status="success")
+                    return Status.SUCCESS
+                decision = m.report_final(zones, self.sensors.holding)
+                for ev in m.events[seen_events:]:
+                    self.command.emit(**ev)
+                seen_events = len(m.events)
+                if decision in ("fail", "done"):
+                    self.command.emit("task_end", label=self.label, status="fail",
+                                      reason=m.reason or "the final state was not reached")
+                    return Status.FAILURE
+                continue
+            if step.primitive == "pick":
+                yield from self._pick(step)
+            else:
+                yield from self._place(step)
+            decision = m.report(self._zones(known), self.sensors.holding)
+            for ev in m.events[seen_events:]:
+                self.command.emit(**ev)
+            seen_events = len(m.events)
+            if decision == "fail":
+                self.command.emit("task_end", label=self.label, status="fail", reason=m.reason)
+                return Status.FAILURE
+
+    def _zones(self, known: set[str]):
+        zones = self.sensors.extra.get("zones", {})
+        return {z: s for z, s in zones.items() if z in known}
+
+    # ------------------------------------------------------------------ primitives
+    def _pick(self, step: Step):
+        cmd = self.command
+        if self.sensors.holding is not None and self.sensors.holding != step.object:
+            yield from self._set_aside()
+        cmd = self.command
+        cmd.emit("pick", object=step.object, zone=step.zone)
+        geo = self.geometry[step.zone]
+        here = next((o for o in self.sensors.extra["zones"].get(step.zone, _EMPTY).objects
+                     if o.id == step.object), None)
+        if here is None:
+            self.command.emit("pick_end", object=step.object, zone=step.zone, status="fail",
+                              reason=f"{step.object} is not in {step.zone}")
+            return
+        yield from self._approach(geo, here.pos[1])
+        height = shape_of(here.type)[1]
+        above = geo.to_world((here.pos[0], here.pos[1], height + ABOVE))
+        yield from self._arm_to(above)
+        yield from self._arm_to(geo.to_world((here.pos[0], here.pos[1], height + GRIP)))
+        self.command.grasp = step.object
+        yield
+        yield from self._arm_to(above)
+        yield from self._arm_home()
+        ok = self.sensors.holding == step.object
+        self.command.emit("pick_end", object=step.object, zone=step.zone,
+                          status="success" if ok else "fail")
+
+    def _place(self, step: Step):
+        self.command.emit("place", object=step.object, zone=step.zone)
+        if self.sensors.holding != step.object:
+            self.command.emit("place_end", object=step.object, zone=step.zone, status="fail",
+                              reason=f"the gripper does not hold {step.object}")
+            return
+        geo = self.geometry[step.zone]
+        yield from self._approach(geo, step.pos[1], carrying=step.object)
+        if self.sensors.holding != step.object:
+            self.command.emit("place_end", object=step.object, zone=step.zone, status="fail",
+                              reason=f"{step.object} slipped out of the gripper")
+            return
+        height = shape_of(self.types.get(step.object, step.object))[1]
+        obj = self.sensors.objects.get(step.object)
+        ee = self.sensors.end_effector
+        off = (obj[0] - ee[0], obj[1] - ee[1]) if obj and ee else (0.0, 0.0)
+        target = geo.to_world((step.pos[0], step.pos[1], height + GRIP + 0.01))
+        target = (target[0] - off[0], target[1] - off[1], target[2])
+        above = (target[0], target[1], target[2] + ABOVE)
+        yield from self._arm_to(above)
+        yield from self._arm_to(target)
+        self.command.release = True
+        for _ in range(5):
+            yield
+        yield from self._arm_to(above)
+        yield from self._arm_home()
+        placed = next((o for o in self.sensors.extra["zones"].get(step.zone, _EMPTY).objects
+                       if o.id == step.object), None)
+        ok = placed is not None and math.dist(placed.pos[:2], step.pos[:2]) <= 0.03
+        self.command.emit("place_end", object=step.object, zone=step.zone,
+                          status="success" if ok else "fail")
+
+    def _set_aside(self):
+        held = self.sensors.holding
+        yield from self._back_out()
+        x, y, yaw = self.sensors.pose
+        side = (x + 0.55 * math.cos(yaw + math.pi / 2), y + 0.55 * math.sin(yaw + math.pi / 2),
+                0.55)
+        yield from self._arm_to(side)
+        self.command.release = True
+        for _ in range(5):
+            yield
+        yield from self._arm_home()
+        self.command.emit("set_aside", object=held)
+
+    # ------------------------------------------------------------------ motions
+    def _back_out(self):
+        if self.docked_at is None:
+            return
+        start = self.sensors.pose[:2]
+        for _ in range(60):
+            if math.dist(self.sensors.pose[:2], start) >= BACK_OUT:
+                break
+            self.command.drive(-0.4, 0.0, self.label)
+            yield
+        self.command.drive(0.0, 0.0, self.label)
+        self.docked_at = None
+        yield
+
+    def _approach(self, geo: ZoneGeometry, ly: float, carrying: str | None = None):
+        """Drive in front of ``geo`` (zone-frame lateral offset ``ly``) and dock."""
+        hx, hy = geo.half
+        ly = max(-hy + 0.15, min(hy - 0.15, ly))
+        dock = geo.to_world((-(hx + DOCK), ly, 0.0))[:2]
+        if self.docked_at is not None and math.dist(self.docked_at, dock) < 0.05:
+            return
+        yield from self._back_out()
+        staging = geo.to_world((-(hx + STAGING), ly, 0.0))[:2]
+        goto = Goto("go to", {"location": [round(staging[0], 3), round(staging[1], 3)]})
+        while True:
+            if carrying is not None and self.sensors.holding != carrying:
+                self.command.drive(0.0, 0.0, self.label)
+                return
+            status, _ = goto(self.sensors, self.command)
+            if status != Status.RUNNING:
+                break
+            yield
+        # docking leg: head for the dock point, then face the zone
+        for _ in range(200):
+            x, y, yaw = self.sensors.pose
+            d = math.dist((x, y), dock)
+            if d < 0.03:
+                break
+            err = _wrap(math.atan2(dock[1] - y, dock[0] - x) - yaw)
+            if d < 0.15 and abs(err) > math.pi / 2:  # overshot: back up a little
+                self.command.drive(-0.1, 0.0, self.label)
+            elif abs(err) > 0.25:
+                self.command.drive(0.0, max(-1.0, min(1.0, 2.5 * err)), self.label)
+            else:
+                self.command.drive(min(0.4, 0.1 + 0.8 * d), 2.0 * err, self.label)
+            yield
+        for _ in range(60):
+            err = _wrap(geo.yaw - self.sensors.pose[2])
+            if abs(err) < 0.03:
+                break
+            self.command.drive(0.0, max(-0.8, min(0.8, 3.0 * err)), self.label)
+            yield
+        self.command.drive(0.0, 0.0, self.label)
+        self.docked_at = dock
+        yield
+
+    def _arm_to(self, target):
+        for _ in range(ARM_TICKS):
+            self.command.drive(0.0, 0.0, self.label)
+            self.command.arm_target = tuple(target)
+            yield
+            ee = self.sensors.end_effector
+            if ee is not None and math.dist(ee, target) < ARM_TOL:
+                break
+
+    def _arm_home(self):
+        for _ in range(12):
+            self.command.arm_joints = list(robot_mod.ARM_HOME)
+            yield
+
+
+class _Empty:
+    objects: list = []
+
+
+_EMPTY = _Empty()
+
+
+def _factory(structure, params, resolve) -> TaskMapActivity:
+    return TaskMapActivity(structure, params)
+
+
+register("taskmap", _factory)
