@@ -151,3 +151,121 @@ def cooking_graph() -> TaskGraph:
 ALL = {f.__name__: f for f in (sound_the_alert, drive_around_the_lab, patrol_the_lab,
                                give_the_qrio_tour, talk_about_the_robots, set_the_table,
                                deliver_the_box, cooking_graph)}
+
+
+# --------------------------------------------------------------------------- seed 003 demonstrations
+# Observations as POST /graphs/{name}/demonstrations takes them: {"activity", "properties",
+# "objects"}. The paper trains on 9 labelled recordings of sandwich making (3 participants x 3
+# trials, 14 activities) from a public cooking data set we cannot ship; these are synthetic
+# stand-ins built from the same activities and the sub-tasks such a recording holds (placing
+# bread, unwrapping and cutting cheese, spreading butter, ...), with each participant's own order
+# and omissions drawn from a seeded generator, so the learned graph has the paper's ingredients:
+# a pick-and-place core (Reach, Take, PutSomethingSomewhere, Release), branches for unwrapping,
+# cutting, spreading and pouring, and HasDestination as a variable.
+
+SANDWICH_ACTIVITIES = ("Idle", "Reach", "Take", "Release", "PutSomethingSomewhere", "Cut",
+                       "Unwrap", "Spread", "Sprinkle", "Pour", "Open", "Close", "Stir", "Flip")
+
+
+def _obs(activity, objects=(), **props):
+    return {"activity": activity, "properties": dict(props), "objects": list(objects)}
+
+
+def _pick_and_place(obj, dest):
+    return [_obs("Reach", [obj], IsInHand=False, ObjectActedOn=obj),
+            _obs("Take", [obj], IsInHand=True),
+            _obs("PutSomethingSomewhere", [obj], HasDestination=dest),
+            _obs("Release", [obj], IsInHand=False)]
+
+
+def _sandwich_subtasks():
+    return {
+        "bread": lambda: _pick_and_place("Bread", "Plate"),
+        "ham": lambda: _pick_and_place("Ham", "Plate"),
+        "cheese": lambda: [
+            _obs("Reach", ["Cheese"], IsInHand=False, ObjectActedOn="Cheese"),
+            _obs("Take", ["Cheese"], IsInHand=True),
+            _obs("PutSomethingSomewhere", ["Cheese"], HasDestination="CuttingBoard"),
+            _obs("Unwrap", ["Cheese", "Wrap"], IsWrapped=False),
+            _obs("PutSomethingSomewhere", ["Wrap"], HasDestination="Trash"),
+            _obs("Release", ["Wrap"], IsInHand=False)],
+        "cut": lambda: [
+            _obs("Reach", ["Knife"], IsInHand=False, ObjectActedOn="Knife"),
+            _obs("Take", ["Knife"], IsInHand=True),
+            _obs("Cut", ["Cheese"], ObjectActedOn="Cheese"),
+            _obs("PutSomethingSomewhere", ["Knife"], HasDestination="CuttingBoard"),
+            _obs("Release", ["Knife"], IsInHand=False)],
+        "butter": lambda: [
+            _obs("Reach", ["Butter"], IsInHand=False, ObjectActedOn="Butter"),
+            _obs("Open", ["Butter"]),
+            _obs("Reach", ["Knife"], ObjectActedOn="Knife"),
+            _obs("Take", ["Knife"], IsInHand=True),
+            _obs("Spread", ["Butter", "Bread"], ObjectActedOn="Bread"),
+            _obs("Release", ["Knife"], IsInHand=False),
+            _obs("Close", ["Butter"])],
+        "drink": lambda: [
+            _obs("Reach", ["Glass"], IsInHand=False, ObjectActedOn="Glass"),
+            _obs("Take", ["Glass"], IsInHand=True),
+            _obs("Pour", ["Glass"]),
+            _obs("PutSomethingSomewhere", ["Glass"], HasDestination="Table"),
+            _obs("Release", ["Glass"], IsInHand=False)],
+        "season": lambda: [
+            _obs("Reach", ["Spoon"], IsInHand=False, ObjectActedOn="Spoon"),
+            _obs("Take", ["Spoon"], IsInHand=True),
+            _obs("Sprinkle", ["Bread"]),
+            _obs("Stir", ["Cup"]),
+            _obs("Release", ["Spoon"], IsInHand=False)],
+        "flip": lambda: [
+            _obs("Reach", ["Bread"], IsInHand=False, ObjectActedOn="Bread"),
+            _obs("Take", ["Bread"], IsInHand=True),
+            _obs("Flip", ["Bread"]),
+            _obs("PutSomethingSomewhere", ["Bread"], HasDestination="Plate"),
+            _obs("Release", ["Bread"], IsInHand=False)],
+    }
+
+
+def sandwich_demonstrations(seed: int = 3) -> list[list[dict]]:
+    """Nine sandwich-making demonstrations: 3 participants x 3 trials (seed 003 IV-A)."""
+    import random
+    rng = random.Random(seed)
+    parts = _sandwich_subtasks()
+    demos = []
+    for participant in range(3):
+        style = rng.sample(["bread", "cheese", "cut", "butter", "ham", "drink", "season",
+                            "flip"], 8)
+        for _trial in range(3):
+            order = list(style)
+            i, j = rng.sample(range(len(order)), 2)  # trials differ a little
+            order[i], order[j] = order[j], order[i]
+            if rng.random() < 0.5:
+                order.remove(rng.choice(["drink", "season", "flip"]))
+            steps = [_obs("Idle", IsInHand=False)]
+            for name in order:
+                steps += parts[name]()
+            steps.append(_obs("Idle", IsInHand=False))
+            demos.append(steps)
+    return demos
+
+
+def identify_orange(texture: str) -> list[dict]:
+    """Orange sorting task 4/5: squeeze the orange to tell good (rigid) from bad (soft)."""
+    return [_obs("Reach", ["Orange"], IsInHand=False, ObjectActedOn="Orange"),
+            _obs("Take", ["Orange"], IsInHand=True),
+            _obs("PutSomethingSomewhere", ["Orange"], HasDestination="SqueezeArea"),
+            _obs("Squeeze", ["Orange"], HasTexture=texture),
+            _obs("Release", ["Orange"], IsInHand=False)]
+
+
+def clean_the_plate() -> list[dict]:
+    """Seed 003 IV-C: reach the sponge, take it, move it above the plate, wipe the plate, move
+    the sponge back, release it."""
+    return [_obs("Reach", ["Sponge"], IsInHand=False, ObjectActedOn="Sponge"),
+            _obs("Take", ["Sponge"], IsInHand=True),
+            _obs("PutSomethingSomewhere", ["Sponge"], HasDestination="Plate"),
+            _obs("Wipe", ["Sponge", "Plate"], IsClean=True),
+            _obs("PutSomethingSomewhere", ["Sponge"], HasDestination="Sink"),
+            _obs("Release", ["Sponge"], IsInHand=False)]
+
+
+SORTING_SCENE = ["Orange", "Box", "Trash", "SqueezeArea", "Table"]
+CLEANING_SCENE = ["Sponge", "Plate", "Sink", "Table"]
