@@ -243,7 +243,7 @@ def test_lifecycle_hooks_are_called_when_documented():
 
         def update(self, sensors, command):
             calls.append("update")
-            return Status.RUNNING if len(calls) < 3 else Status.SUCCESS
+            return Status.RUNNING if calls.count("update") < 3 else Status.SUCCESS
 
         def terminate(self, new_status):
             calls.append(new_status.value)
