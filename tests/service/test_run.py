@@ -1,0 +1,79 @@
+"""POST /run through the real FastAPI app: the contract shape, the lab tour, bad input."""
+
+from __future__ import annotations
+
+import pytest
+
+from kb import examples
+from sim.worlds.lab import give_the_aibo_tour
+
+QRIO_WORLD = {"world": "lab", "robot": {"at": "door"},
+              "people": [{"name": "Kevin", "at": [10.3, 2.3], "from": 0, "talk": 3}]}
+
+
+@pytest.fixture
+def stored(client):
+    kb = client.app.state.kb
+    for s in (examples.give_the_qrio_tour(), give_the_aibo_tour(), examples.sound_the_alert()):
+        kb.save(s)
+    return client
+
+
+def test_run_a_stored_task_in_a_scenario(stored):
+    r = stored.post("/run", json={"activity": "give the QRIO tour", "world": QRIO_WORLD,
+                                  "max_time": 120})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["status"] == "success" and 20 < body["sim_time"] < 120
+    events = body["transcript"]
+    assert all({"t", "event"} <= set(e) for e in events)
+    assert [e["t"] for e in events] == sorted(e["t"] for e in events)
+    gotos = [e for e in events if e["event"] == "goto"]
+    assert gotos[0]["location"] == "QRIOs"
+    ask = next(e for e in events if e["event"] == "ask")
+    assert ask["person"] == "Kevin" and "talk about the QRIOs" in ask["text"]
+    assert events[-1] == {**events[-1], "event": "task_end", "status": "success"}
+
+
+def test_run_fails_when_the_expert_is_absent_and_does_not_change_the_kb(stored):
+    before = stored.app.state.kb.triple_count()
+    r = stored.post("/run", json={"activity": "give the AIBO tour", "world": "lab",
+                                  "max_time": 120})
+    assert r.status_code == 200 and r.json()["status"] == "fail"
+    says = [e["text"] for e in r.json()["transcript"] if e["event"] == "say"]
+    assert says[-1] == "unfortunately Paul is not around to talk about the AIBOs"
+    assert stored.app.state.kb.triple_count() == before
+
+
+def test_run_a_primitive_behavior_and_time_out(stored):
+    r = stored.post("/run", json={"activity": "say", "params": {"text": "hello"},
+                                  "world": "lab"})
+    assert r.json()["status"] == "success"
+    assert [e["text"] for e in r.json()["transcript"] if e["event"] == "say"] == ["hello"]
+    r = stored.post("/run", json={"activity": "follow", "params": {"person": "Kevin"},
+                                  "world": {"world": "lab", "people": [
+                                      {"name": "Kevin", "at": "lab center"}]},
+                                  "max_time": 5})
+    assert r.json()["status"] == "timeout" and r.json()["sim_time"] == pytest.approx(5, abs=0.2)
+
+
+@pytest.mark.parametrize("body,status,words", [
+    ({"activity": "dance the tango", "world": "lab"}, 404, "dance the tango"),
+    ({"world": "lab"}, 422, "activity: missing"),
+    ({"activity": 7}, 422, "activity"),
+    ({"activity": "say", "world": "moon"}, 422, "world: 'moon'"),
+    ({"activity": "say", "world": {"people": [{"name": "K"}]}}, 422, "world.people[0].at"),
+    ({"activity": "say", "max_time": 10000}, 422, "max_time"),
+    ({"activity": "say", "max_time": -1}, 422, "max_time"),
+    ({"activity": "say", "max_time": "long"}, 422, "max_time"),
+    ({"activity": "say", "speed": 3}, 422, "speed: unknown field"),
+    ([1, 2], 422, "body"),
+])
+def test_bad_run_requests_name_the_field(stored, body, status, words):
+    r = stored.post("/run", json=body)
+    assert r.status_code == status, r.text
+    assert words in r.json()["detail"]
+
+
+def test_run_needs_no_token_but_is_listed_in_openapi(stored):
+    assert "/run" in stored.get("/openapi.json").json()["paths"]
