@@ -1,0 +1,57 @@
+"""Demo scenario: seed 003 -- learn a task graph from sandwich making, reuse it for orange
+sorting and plate cleaning (the Wipe request finds the unwrapping structure)."""
+
+from __future__ import annotations
+
+from kb import KnowledgeBase, examples
+from reasoning import similarity
+from reasoning.task_graph import learn_demonstrations
+from reasoning.task_inference import infer_task
+from reasoning.teaching_effort import PAPER_TIME_REDUCTION, summary, teach_cleaning, teach_sorting
+from service.graph_picture import write_graph_svg
+
+TITLE = "Task graphs: learn from sandwich making, reuse for sorting and cleaning (seed 003)"
+
+
+def run(kb, say, output) -> None:
+    demos = examples.sandwich_demonstrations()
+    graph = learn_demonstrations(kb, "sandwich", demos)
+    say(f"Learned task graph 'sandwich' from {len(demos)} demonstrations: "
+        f"{len(graph.vertices)} activities, {len(graph.transitions)} transitions.")
+    heavy = sorted(graph.transitions, key=lambda t: -t.weight)[:5]
+    say("Heaviest transitions: " + "; ".join(f"{t.source} -> {t.target} ({t.weight})"
+                                             for t in heavy))
+    inf = infer_task(kb, "sandwich", "PutSomethingSomewhere", "Release",
+                     scene=examples.SORTING_SCENE)
+    say(f"Request (PutSomethingSomewhere, Release) -> {' -> '.join(inf.activities)}; "
+        f"fill in {inf.variables[0].property} from {', '.join(inf.variables[0].candidates)}")
+    write_graph_svg(graph, output / "task-graph.svg", inf.activities)
+    s = similarity(kb, "Wipe", "Unwrap")
+    wipe = infer_task(kb, "sandwich", "Wipe", "Release", start="Reach")
+    say(f"Request (Wipe, Release): no cleaning activity in the graph; climbing "
+        f"{' -> '.join(wipe.key_match.path)} finds {wipe.key_match.activity} "
+        f"(similarity {s.value:.2f}) -> {' -> '.join(wipe.activities)}")
+    efforts = {}
+    for inference in (False, True):
+        with KnowledgeBase.open() as scratch:
+            learn_demonstrations(scratch, "sandwich", demos)
+            efforts[inference] = (teach_sorting(scratch, inference=inference),
+                                  teach_cleaning(scratch, inference=inference))
+    # the demo KB keeps the tasks taught with inference
+    sorting = teach_sorting(kb)
+    cleaning = teach_cleaning(kb)
+    for e in sorting + [cleaning]:
+        say(f"- '{e.task}' by {e.method}: {e.steps} steps demonstrated, {e.values} values "
+            f"chosen, {e.requests} requests -> {' -> '.join(e.activities)}")
+    plate = kb.load("clean the plate")
+    say("'clean the plate' (Unwrap replaced by a demonstrated wipe): "
+        + ", ".join(i.activity for i in plate.items))
+    for name, (without, with_) in (("sorting", (efforts[False][0], efforts[True][0])),
+                                   ("cleaning", ([efforts[False][1]], [efforts[True][1]]))):
+        r = summary(without, with_)
+        say(f"Teaching effort, {name}: {r['without']['steps']} demonstrated steps without "
+            f"inference, {r['with']['steps']} with ({r['reduction_steps']:.0%} fewer); all user "
+            f"inputs {r['without']['total']} -> {r['with']['total']} "
+            f"({r['reduction_total']:.0%} fewer). The paper measured time: "
+            f"{PAPER_TIME_REDUCTION[name]:.0%} less.")
+    say(f"Picture of the graph with the inferred pick-and-place path: {output / 'task-graph.svg'}")
