@@ -138,17 +138,25 @@ def _object_order(task_map: TaskMap) -> list[str]:
 
 def free_spot(state: Zones, zone: str, keep_clear: Iterable[tuple[float, float, float]] = (),
               clearance: float = CLEARANCE,
-              extent: tuple[float, float] = DEFAULT_EXTENT) -> tuple[float, float, float] | None:
+              extent: tuple[float, ...] = DEFAULT_EXTENT) -> tuple[float, float, float] | None:
     """The free point of ``zone`` nearest its centre: ``clearance`` from every object there and
-    from every spot in ``keep_clear``; None when the zone is full."""
-    hx, hy = extent
-    nx, ny = int(hx // GRID), int(hy // GRID)
+    from every spot in ``keep_clear``; None when the zone is full.
+
+    ``extent`` is the free area in the zone's frame: half extents ``(hx, hy)`` around the
+    origin, or bounds ``(xmin, xmax, ymin, ymax)`` (e.g. the part the arm reaches).
+    """
+    if len(extent) == 2:
+        xmin, xmax, ymin, ymax = -extent[0], extent[0], -extent[1], extent[1]
+    else:
+        xmin, xmax, ymin, ymax = extent
+    cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
     blockers = [o.pos for o in state.get(zone, ZoneState([])).objects] + list(keep_clear)
     z = 0.0
     if state.get(zone) and state[zone].objects:
         z = min(o.pos[2] for o in state[zone].objects)
-    cells = sorted(((i * GRID) ** 2 + (j * GRID) ** 2, i * GRID, j * GRID)
-                   for i in range(-nx, nx + 1) for j in range(-ny, ny + 1))
+    xs = [xmin + i * GRID for i in range(int((xmax - xmin) / GRID + 1e-9) + 1)]
+    ys = [ymin + j * GRID for j in range(int((ymax - ymin) / GRID + 1e-9) + 1)]
+    cells = sorted(((x - cx) ** 2 + (y - cy) ** 2, x, y) for x in xs for y in ys)
     for _, x, y in cells:
         if all(planar_distance((x, y), b) > clearance for b in blockers):
             return (round(x, 4), round(y, 4), z)
@@ -387,6 +395,24 @@ class Monitor:
         self.index = 0
         self.tries = 0
         self.events.append({"event": "replan", "after": f"{step.primitive} {step.object}",
+                            "steps": [s.to_dict() for s in self.steps]})
+        return "replan" if self.steps else "done"
+
+    def report_final(self, observed: Zones, holding: str | None) -> str:
+        """The map ran out but the final state does not hold (a place drifted, an object was
+        knocked): plan the rest anew, or fail when out of replans."""
+        if self.replans >= self.max_replans:
+            self.reason = (f"the final state was not reached after {self.replans} replans")
+            return "fail"
+        self.replans += 1
+        try:
+            self.steps = list(plan(self.task_map, observed, **self.options).steps)
+        except ValidationError as exc:
+            self.reason = str(exc)
+            return "fail"
+        self.index = 0
+        self.tries = 0
+        self.events.append({"event": "replan", "after": "the final check",
                             "steps": [s.to_dict() for s in self.steps]})
         return "replan" if self.steps else "done"
 

@@ -45,7 +45,7 @@ from kb.structures import ObjectState, ZoneState
 #: the shapes of known object types: (radius, height, mass, rgba)
 SHAPES: dict[str, tuple[float, float, float, tuple]] = {
     "bowl": (0.045, 0.05, 0.20, (0.9, 0.9, 0.85, 1)),
-    "glass": (0.032, 0.10, 0.15, (0.6, 0.8, 0.95, 1)),
+    "glass": (0.032, 0.09, 0.15, (0.6, 0.8, 0.95, 1)),
     "plate": (0.085, 0.02, 0.30, (0.95, 0.95, 0.95, 1)),
     "cup": (0.04, 0.08, 0.15, (0.8, 0.3, 0.2, 1)),
     "mug": (0.04, 0.09, 0.20, (0.2, 0.4, 0.8, 1)),
@@ -64,6 +64,14 @@ CROWDED = 0.10  # m between centres below which a grasp may fail
 NUDGE = 0.05  # m the fingers push an object whose grasp failed
 
 DEFAULT_FAULTS = {"crowded_grasp": 0.0, "slip": 0.0}
+
+#: null-space inverse kinematics for the Kuka iiwa: joint limits and a rest posture reaching
+#: forward and down, so a target on a table top gets one consistent elbow-up solution
+#: (``Robot.arm_ik`` without them drifts into folded solutions far from the target)
+IK_LOWER = [-2.96, -2.09, -2.96, -2.09, -2.96, -2.09, -3.05]
+IK_UPPER = [-v for v in IK_LOWER]
+IK_RANGE = [5.8, 4.0, 5.8, 4.0, 5.8, 4.0, 6.0]
+IK_REST = [0.0, 0.9, 0.0, -1.2, 0.0, 1.0, 0.0]
 
 
 def shape_of(type_: str) -> tuple[float, float, float, tuple]:
@@ -161,8 +169,11 @@ class ZoneLayer:
         radius, height, mass, color = shape_of(obj.type)
         x, y, z = self.geometry[zone].to_world((obj.pos[0], obj.pos[1], 0.0))
         self.types[obj.id] = obj.type
-        return self.world.add_object(obj.id, (x, y, z + height / 2 + 0.002), shape="cylinder",
+        body = self.world.add_object(obj.id, (x, y, z + height / 2 + 0.002), shape="cylinder",
                                      size=(radius, height), color=color, mass=mass)
+        p.changeDynamics(body, -1, lateralFriction=0.9, rollingFriction=0.002,
+                         spinningFriction=0.002, physicsClientId=self.client)
+        return body
 
     def body(self, oid: str) -> int:
         return self.world.objects[oid]
@@ -215,8 +226,22 @@ class ZoneLayer:
         sensors.extra["faults"], self.injected = self.injected, []
         return sensors
 
+    def reach_ik(self, target) -> list[float]:
+        """Joint positions putting the gripper at ``target`` (world), pointing down."""
+        robot = self.world.robot
+        down = p.getQuaternionFromEuler((0, -math.pi, 0))
+        sol = p.calculateInverseKinematics(
+            robot.arm, 6, target, down, lowerLimits=IK_LOWER, upperLimits=IK_UPPER,
+            jointRanges=IK_RANGE, restPoses=IK_REST, maxNumIterations=200,
+            residualThreshold=1e-4, physicsClientId=self.client)
+        return list(sol[:len(robot.arm_joints)])
+
     def act(self, command) -> None:
         robot = self.world.robot
+        reach = command.extra.pop("reach", None)
+        if reach is not None:  # the manipulation executor's arm target (null-space IK)
+            command.arm_target = None
+            command.arm_joints = self.reach_ik(reach)
         if command.grasp is not None and robot.held is None and command.grasp in self.types:
             self._carry_from = self.zone_of(command.grasp)
             if self._crowded_grasp_fails(command.grasp):

@@ -44,9 +44,10 @@ STAGING = 1.0  # m in front of the zone's edge where Goto brings the robot
 DOCK = 0.45  # m from the robot's centre to the zone's edge when docked
 BACK_OUT = 0.7  # m the robot reverses out of a zone before driving on
 ABOVE = 0.22  # m above the object's top for the approach of the gripper
-GRIP = 0.03  # m between the end effector and the object's top when grasping
+GRIP = 0.06  # m between the end effector and the object's top when grasping (clears a taller neighbour)
 ARM_TOL = 0.02  # m
-ARM_TICKS = 40  # ticks (4 s) an arm motion may take at most
+ARM_TICKS = 20  # ticks (2 s) an arm motion may take to settle at its target
+ARM_SPEED = 0.3  # m/s of the gripper along a straight line
 REACH = 0.05  # m: the free area of a zone ends this far beyond its centre in x (arm reach)
 
 
@@ -286,13 +287,22 @@ class TaskMapActivity(Activity):
         yield
 
     def _arm_to(self, target):
-        for _ in range(ARM_TICKS):
+        """Move the gripper to ``target`` (world) along a straight line at ``ARM_SPEED``, so
+        the arm neither overshoots into the zone's top nor sweeps through neighbours."""
+        start = self.sensors.end_effector or target
+        n = max(1, math.ceil(math.dist(start, target) / (ARM_SPEED * 0.1)))
+        for i in range(1, n + 1):
+            f = i / n
             self.command.drive(0.0, 0.0, self.label)
-            self.command.arm_target = tuple(target)
+            self.command.extra["reach"] = tuple(a + (b - a) * f for a, b in zip(start, target))
             yield
+        for _ in range(ARM_TICKS):
             ee = self.sensors.end_effector
             if ee is not None and math.dist(ee, target) < ARM_TOL:
                 break
+            self.command.drive(0.0, 0.0, self.label)
+            self.command.extra["reach"] = tuple(target)
+            yield
 
     def _arm_home(self):
         for _ in range(12):

@@ -96,6 +96,9 @@ class World:
         self.said: list[tuple[float, str, str | None]] = []
         self.path: list[tuple[float, float, float]] = []
         self._update_people()
+        if scenario.zones:  # zones of interest (seed 001): furniture, objects, zone perception
+            from sim.manipulation import furnish
+            furnish(self)
 
     # ------------------------------------------------------------------ building
     def _wall(self, a, b) -> int:
