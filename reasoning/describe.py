@@ -95,7 +95,10 @@ def item_phrase(item: TaskItem) -> str:
 
 def _sentence(s: str) -> str:
     s = s.strip()
-    return (s[:1].upper() + s[1:]).rstrip(".") + "." if s else s
+    if not s:
+        return s
+    s = s[:1].upper() + s[1:]
+    return s if s.endswith((".", "?", "!")) else s + "."
 
 
 _END = "\x00end"
@@ -148,7 +151,7 @@ class _Reader:
                 nxt = it.on_success
                 if it.on_failure:
                     fail = self.clauses(it.on_failure, self.join.get(node, stop))
-                    phrase += ", and if that fails, " + ", then ".join(fail or ["nothing"])
+                    phrase += ", and if that fails, " + _then(fail or ["nothing"])
                     nxt = self.join.get(node) if self.join.get(node) != stop else None
                 out.append(prefix + phrase)
                 node = nxt
@@ -161,9 +164,9 @@ class _Reader:
                 true = self.clauses(it.on_success, end)
                 false = self.clauses(it.on_failure, end) if it.on_failure != end else []
                 phrase = prefix + item_phrase(it) + extra + ", " + \
-                    ", then ".join(true or ["do nothing"])
+                    _then(true or ["do nothing"])
                 if false:
-                    phrase += ". Otherwise, " + ", then ".join(false)
+                    phrase += ". Otherwise, " + _then(false)
                 out.append(phrase)
                 if join is None or join == stop:
                     break
@@ -175,7 +178,7 @@ class _Reader:
             elif it.kind == "while":
                 body = self.clauses(it.on_success, node)
                 out.append(prefix + item_phrase(it) + extra + ", " +
-                           ", then ".join(body or ["wait"]))
+                           _then(body or ["wait"]))
                 node, after_loop = it.on_failure, True
             else:
                 break
@@ -202,8 +205,21 @@ def task_sentences(task: Task) -> list[str]:
     for c in task.contingencies:
         phrase = (f"meanwhile, if {condition_phrase(c.event)}, "
                   f"{activity_phrase(c.activity, c.params)}, then "
-                  f"{'resume ' + task.label if c.resume else 'stop ' + task.label}")
+                  f"{'resume ' if c.resume else 'do not resume '}{task.label}")
         out.append(_sentence(phrase))
+    return out
+
+
+def _then(clauses: list[str]) -> str:
+    """Clauses of one branch or loop body: "a, then b, after that, c"."""
+    out = ""
+    for n, c in enumerate(clauses):
+        if n == 0:
+            out = c
+        elif c.startswith("after that, "):
+            out += ", " + c
+        else:
+            out += ", then " + c
     return out
 
 

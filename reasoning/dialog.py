@@ -259,6 +259,8 @@ class Session:
         if u.kind == "special" and u.command == "repeat":
             return ["\x00repeat"]
         if u.kind == "special" and u.command == "describe":
+            if u.error or not u.label:
+                raise _Refuse("What shall I describe? Say describe and a name.")
             return [self._describe(u.label)]
         if self.offer is not None:
             answered = self._answer_offer(u)
