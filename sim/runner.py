@@ -19,7 +19,6 @@ from sim.activity import ActivitySelector
 from sim.behaviors import AvoidObstacles
 from sim.executors import Resolver
 from sim.scenario import Scenario, scenario_from
-from sim.status import Status
 from sim.world import TICK, World
 
 DEFAULT_MAX_TIME = 300.0
@@ -38,6 +37,7 @@ class RunResult:
     scenario: Scenario | None = None
     wall_time: float = 0.0
     said: list[tuple[float, str, str | None]] = field(default_factory=list)
+    snapshot: Any = None  # an (h, w, 3) render of the final scene when asked for
 
     def to_dict(self) -> dict:
         return {"activity": self.activity, "status": self.status,
@@ -61,13 +61,14 @@ def check_max_time(value: Any, where: str = "max_time") -> float:
 
 def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = None,
         params: dict | None = None, seed: int = 0,
-        progress: Callable[[float, float], None] | None = None) -> RunResult:
+        progress: Callable[[float, float], None] | None = None,
+        snapshot: bool = False) -> RunResult:
     """Run ``activity`` (a label, or a structure at hand) in ``world`` (a built-in world's
     name, a SCENARIO dict or a :class:`Scenario`) for at most ``max_time`` sim seconds.
 
     Raises :class:`NotFoundError` for an unknown label and :class:`ValidationError` for a
     bad world or time limit, before anything runs. ``progress(sim_time, max_time)`` is called
-    about once per simulated second.
+    about once per simulated second. ``snapshot`` renders the final scene (TinyRenderer).
     """
     limit = check_max_time(max_time)
     scenario = world if isinstance(world, Scenario) else scenario_from(world)
@@ -105,8 +106,11 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
                 next_progress += 1.0
         sim_time = w.t
         path, said = list(w.path), list(w.said)
+        image = None
+        if snapshot:
+            from sim.picture import scene_image
+            image = scene_image(w)
     return RunResult(status, sim_time, transcript, label, path, scenario,
-                     time.perf_counter() - wall, said)
+                     time.perf_counter() - wall, said, image)
 
 
-__all__ = ["run", "RunResult", "Status", "DEFAULT_MAX_TIME", "MAX_TIME_CAP"]

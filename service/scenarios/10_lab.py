@@ -1,0 +1,118 @@
+"""Demo scenario: seed 000 -- teach the lab tasks by dialog, then run Patrol the lab (fig. 9)
+and Give the lab tour (fig. 15) on the simulated Husky+Kuka in the built-in lab, headless.
+
+The training transcripts of figs. 6, 7, 11, 12 and 13 are spoken to a dialog session
+(``reasoning.dialog``) with the teacher's position for "come here"; what the session saves
+goes to the KB. Should the dialog not be able to teach them, the hand-written structures of
+``kb/examples.py`` / ``sim/worlds/lab.py`` are stored instead, and the report says so. People
+are scheduled as in the paper (the same schedules as ``tests/sim/test_lab.py``). Pictures of
+both runs' paths and the final scene go into ``output``.
+"""
+
+from __future__ import annotations
+
+from sim.picture import path_picture, write_png
+from sim import runner
+from sim.worlds import lab
+
+TITLE = "Teaching by dialog and running on the robot: the lab tasks (seed 000)"
+
+PATROL_PEOPLE = [
+    {"name": "Kevin", "at": [8.3, 10.2], "from": 108, "until": 116},
+    {"name": "Paul", "at": [0.8, 6.0], "from": 130, "until": 137},
+    {"name": "Kevin", "at": [10.3, 2.3], "from": 150},
+    {"name": "Manuela", "at": "office", "from": 0},
+]
+TOUR_PEOPLE = [
+    {"name": "Paul", "at": [5.8, 10.3], "from": 0, "until": 90, "talk": 8},
+    {"name": "Kevin", "at": [10.3, 2.3], "from": 50, "talk": 8},
+]
+
+#: (utterance, where the teacher stands) -- figs. 6, 7, 11, 12, 13
+TRAINING = [
+    ("When I say sound the alert", None), ("If you see Kevin", None), ("say hi Kevin", None),
+    ("Otherwise", None), ("say intruder alert", None), ("Thank you", None),
+    ("Let me show you what to do when I say patrol the lab", None),
+    ("While Kevin is not here", None), ("Drive around the lab", None), ("Yes", None),
+    ("Come here", "door"), ("Come here", "QRIOs"), ("Come here", "AIBOs"),
+    ("Is that understood?", None), ("Yes", None), ("Where was I?", None),
+    ("Meanwhile if you see someone", None), ("sound the alert", None), ("Yes", None),
+    ("Thank you", None),
+] + [
+    line for robots, expert in (("QRIO", "Kevin"), ("AIBO", "Paul")) for line in (
+        (f"Let me show you what to do when I say give the {robots} tour", None),
+        ("Come here", f"{robots}s"), (f"Say these are the {robots}s", None),
+        (f"If {expert} is there", None), (f"ask {expert} to talk about the {robots}s", None),
+        ("Otherwise", None),
+        (f"say unfortunately {expert} is not around to talk about the {robots}s", None),
+        ("The task has failed", None), ("before", None),
+        (f"say that concludes the {robots}s tour", None), ("Thank you", None))
+] + [
+    ("Let's make a to-do list called talk about the robots", None),
+    ("Give the QRIO tour", None), ("Give the AIBO tour", None), ("Is that understood?", None),
+    ("Yes", None), ("Two", None),
+    ("Let me show you what to do when I say give the lab tour", None),
+    ("Come here", "door"), ("Say welcome to the multi-robot lab", None),
+    ("Talk about the robots", None), ("Come here", "lab center"),
+    ("Say thank you for visiting", None), ("Thank you", None),
+]
+
+
+def teach(kb, say) -> str:
+    """Teach the lab tasks by dialog; return how they were stored."""
+    try:
+        from reasoning.dialog import Session
+        session = Session(kb, locations=lab.SCENARIO["locations"])
+        for text, at in TRAINING:
+            turn = session.hear(text, teacher_at=at)
+            for s in turn.saves:
+                kb.save(s)
+            for label in turn.deletes:
+                if kb.exists(label):
+                    kb.delete(label)
+        wanted = [s.label for s in lab.lab_tasks()]
+        missing = [w for w in wanted if not kb.exists(w)]
+        if missing:
+            raise RuntimeError(f"the dialog did not store {', '.join(missing)}")
+        say(f"Taught by dialog ({len(TRAINING)} utterances): {', '.join(wanted)}.")
+        return "dialog"
+    except Exception as exc:  # the dialog is another capability: fall back, and say so
+        for s in lab.lab_tasks():
+            kb.save(s)
+        say(f"The dialog could not teach the lab tasks ({exc}); stored the hand-written "
+            "seed structures instead.")
+        return "examples"
+
+
+def _print(say, result) -> None:
+    say("```")
+    for e in result.transcript:
+        ev = e["event"]
+        if ev == "goto":
+            say(f"{e['t']:6.1f}  Goto {e['location']}")
+        elif ev in ("say", "ask"):
+            say(f"{e['t']:6.1f}  <{e['text']}>")
+        elif ev == "interrupt":
+            say(f"{e['t']:6.1f}  interrupt: {e['condition']} -> {e['activity']}")
+        elif ev in ("resume", "retry"):
+            say(f"{e['t']:6.1f}  {ev} {e.get('label')}"
+                + (f": {e['activity']} (attempt {e['attempt']})" if ev == "retry" else ""))
+        elif ev == "task_end" and e["label"] == result.activity:
+            say(f"{e['t']:6.1f}  {e['label']}: {e['status']}")
+    say("```")
+
+
+def run(kb, say, output) -> None:
+    teach(kb, say)
+    for label, people, robot, name in (
+            ("patrol the lab", PATROL_PEOPLE, "lab center", "patrol"),
+            ("give the lab tour", TOUR_PEOPLE, "door", "tour")):
+        result = runner.run(kb, label, {"world": "lab", "robot": {"at": robot}, "people": people},
+                     max_time=300, snapshot=True)
+        rtf = result.sim_time / result.wall_time if result.wall_time else 0.0
+        say(f"### {label}: {result.status} after {result.sim_time:.1f} sim s "
+            f"({rtf:.0f}x real time)")
+        _print(say, result)
+        picture = path_picture(result, output / f"lab-{name}-path.png")
+        scene = write_png(output / f"lab-{name}-scene.png", result.snapshot)
+        say(f"Path: {picture.name}; final scene: {scene.name}")
