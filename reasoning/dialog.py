@@ -169,6 +169,11 @@ class Session:
         return Turn(replies, self.mode, self.training, list(self._saves), list(self._deletes),
                     self._run)
 
+    def move_teacher(self, teacher_at: Any) -> str:
+        """The teacher now stands at ``teacher_at`` (a label or [x, y]); the grounded label."""
+        self.teacher_at = self._ground_teacher(teacher_at)
+        return self.teacher_at
+
     # ------------------------------------------------------------------ state
     _STATE = ("stack", "offer", "teacher_at", "last_said", "known", "emitted")
 

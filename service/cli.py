@@ -155,9 +155,55 @@ def _print_rows(names: list[str], rows: list[list], fmt: str) -> None:
 @app.command()
 @one_line_errors
 def teach(kb: Optional[Path] = KbOption):
-    """An interactive teaching dialog in the terminal."""
-    _fail("the teaching dialog is not built yet (issue: teach by dialog, seed 000); "
-          "nothing was changed")
+    """An interactive teaching dialog in the terminal (seed 000): one utterance a line.
+
+    A line "@PLACE" or "@X Y" says where you (the teacher) stand now, for "come here"; it
+    may also end an utterance ("Come here @door"). "bye" or end of input ends the dialog.
+    What you teach is stored in the KB as you teach it.
+    """
+    from reasoning.dialog import Session
+    from service.routes.dialog import apply_turn, world_locations
+
+    def where(words: str):
+        parts = words.replace(",", " ").split()
+        try:
+            return [float(parts[0]), float(parts[1])] if len(parts) == 2 else words.strip()
+        except ValueError:
+            return words.strip()
+
+    with _open(kb) as store:
+        session = Session(store, world_locations("lab"))
+        interactive = sys.stdin.isatty()
+        typer.echo("Teach me. Say 'When I say T', 'Let me show you what to do when I say T' or "
+                   "\"Let's make a to-do list called L\"; '@door' or '@x y' says where you stand; "
+                   "'bye' ends.")
+        while True:
+            if interactive:
+                typer.echo(f"[{session.training or 'execution'}] you: ", nl=False)
+            line = sys.stdin.readline()
+            if not line:
+                break
+            text = line.strip()
+            if text.casefold().strip(" .!") in ("bye", "goodbye", "quit", "exit"):
+                break
+            at = None
+            if "@" in text:
+                text, _, place = text.partition("@")
+                at = where(place)
+                text = text.strip()
+            try:
+                if not text:
+                    if at is not None:
+                        typer.echo(f"(you are at {session.move_teacher(at)})")
+                    continue
+                turn = session.hear(text, at)
+            except TaskKBError as exc:
+                typer.echo(f"robot: Sorry, {exc}")
+                continue
+            apply_turn(store, turn)
+            for reply in turn.replies:
+                typer.echo(f"robot: {reply}")
+    typer.echo("robot: Goodbye.")
 
 
 @app.command("export")
