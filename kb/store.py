@@ -153,6 +153,16 @@ class KnowledgeBase:
             world = owlready2.World(filename=str(path), exclusive=False)
         except sqlite3.DatabaseError as exc:
             raise KBFileError(f"{path}: cannot open ({exc})") from None
+        # WAL with synchronous=NORMAL: a commit survives a crash of the process (kill -9) and
+        # costs ~1.5 ms instead of ~20 ms of fsync; a power cut may lose the last commits but
+        # never tears one (docs/decisions.md)
+        try:
+            world.graph.db.commit()
+            world.graph.db.execute("PRAGMA journal_mode=WAL")
+            world.graph.db.execute("PRAGMA synchronous=NORMAL")
+        except sqlite3.DatabaseError as exc:
+            world.close()
+            raise KBFileError(f"{path}: cannot open ({exc})") from None
         kb = cls(world, path, tmpdir)
         try:
             with kb._write():

@@ -9,8 +9,8 @@ Matching is tolerant of case, articles and small wording differences:
 
 * labels and queries are normalised (case-folded, punctuation and the articles a/an/the dropped,
   whitespace collapsed); equal normal forms score 1.0;
-* otherwise candidates that share a word or a character trigram with the query are scored by
-  ``difflib.SequenceMatcher`` on the normal forms, and those scoring at least ``min_score``
+* otherwise candidates that share the query's rarest words and character trigrams are scored
+  by ``difflib.SequenceMatcher`` on the normal forms, and those scoring at least ``min_score``
   (0.6) come back best first -- the "did you mean" list.
 
 An inverted index over words and trigrams keeps a lookup sub-millisecond with 100,000 stored
@@ -73,7 +73,6 @@ class Repertoire:
                 self._by_word[w].add(key)
             for g in _trigrams(key):
                 self._by_gram[g].add(key)
-        self._gram_cutoff = max(50, len(self.entries) // 20)
 
     def __len__(self) -> int:
         return len(self.entries)
@@ -83,34 +82,45 @@ class Repertoire:
         return Match(hit[0], hit[1], 1.0) if hit else None
 
     def lookup(self, text: str, limit: int = 5, min_score: float = 0.6) -> list[Match]:
-        """The best matches for ``text``, best first; an exact match comes alone first."""
+        """The best matches for ``text``, best first.
+
+        An exact (normalised) match is the whole answer; otherwise the near misses scoring at
+        least ``min_score`` -- the "did you mean" list.
+        """
         key = normalize(text)
         if not key:
             return []
-        out: list[Match] = []
         if key in self.entries:
             label, kind = self.entries[key]
-            out.append(Match(label, kind, 1.0))
+            return [Match(label, kind, 1.0)]
+        out: list[Match] = []
         for cand in self._candidates(key):
-            if cand == key:
+            sm = difflib.SequenceMatcher(None, key, cand)
+            if sm.real_quick_ratio() < min_score or sm.quick_ratio() < min_score:
                 continue
-            score = difflib.SequenceMatcher(None, key, cand).ratio()
+            score = sm.ratio()
             if score >= min_score:
                 label, kind = self.entries[cand]
                 out.append(Match(label, kind, score))
         out.sort(key=lambda m: (-m.score, normalize(m.label)))
         return out[:limit]
 
-    def _candidates(self, key: str, cap: int = 200) -> list[str]:
+    def _candidates(self, key: str, cap: int = 60, budget: int = 20000) -> list[str]:
+        """Entries sharing the query's rarest words and trigrams, most shared first.
+
+        Postings are visited rarest first until ``budget`` entries have been counted, so a
+        lookup costs the same however many activities share a common word.
+        """
+        postings = [self._by_word.get(w, ()) for w in set(key.split())]
+        postings += [self._by_gram.get(g, ()) for g in _trigrams(key)]
+        postings = sorted((p for p in postings if p), key=len)
         votes: Counter = Counter()
-        for w in key.split():
-            posting = self._by_word.get(w, ())
-            if len(posting) <= self._gram_cutoff:
-                votes.update(posting)
-        for g in _trigrams(key):
-            posting = self._by_gram.get(g, ())
-            if len(posting) <= self._gram_cutoff:
-                votes.update(posting)
+        seen = 0
+        for posting in postings:
+            if seen and seen + len(posting) > budget:
+                break
+            votes.update(posting)
+            seen += len(posting)
         return [k for k, _ in votes.most_common(cap)]
 
     def prefix(self, text: str) -> tuple[Match, str] | None:

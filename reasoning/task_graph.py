@@ -240,7 +240,8 @@ def learn_demonstrations(kb, name: str, demonstrations: list[Any]) -> TaskGraph:
 
     Every demonstration is validated before anything is learned, so a rejected request leaves
     the stored graph as it was. The learner is kept between calls (keyed by the KB's data
-    version), so a stream of demonstrations never re-reads the graph.
+    version), so a stream of demonstrations never re-reads the graph; the graph returned is the
+    learner's own -- read it, do not change it (``TaskGraph.from_dict(g.to_dict())`` copies).
     """
     from reasoning.taxonomy import taxonomy
     if not isinstance(demonstrations, list) or not demonstrations:
@@ -260,16 +261,17 @@ def learn_demonstrations(kb, name: str, demonstrations: list[Any]) -> TaskGraph:
             graph = kb.load(name, kind="graph") if kb.exists(name, kind="graph") \
                 else TaskGraph(name)
             learner = TaskGraphLearner(graph, tax)
-        # learn into a copy first: if storing fails, the cached learner stays as stored
-        trial = TaskGraphLearner.__new__(TaskGraphLearner)
-        trial.__dict__.update({k: copy.deepcopy(v) if k != "tax" else v
-                               for k, v in learner.__dict__.items()})
         touched_v: set[str] = set()
         touched_t: set[int] = set()
-        for steps in parsed:
-            v, t = trial.learn(steps)
-            touched_v |= v
-            touched_t |= t
-        kb.update_graph(trial.graph, touched_v, touched_t)
-        cache[name] = ((kb.data_version, kb.tbox_version), trial)
-        return copy.deepcopy(trial.graph)
+        try:
+            for steps in parsed:
+                v, t = learner.learn(steps)
+                touched_v |= v
+                touched_t |= t
+            kb.update_graph(learner.graph, touched_v, touched_t)
+        except BaseException:
+            # the store rolled back; the learner is ahead of it, so forget it
+            cache.pop(name, None)
+            raise
+        cache[name] = ((kb.data_version, kb.tbox_version), learner)
+        return learner.graph

@@ -79,3 +79,17 @@ def test_structures_lists_every_kind(kb):
     assert kinds["deliver the box"] == "network"
     assert kinds["cooking"] == "graph"
     assert [a.label for a in kb.structures("todolist")] == ["talk about the robots"]
+
+
+def test_acknowledged_write_survives_kill_9(kb_path):
+    """A structure whose save returned is there after the process is killed outright."""
+    code = ("import os, signal\n"
+            "from kb import KnowledgeBase, examples\n"
+            f"kb = KnowledgeBase.open({str(kb_path)!r})\n"
+            "kb.save(examples.give_the_qrio_tour())\n"
+            "os.kill(os.getpid(), signal.SIGKILL)\n")
+    r = subprocess.run([sys.executable, "-c", code])
+    assert r.returncode == -9
+    from kb import examples
+    with KnowledgeBase.open(kb_path) as kb:
+        assert kb.load("give the QRIO tour") == examples.give_the_qrio_tour()
