@@ -199,6 +199,7 @@ def test_register_a_new_kind(kb):
             command.emit("done")
             return Status.SUCCESS
 
+    executors.kinds()  # every sim module registered, so the real taskmap executor is put back
     saved = executors._KINDS.get("taskmap")
     executors.register("taskmap", lambda s, params, resolve: Done(s.label))
     try:
