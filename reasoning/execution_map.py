@@ -52,6 +52,9 @@ from reasoning.task_map import POSITION_TOLERANCE, Zones, check_snapshots, plana
 CLEARANCE = 0.08
 #: half extents (m) of a zone's free area in its own frame, when the caller gives none
 DEFAULT_EXTENT = (0.35, 0.25)
+#: free space keeps this many clearances from everything (an obstruction may be larger than
+#: what it blocks: a plate on the bowl's spot)
+FREE_FACTOR = 1.5
 #: grid spacing (m) of the free-space search
 GRID = 0.05
 
@@ -286,7 +289,7 @@ def _clear(blocker: ObjectState, zone: str, state: Zones, final_spots: dict, cle
     why = f"phase 4: {blocker.id} blocks the final position in {zone}"
     emit(Step("pick", blocker.id, zone, blocker.pos), why)
     for other in sorted(z for z in state if z != zone):
-        spot = free_spot(state, other, final_spots.get(other, []), clearance,
+        spot = free_spot(state, other, final_spots.get(other, []), FREE_FACTOR * clearance,
                          extents.get(other, DEFAULT_EXTENT))
         if spot is not None:
             emit(Step("place", blocker.id, other, spot), f"{why}; moved to free space in {other}")
@@ -305,17 +308,18 @@ def _unbind(binding: dict[str, str], obs_id: str) -> str:
 
 
 def step_achieved(step: Step, observed: Zones, holding: str | None,
-                  tolerance: float = POSITION_TOLERANCE) -> bool:
+                  tolerance: float = POSITION_TOLERANCE, anywhere: bool = False) -> bool:
     """Whether ``step``'s effect holds in the perceived state (section IV, last paragraph).
 
     A Pick holds when the gripper has the object and it is no longer in the zone; a Place holds
-    when the gripper is empty of it and it rests in the zone within ``tolerance`` of the target.
+    when the gripper is empty of it and it rests in the zone within ``tolerance`` of the target
+    (``anywhere``: anywhere in the zone -- a move to free space only has to clear the way).
     """
     here = _where(observed, step.object)
     if step.primitive == "pick":
         return holding == step.object and (here is None or here[0] != step.zone)
     return (holding != step.object and here is not None and here[0] == step.zone
-            and planar_distance(here[1].pos, step.pos) <= tolerance)
+            and (anywhere or planar_distance(here[1].pos, step.pos) <= tolerance))
 
 
 def step_possible(step: Step, observed: Zones, holding: str | None) -> bool:
@@ -348,11 +352,22 @@ class Monitor:
         self.max_replans = max_replans
         self.execution = plan(task_map, observed, **plan_options)
         self.steps: list[Step] = list(self.execution.steps)
+        self.loose: set[tuple[str, str]] = set()
+        self._note_loose(self.execution)
         self.index = 0
         self.tries = 0
         self.replans = 0
         self.events: list[dict] = []
         self.reason = ""
+
+    def _note_loose(self, em: ExecutionMap) -> None:
+        self.loose |= {(s.object, s.zone) for s, why in em.added
+                       if s.primitive == "place" and "free space" in why}
+
+    def _plan(self, observed: Zones) -> list[Step]:
+        em = plan(self.task_map, observed, **self.options)
+        self._note_loose(em)
+        return list(em.steps)
 
     @property
     def current(self) -> Step | None:
@@ -368,7 +383,8 @@ class Monitor:
         if step is None:
             return "done"
         tol = self.options.get("tolerance", POSITION_TOLERANCE)
-        if step_achieved(step, observed, holding, tol):
+        if step_achieved(step, observed, holding, tol,
+                         anywhere=(step.object, step.zone) in self.loose):
             self.index += 1
             self.tries = 0
             return "next" if not self.done else "done"
@@ -388,7 +404,7 @@ class Monitor:
                 plan_state = copy.deepcopy(observed)
                 self.steps = self._replan_holding(plan_state, holding, step)
             else:
-                self.steps = list(plan(self.task_map, observed, **self.options).steps)
+                self.steps = self._plan(observed)
         except ValidationError as exc:
             self.reason = str(exc)
             return "fail"
@@ -406,7 +422,7 @@ class Monitor:
             return "fail"
         self.replans += 1
         try:
-            self.steps = list(plan(self.task_map, observed, **self.options).steps)
+            self.steps = self._plan(observed)
         except ValidationError as exc:
             self.reason = str(exc)
             return "fail"
@@ -421,7 +437,7 @@ class Monitor:
                 s.primitive == "place"][:1] or [failed]
         after = copy.deepcopy(observed)
         _apply(after, rest[0], [])
-        return rest + list(plan(self.task_map, after, **self.options).steps)
+        return rest + self._plan(after)
 
 
 def expected_state(task_map: TaskMap) -> Zones:

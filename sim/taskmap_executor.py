@@ -42,6 +42,8 @@ from sim.status import Status
 
 STAGING = 1.0  # m in front of the zone's edge where Goto brings the robot
 DOCK = 0.45  # m from the robot's centre to the zone's edge when docked
+FORWARD = 0.62  # m ahead of the arm's base where the arm reaches down best
+DOCK_SIDE = 0.08  # m the docking line may shift sideways (the body must pass between the legs)
 BACK_OUT = 0.7  # m the robot reverses out of a zone before driving on
 ABOVE = 0.22  # m above the object's top for the approach of the gripper
 GRIP = 0.06  # m between the end effector and the object's top when grasping (clears a taller neighbour)
@@ -54,7 +56,7 @@ REACH = 0.05  # m: the free area of a zone ends this far beyond its centre in x 
 def reachable_area(geo: ZoneGeometry) -> tuple[float, float, float, float]:
     """The part of a zone's top the arm reaches from the docked pose (zone frame)."""
     hx, hy = geo.half
-    return (-hx + 0.04, min(hx - 0.04, REACH), -hy + 0.06, hy - 0.06)
+    return (-hx + 0.04, min(hx - 0.04, REACH), -hy + 0.1, hy - 0.1)
 
 
 class TaskMapActivity(Activity):
@@ -172,7 +174,7 @@ class TaskMapActivity(Activity):
             self.command.emit("pick_end", object=step.object, zone=step.zone, status="fail",
                               reason=f"{step.object} is not in {step.zone}")
             return
-        yield from self._approach(geo, here.pos[1])
+        yield from self._approach(geo, here.pos[0], here.pos[1])
         height = shape_of(here.type)[1]
         above = geo.to_world((here.pos[0], here.pos[1], height + ABOVE))
         yield from self._arm_to(above)
@@ -192,7 +194,7 @@ class TaskMapActivity(Activity):
                               reason=f"the gripper does not hold {step.object}")
             return
         geo = self.geometry[step.zone]
-        yield from self._approach(geo, step.pos[1], carrying=step.object)
+        yield from self._approach(geo, step.pos[0], step.pos[1], carrying=step.object)
         if self.sensors.holding != step.object:
             self.command.emit("place_end", object=step.object, zone=step.zone, status="fail",
                               reason=f"{step.object} slipped out of the gripper")
@@ -244,11 +246,16 @@ class TaskMapActivity(Activity):
         self.docked_at = None
         yield
 
-    def _approach(self, geo: ZoneGeometry, ly: float, carrying: str | None = None):
-        """Drive in front of ``geo`` (zone-frame lateral offset ``ly``) and dock."""
+    def _approach(self, geo: ZoneGeometry, lx: float, ly: float, carrying: str | None = None):
+        """Drive in front of ``geo`` and dock: Goto a staging point on the zone's -x axis,
+        line up on it, turn to face the zone and creep straight in until the bumper is under
+        the edge. ``(lx, ly)`` (zone frame) is where the arm will work: the line shifts
+        sideways towards it as far as the legs allow, and the robot stops short of the edge
+        when the point is so near that the arm would have to fold too tightly."""
         hx, hy = geo.half
-        ly = max(-hy + 0.15, min(hy - 0.15, ly))
-        dock = geo.to_world((-(hx + DOCK), ly, 0.0))[:2]
+        ly = max(-DOCK_SIDE, min(DOCK_SIDE, ly))
+        stop_x = min(-(hx + DOCK), lx - FORWARD)
+        dock = geo.to_world((stop_x, ly, 0.0))[:2]
         if self.docked_at is not None and math.dist(self.docked_at, dock) < 0.05:
             return
         yield from self._back_out()
@@ -262,29 +269,47 @@ class TaskMapActivity(Activity):
             if status != Status.RUNNING:
                 break
             yield
-        # docking leg: head for the dock point, then face the zone
-        for _ in range(200):
+        for _ in range(100):  # line up on the staging point
             x, y, yaw = self.sensors.pose
-            d = math.dist((x, y), dock)
-            if d < 0.03:
+            d = math.dist((x, y), staging)
+            if d < 0.06:
                 break
-            err = _wrap(math.atan2(dock[1] - y, dock[0] - x) - yaw)
-            if d < 0.15 and abs(err) > math.pi / 2:  # overshot: back up a little
-                self.command.drive(-0.1, 0.0, self.label)
-            elif abs(err) > 0.25:
+            err = _wrap(math.atan2(staging[1] - y, staging[0] - x) - yaw)
+            if abs(err) > math.pi / 2 and d < 0.3:  # just past it: back up
+                self.command.drive(-0.15, 0.0, self.label)
+            elif abs(err) > 0.3:
                 self.command.drive(0.0, max(-1.0, min(1.0, 2.5 * err)), self.label)
             else:
-                self.command.drive(min(0.4, 0.1 + 0.8 * d), 2.0 * err, self.label)
+                self.command.drive(min(0.3, 0.08 + 0.6 * d), 2.0 * err, self.label)
             yield
+        yield from self._face(geo.yaw)
+        best, best_t = math.inf, self.sensors.t
+        for _ in range(150):  # creep in along the zone's x axis
+            lx, lyr, _ = geo.to_zone((*self.sensors.pose[:2], geo.height))
+            gap = stop_x - lx
+            if gap <= 0.005:
+                break
+            if gap < best - 0.01:
+                best, best_t = gap, self.sensors.t
+            elif self.sensors.t - best_t > 3.0:  # blocked: stop where it is
+                break
+            head = _wrap(geo.yaw - self.sensors.pose[2])
+            w = max(-0.5, min(0.5, 2.0 * head - 2.0 * (lyr - ly)))
+            self.command.drive(min(0.3, 0.05 + 1.0 * gap), w, self.label)
+            yield
+        yield from self._face(geo.yaw)
+        self.command.drive(0.0, 0.0, self.label)
+        self.docked_at = dock
+        yield
+
+    def _face(self, yaw: float):
         for _ in range(60):
-            err = _wrap(geo.yaw - self.sensors.pose[2])
+            err = _wrap(yaw - self.sensors.pose[2])
             if abs(err) < 0.03:
                 break
             self.command.drive(0.0, max(-0.8, min(0.8, 3.0 * err)), self.label)
             yield
         self.command.drive(0.0, 0.0, self.label)
-        self.docked_at = dock
-        yield
 
     def _arm_to(self, target):
         """Move the gripper to ``target`` (world) along a straight line at ``ARM_SPEED``, so
@@ -296,12 +321,14 @@ class TaskMapActivity(Activity):
             self.command.drive(0.0, 0.0, self.label)
             self.command.extra["reach"] = tuple(a + (b - a) * f for a, b in zip(start, target))
             yield
-        for _ in range(ARM_TICKS):
+        corr = [0.0, 0.0, 0.0]
+        for _ in range(ARM_TICKS):  # settle, integrating away what the IK leaves (sag, limits)
             ee = self.sensors.end_effector
-            if ee is not None and math.dist(ee, target) < ARM_TOL:
+            if ee is None or math.dist(ee, target) < ARM_TOL:
                 break
+            corr = [max(-0.06, min(0.06, c + 0.3 * (t - e))) for c, t, e in zip(corr, target, ee)]
             self.command.drive(0.0, 0.0, self.label)
-            self.command.extra["reach"] = tuple(target)
+            self.command.extra["reach"] = tuple(t + c for t, c in zip(target, corr))
             yield
 
     def _arm_home(self):
