@@ -1,0 +1,155 @@
+"""Classifying one utterance (seed 000 fig. 4's order, Tables I and II), against the real
+repertoire of a real KB."""
+
+from __future__ import annotations
+
+import pytest
+
+from kb import examples
+from kb.structures import Condition
+from reasoning.repertoire import repertoire
+from reasoning.utterance import (classify, ground_label, nearest_label, parse_condition,
+                                 parse_number, split_commands, task_label, tidy)
+from sim.worlds.lab import SCENARIO
+
+LAB = SCENARIO["locations"]
+
+
+@pytest.fixture
+def rep(kb):
+    kb.save(examples.sound_the_alert())
+    kb.save(examples.talk_about_the_robots())
+    return repertoire(kb)
+
+
+@pytest.mark.parametrize("text, command, label", [
+    ("When I say sound the alert", "teach", "sound the alert"),
+    ("Let me show you what to do when\n  I say patrol the lab", "teach_observe",
+     "patrol the lab"),
+    ("Let me show you what to do when i say give the lab tour", "teach_observe",
+     "give the lab tour"),
+    ("Let\u2019s make a to-do list called talk about the robots", "todolist",
+     "talk about the robots"),
+    ("Let's make a todolist called chores", "todolist", "chores"),
+    ("Describe patrol the lab", "describe", "patrol the lab"),
+    ("What did you say?", "repeat", None),
+    ("Can you repeat that?", "repeat", None),
+    ("Where was I?", "where", None),
+    ("Thank you", "thanks", None),
+    ("\u201cIs that understood?\u201d", "understood", None),
+    ("Yes", "yes", None),
+    ("no.", "no", None),
+    ("Come here", "come_here", None),
+])
+def test_special_commands(rep, text, command, label):
+    u = classify(text, rep)
+    assert (u.kind, u.command, u.label) == ("special", command, label)
+
+
+@pytest.mark.parametrize("text, command, cond", [
+    ("If you see Kevin", "if", Condition("sees", "Kevin", False, "you see Kevin")),
+    ("While Kevin is not here", "while", Condition("present", "Kevin", True,
+                                                   "Kevin is not here")),
+    ("If Kevin is there", "if", Condition("present", "Kevin", False, "Kevin is there")),
+    ("Meanwhile if you see someone", "meanwhile", Condition("sees", "someone", False,
+                                                            "you see someone")),
+    ("while kevin is around", "while", Condition("present", "Kevin", False,
+                                                 "kevin is around")),
+    ("If you don't see Paul", "if", Condition("sees", "Paul", True, "you don't see Paul")),
+    ("If Paul isn't there", "if", Condition("present", "Paul", True, "Paul isn't there")),
+    ("If nobody is here", "if", Condition("present", "someone", True, "nobody is here")),
+    ("Otherwise", "otherwise", None),
+    ("before", "before", None),
+    ("After that", "after_that", None),
+    ("Exit task", "exit", None),
+    ("The task has failed", "fail", None),
+])
+def test_flow_commands(rep, text, command, cond):
+    u = classify(text, rep)
+    assert (u.kind, u.command, u.condition, u.error) == ("flow", command, cond, None)
+
+
+def test_a_condition_the_robot_cannot_check(rep):
+    u = classify("If it rains", rep)
+    assert u.kind == "flow" and u.condition is None and "'it rains'" in u.error
+    assert parse_condition("the door is open") is None
+
+
+@pytest.mark.parametrize("text, activity, params", [
+    ("say hi Kevin", "say", {"text": "hi Kevin"}),
+    ("Say thank you for visiting", "say", {"text": "thank you for visiting"}),
+    ("say 'Where is Kevin?'", "say", {"text": "Where is Kevin?"}),
+    ("go to the door", "go to", {"location": "door"}),
+    ("Go to the qrios", "go to", {"location": "QRIOs"}),
+    ("go to lab center", "go to", {"location": "lab center"}),
+    ("ask Kevin to talk about the QRIOs", "ask", {"person": "Kevin",
+                                                  "text": "talk about the QRIOs"}),
+    ("ask paul where the keys are", "ask", {"person": "Paul", "text": "where the keys are"}),
+    ("follow Kevin", "follow", {"person": "Kevin"}),
+    ("pick up the box", "pick up", {"object": "box"}),
+    ("Sound the alert", "sound the alert", {}),
+    ("talk about the robots", "talk about the robots", {}),
+])
+def test_activities_with_parameters(rep, text, activity, params):
+    u = classify(text, rep, LAB)
+    assert (u.kind, u.activity, u.params, u.error) == ("activity", activity, params, None)
+
+
+@pytest.mark.parametrize("text, error", [
+    ("say", "what shall I say"),
+    ("go to", "where shall I go"),
+    ("go to the kitchen", "I do not know a place called 'the kitchen'"),
+    ("ask Kevin", "whom shall I ask"),
+    ("follow", "whom shall I follow"),
+])
+def test_behaviors_missing_a_parameter(rep, text, error):
+    u = classify(text, rep, LAB)
+    assert u.kind == "activity" and error in u.error
+
+
+def test_unrecognised_and_empty(rep):
+    assert classify("Drive around the lab", rep).kind == "unrecognised"
+    # a stored activity's label followed by more words is another activity
+    assert classify("sound the alert twice", rep).kind == "unrecognised"
+    assert classify("  ?! ", rep).kind == "empty"
+    # "say thank you ..." is the say behavior, not the end of training
+    assert classify("say thank you", rep).activity == "say"
+
+
+def test_split_commands_paper_section_va():
+    known = {"looking for paul", "do a dance", "charge batteries", "sing a song"}
+    is_act = lambda w: w.casefold().strip() in known  # noqa: E731
+    assert split_commands("If you see Kevin, say 'Hi Kevin'. Otherwise, say 'Where is Kevin?' "
+                          "before looking for Paul", is_act) == [
+        "If you see Kevin", "say 'Hi Kevin'", "Otherwise", "say 'Where is Kevin?'", "before",
+        "looking for Paul"]
+    assert split_commands("While Kevin is around, do a dance. After that charge batteries",
+                          is_act) == ["While Kevin is around", "do a dance", "After that",
+                                      "charge batteries"]
+    assert split_commands("Meanwhile if you see Paul, sing a song", is_act) == [
+        "Meanwhile if you see Paul", "sing a song"]
+    # no split inside quotes, nor at a "before" that ends nothing known
+    assert split_commands("say 'hello. goodbye'") == ["say 'hello. goodbye'"]
+    assert split_commands("say I come before noon", is_act) == ["say I come before noon"]
+    assert split_commands("Let's make a to-do list called chores") == [
+        "Let's make a to-do list called chores"]
+
+
+@pytest.mark.parametrize("text, n", [("Two", 2), ("2", 2), ("twice", 2), ("three times", 3),
+                                     ("5 tries", 5), ("once", 1), ("lots", None), ("0", None),
+                                     ("two three", None)])
+def test_numbers(text, n):
+    assert parse_number(text) == n
+
+
+def test_labels_and_places():
+    assert task_label("Drive around the lab") == "drive around the lab"
+    assert task_label("Give the QRIO tour") == "give the QRIO tour"
+    assert task_label("QRIO dance") == "QRIO dance"
+    assert tidy('  "Is that understood?" ') == "Is that understood"
+    assert ground_label("the Lab Center", LAB) == "lab center"
+    assert ground_label("the garden", LAB) is None
+    assert ground_label("the garden", None) == "garden"
+    assert nearest_label([9.1, 3.0], LAB) == "QRIOs"
+    assert nearest_label([1.5, 1.4], LAB) == "door"
+    assert nearest_label([5.2, 9.0], LAB) == "AIBOs"
