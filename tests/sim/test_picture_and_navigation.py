@@ -1,0 +1,81 @@
+"""Navigation around walls, following, determinism, and the path picture."""
+
+from __future__ import annotations
+
+import math
+import struct
+import zlib
+
+import numpy as np
+import pytest
+
+from kb import KnowledgeBase
+from kb.structures import Task, TaskItem
+from sim.navigation import clear, plan
+from sim.picture import path_picture
+from sim.runner import run
+
+WALLED = {"locations": {"a": [0.0, 0.0], "b": [4.0, 0.0]}, "robot": {"at": "a"},
+          "obstacles": [{"from": [2.0, -1.5], "to": [2.0, 1.5]}]}
+
+
+@pytest.fixture(scope="module")
+def kb(tmp_path_factory):
+    with KnowledgeBase.open(tmp_path_factory.mktemp("nav") / "kb.sqlite3") as store:
+        yield store
+
+
+def test_planner_goes_around_a_wall_and_keeps_clearance():
+    wall = [((2.0, -1.5), (2.0, 1.5))]
+    path = plan((0.0, 0.0), (4.0, 0.0), wall, 0.55)
+    assert len(path) >= 2 and path[-1] == (4.0, 0.0)
+    pts = [(0.0, 0.0)] + path
+    assert all(clear(a, b, wall, 0.55 * 0.6) for a, b in zip(pts, pts[1:]))
+    assert plan((0, 0), (4, 0), [], 0.55) == [(4, 0)]
+
+
+def test_goto_drives_around_a_wall(kb):
+    r = run(kb, "go to", WALLED, params={"location": "b"}, max_time=60)
+    assert r.status == "success"
+    x, y = r.path[-1][1:]
+    assert math.dist((x, y), (4.0, 0.0)) < 0.4
+    assert max(abs(p[2]) for p in r.path) > 1.5  # it went round the end of the wall
+
+
+def test_follow_keeps_about_a_metre(kb):
+    r = run(kb, "follow", {"locations": {"a": [0, 0]}, "robot": {"at": "a"},
+                           "people": [{"name": "Kevin", "at": [3.0, 0.0]}]},
+            params={"person": "Kevin"}, max_time=15)
+    assert r.status == "timeout"
+    x, y = r.path[-1][1:]
+    assert 0.8 < math.dist((x, y), (3.0, 0.0)) < 1.4
+
+
+def test_runs_are_deterministic(kb):
+    t = Task("there and back", [TaskItem("1", activity="go to", params={"location": "b"},
+                                         on_success="2"),
+                                TaskItem("2", activity="go to", params={"location": "a"})])
+    one, two = run(kb, t, WALLED, max_time=80), run(kb, t, WALLED, max_time=80)
+    assert one.status == "success"
+    assert one.transcript == two.transcript and one.path == two.path
+
+
+def _decode(png: bytes) -> np.ndarray:
+    w, h = struct.unpack(">II", png[16:24])
+    pos, data = 8, b""
+    while pos < len(png):
+        n = struct.unpack(">I", png[pos:pos + 4])[0]
+        if png[pos + 4:pos + 8] == b"IDAT":
+            data += png[pos + 8:pos + 8 + n]
+        pos += 12 + n
+    raw = zlib.decompress(data)
+    rows = [raw[y * (3 * w + 1) + 1:(y + 1) * (3 * w + 1)] for y in range(h)]
+    return np.frombuffer(b"".join(rows), np.uint8).reshape(h, w, 3)
+
+
+def test_path_picture_shows_walls_and_the_path(kb, tmp_path):
+    r = run(kb, "go to", WALLED, params={"location": "b"}, max_time=60)
+    img = _decode(path_picture(r, tmp_path / "p.png").read_bytes())
+    wall = np.all(img == (110, 100, 90), axis=2).sum()
+    trail = ((img[:, :, 1] == 60) & (img[:, :, 0] >= 40)).sum()
+    assert wall > 100 and trail > 100
