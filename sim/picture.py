@@ -35,8 +35,8 @@ _FONT = {
 PEOPLE = [(230, 77, 51), (51, 102, 230), (51, 179, 77), (204, 153, 25)]
 
 
-def write_png(path: str | Path, rgb: np.ndarray) -> Path:
-    """Write an (h, w, 3) uint8 array as a PNG file."""
+def png_bytes(rgb: np.ndarray) -> bytes:
+    """Encode an (h, w, 3) uint8 array as PNG (8-bit RGB, no filtering)."""
     h, w, _ = rgb.shape
     raw = b"".join(b"\x00" + rgb[y].astype(np.uint8).tobytes() for y in range(h))
 
@@ -44,10 +44,14 @@ def write_png(path: str | Path, rgb: np.ndarray) -> Path:
         return (struct.pack(">I", len(data)) + kind + data
                 + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
 
-    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-           + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+
+
+def write_png(path: str | Path, rgb: np.ndarray) -> Path:
+    """Write an (h, w, 3) uint8 array as a PNG file."""
     path = Path(path)
-    path.write_bytes(png)
+    path.write_bytes(png_bytes(rgb))
     return path
 
 
@@ -99,6 +103,11 @@ class _Canvas:
 
 def path_picture(result, path: str | Path, title: str | None = None) -> Path:
     """Draw ``result`` (a :class:`sim.runner.RunResult`) from above into the PNG ``path``."""
+    return write_png(path, path_image(result, title))
+
+
+def path_image(result, title: str | None = None) -> np.ndarray:
+    """The top-down picture of ``result`` as an (h, w, 3) array."""
     sc = result.scenario
     xs = [p[0] for ob in sc.obstacles for p in ob] + [v[0] for v in sc.locations.values()] + \
         [p[1] for p in result.path]
@@ -132,7 +141,7 @@ def path_picture(result, path: str | Path, title: str | None = None) -> Path:
         cv.dot(*cv.px(result.path[0][1], result.path[0][2]), 6, (40, 60, 230))
         cv.dot(*cv.px(result.path[-1][1], result.path[-1][2]), 6, (240, 60, 30))
     cv.text(8, 8, title or f"{result.activity} ({result.status} at {result.sim_time:.0f}S)")
-    return write_png(path, cv.img)
+    return cv.img
 
 
 def scene_image(world, width: int = 480, height: int = 360) -> np.ndarray:

@@ -1,20 +1,24 @@
 """``POST /run``: run a stored activity (or a primitive behavior) on the simulated robot.
 
 Body: ``{"activity": LABEL, "world": BUILT_IN_NAME or SCENARIO (default "lab"), "max_time":
-SIM_SECONDS (default 300, at most 600), "params": {...} (optional, for a behavior)}``.
-Answer: ``{"status": "success" | "fail" | "timeout", "sim_time", "transcript": [EVENT]}``.
+SIM_SECONDS (default 300, at most 600), "params": {...} (optional, for a behavior),
+"picture": true (optional)}``. Answer: ``{"status": "success" | "fail" | "timeout",
+"sim_time", "transcript": [EVENT]}``, plus ``"picture"`` (a top-down PNG of the robot's
+path as a ``data:image/png;base64,...`` URL) when asked for.
 The simulation is :func:`sim.runner.run`; this route only checks the envelope. It reads the
 KB and changes nothing in it, so it needs no token; the sim-time cap bounds its cost.
 """
 
 from __future__ import annotations
 
+import base64
 from typing import Any
 
 from fastapi import APIRouter, Body
 
 from ontology.errors import ValidationError
 from service.deps import KB
+from sim.picture import path_image, png_bytes
 from sim.runner import DEFAULT_MAX_TIME, MAX_TIME_CAP, run
 
 router = APIRouter(tags=["run"])
@@ -23,7 +27,7 @@ _EXAMPLE = {"activity": "give the QRIO tour",
             "world": {"world": "lab", "people": [{"name": "Kevin", "at": [10.3, 2.3],
                                                   "from": 0, "talk": 5}]},
             "max_time": 120}
-FIELDS = ("activity", "world", "max_time", "params")
+FIELDS = ("activity", "world", "max_time", "params", "picture")
 
 
 @router.post("/run", summary="Run an activity in a simulated world, headless",
@@ -45,5 +49,12 @@ def post_run(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
     params = body.get("params") or {}
     if not isinstance(params, dict):
         raise ValidationError("params: expected an object")
+    picture = body.get("picture", False)
+    if not isinstance(picture, bool):
+        raise ValidationError("picture: expected true or false")
     result = run(kb, label, body.get("world", "lab"), body.get("max_time"), params=params)
-    return result.to_dict()
+    out = result.to_dict()
+    if picture:
+        png = png_bytes(path_image(result))
+        out["picture"] = "data:image/png;base64," + base64.b64encode(png).decode()
+    return out

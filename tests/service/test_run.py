@@ -75,5 +75,16 @@ def test_bad_run_requests_name_the_field(stored, body, status, words):
     assert words in r.json()["detail"]
 
 
+def test_run_can_return_a_path_picture(stored):
+    import base64
+    r = stored.post("/run", json={"activity": "go to", "params": {"location": "door"},
+                                  "picture": True, "max_time": 60})
+    assert r.json()["status"] == "success"
+    url = r.json()["picture"]
+    assert url.startswith("data:image/png;base64,")
+    assert base64.b64decode(url.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+    assert stored.post("/run", json={"activity": "say", "picture": "yes"}).status_code == 422
+
+
 def test_run_needs_no_token_but_is_listed_in_openapi(stored):
     assert "/run" in stored.get("/openapi.json").json()["paths"]
