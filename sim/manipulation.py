@@ -24,12 +24,16 @@ halves of a tick, per instance:
     grasp of an object whose nearest neighbour on the zone is closer than ``CROWDED`` fails
     with probability ``faults["crowded_grasp"]``, and the fingers push the object ``NUDGE``
     away from its neighbour (so a retry sees it apart);
-  - **slip**: "objects can be lost on the path" when the base moves roughly; here when the base
-    starts moving with an object in the gripper, it slips out with probability
-    ``faults["slip"]`` and falls back onto the zone it was lifted from.
+  - **drop** (a manipulation fault, which the planner is expected to catch): as the arm
+    lifts a freshly grasped object it slips out with probability ``faults["drop"]`` and
+    falls back onto the zone it came from;
+  - **slip**: "objects can be lost on the path" when the base moves roughly; here when the
+    base starts moving with an object in the gripper it slips out with probability
+    ``faults["slip"]`` and falls beside the robot, on no zone: the object is lost and a run
+    that needs it fails naming it (the paper reports these faults, it does not repair them).
 
   Fault rates come from ``scenario.faults`` when the scenario carries that attribute, else
-  :data:`DEFAULT_FAULTS` (both zero: faults are opt-in, so a plain run is the ideal one).
+  :data:`DEFAULT_FAULTS` (all zero: faults are opt-in, so a plain run is the ideal one).
 """
 
 from __future__ import annotations
@@ -63,7 +67,7 @@ ON_TOP = 0.15  # m above the top an object still counts as on it
 CROWDED = 0.10  # m between centres below which a grasp may fail
 NUDGE = 0.05  # m the fingers push an object whose grasp failed
 
-DEFAULT_FAULTS = {"crowded_grasp": 0.0, "slip": 0.0}
+DEFAULT_FAULTS = {"crowded_grasp": 0.0, "drop": 0.0, "slip": 0.0}
 
 #: null-space inverse kinematics for the Kuka iiwa: joint limits and a rest posture reaching
 #: forward and down, so a target on a table top gets one consistent elbow-up solution
@@ -133,6 +137,7 @@ class ZoneLayer:
         self.rng = random.Random(getattr(world, "seed", 0))
         self.injected: list[dict] = []
         self._carry_from: str | None = None
+        self._lift_checked = True
         self._moving = False
         self.furniture: list[int] = []
         for i, (zone, state) in enumerate(zones.items()):
@@ -244,11 +249,21 @@ class ZoneLayer:
             command.arm_joints = self.reach_ik(reach)
         if command.grasp is not None and robot.held is None and command.grasp in self.types:
             self._carry_from = self.zone_of(command.grasp)
+            self._lift_checked = False
             if self._crowded_grasp_fails(command.grasp):
                 command.grasp = None
         moving = abs(command.v) > 1e-3 or abs(command.w) > 1e-3
-        if robot.held_name is not None and moving and not self._moving:
-            held = robot.held_name
+        held = robot.held_name
+        if held is not None and reach is not None and not self._lift_checked:
+            ee = robot.end_effector()
+            if reach[2] > ee[2] + 0.005:  # the first lift after the grasp
+                self._lift_checked = True
+                if self.faults["drop"] > 0 and self.rng.random() < self.faults["drop"]:
+                    robot.release()
+                    self.injected.append({"fault": "drop", "object": held,
+                                          "zone": self._carry_from})
+        held = robot.held_name
+        if held is not None and moving and not self._moving:
             if self.faults["slip"] > 0 and self.rng.random() < self.faults["slip"]:
                 robot.release()
                 self.injected.append({"fault": "slip", "object": held,
@@ -290,6 +305,35 @@ def furnish(world, zones: dict[str, ZoneState] | None = None,
     return ZoneLayer(world, zones, faults)
 
 
+# --------------------------------------------------------------------------- a demonstration
+
+
+def watch_demonstration(world, label: str, changes, settle: float = 0.5):
+    """Seed 001 section V-A in the simulator: a person shows ``label`` once.
+
+    ``changes`` is a list of groups of ``(object id, zone or None, (x, y))`` moves; the person
+    makes one group, then says "Watch" and the robot perceives the zones (from the simulation
+    state). The commands go through :class:`reasoning.demonstration.DemonstrationSession`.
+    Returns ``(task_map, session)`` (``session.log`` is the dialogue).
+    """
+    from reasoning.demonstration import DemonstrationSession
+    layer = world.zone_layer
+    session = DemonstrationSession(label)
+    session.command("Hello")
+    for zone in layer.geometry:
+        session.command("Follow me")
+        session.command("Stop")
+        session.snapshot({zone: layer.perceive()[zone]})
+    for group in changes:
+        for oid, zone, pos in group:
+            layer.move(oid, zone, pos)
+        world.step(settle)
+        session.command("Watch")
+        session.snapshot(layer.perceive())
+    session.command("Completed")
+    return session.result(), session
+
+
 # --------------------------------------------------------------------------- pictures
 
 
@@ -300,7 +344,7 @@ def snapshot_png(world, path, zone: str | None = None, width: int = 480, height:
     if zone is not None:
         g = layer.geometry[zone]
         target = (g.x, g.y, g.height)
-        dist, yaw, pitch = 1.6, math.degrees(g.yaw) - 90 + 180, -45
+        dist, yaw, pitch = 1.3, math.degrees(g.yaw) + 90, -55
     else:
         xs = [g.x for g in layer.geometry.values()] + [world.robot.pose()[0]]
         ys = [g.y for g in layer.geometry.values()] + [world.robot.pose()[1]]

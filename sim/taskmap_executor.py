@@ -133,7 +133,8 @@ class TaskMapActivity(Activity):
                 zones = self._zones(known)
                 if final_reached(self.task_map, zones):
                     yield from self._back_out()
-                    self.command.emit("task_end", label=self.label, status="success")
+                    self.command.emit("task_end", label=self.label, status="success",
+                                      final={z: st.to_dict() for z, st in zones.items()})
                     return Status.SUCCESS
                 decision = m.report_final(zones, self.sensors.holding)
                 for ev in m.events[seen_events:]:
