@@ -8,9 +8,11 @@ computes the effects from the robot's sensors and runs the active behaviors' act
 * **Activation spreading** (:func:`spread`): the goal, ``Init``, sends activation to its
   predecessors -- every behavior of the network. A node's *activation level* is the number of
   successors that sent it a message; a node whose level is above zero sends a message to each
-  predecessor whose postconditions it still needs: over a permanent or enabling link when that
-  predecessor's effects are *not met now*; over an ordering link when they have *not yet been
-  met* in this run. Levels are recomputed from scratch every step ("set to zero after each
+  predecessor whose postconditions it still needs: over a permanent link when that
+  predecessor's effects are *not met now*; over an enabling link likewise, but only while the
+  successor is not active yet (once active it no longer needs them: "their state can change
+  during behavior execution"); over an ordering link when they have *not yet been met* in this
+  run. Levels are recomputed from scratch every step ("set to zero after each
   execution step"), so a world that changes is answered at once.
 * **Activation rule** (:meth:`NetworkRun.step`): a behavior is active iff its level is not
   zero, all its ordering preconditions have been met at some point, all its permanent
@@ -30,6 +32,9 @@ Readings chosen (also in ``docs/networks.md``):
   every other node has been achieved. A network without an Init node (hand-made) gets an
   implicit one; an Init node with missing links still has every behavior as an (ordering)
   predecessor.
+* An active behavior sends no activation over its enabling links: otherwise a successor that
+  has started (the gate's second post) would pull its predecessor (the first post) back into
+  action the moment the robot moves on from where the predecessor's goal held.
 * Several behaviors may be active in one step (e.g. PickUp holds while Track runs); which one
   drives the wheels is the executor's business.
 """
@@ -82,18 +87,21 @@ class NetworkIndex:
 
 
 def spread(index: NetworkIndex, met: frozenset[str] | set[str],
-           achieved: frozenset[str] | set[str]) -> dict[str, int]:
+           achieved: frozenset[str] | set[str],
+           active: frozenset[str] | set[str] = frozenset()) -> dict[str, int]:
     """Activation levels for one step: messages spread backwards from Init.
 
     ``met``: nodes whose effects hold now; ``achieved``: nodes whose effects have been met in
-    this run. Returns the level of every behavior node (Init excluded).
+    this run; ``active``: nodes active in the previous step (they no longer need their
+    enabling preconditions). Returns the level of every behavior node (Init excluded).
     """
     level = dict.fromkeys(index.nodes, 0)
     senders = [index.init]
     sending = {index.init}
     while senders:
         s = senders.pop()
-        wanted = (index.now_preds[s] - met) | (index.ordering[s] - achieved)
+        needs = index.permanent[s] if s in active else index.now_preds[s]
+        wanted = (needs - met) | (index.ordering[s] - achieved)
         for p in wanted:
             level[p] += 1
             if p not in sending:
@@ -143,7 +151,7 @@ class NetworkRun:
             if n not in self.achieved and n in met_set and self.preconditions_hold(n, met_set):
                 newly.append(n)
         self.achieved.update(newly)
-        levels = spread(ix, met_set, self.achieved)
+        levels = spread(ix, met_set, self.achieved, self.active)
         active = [n for n in ix.nodes if levels[n] and self.preconditions_hold(n, met_set)]
         self.active = set(active)
         self.steps += 1

@@ -44,16 +44,16 @@ from dataclasses import dataclass, field
 from typing import Iterable
 
 from reasoning.behavior_network import parse_behavior_id
+from sim import navigation, robot as robot_mod
 from sim.activity import Command, Sensors
-from sim import robot as robot_mod
 
 CAMERA_HALF_FOV = math.radians(30.0)
 CAMERA_RANGE = 4.0
 TRACK_HALF = math.radians(90.0)  # the laser's half of the [0, 180] deg range
 TARGET_RADIUS = 0.15  # the arena's target cylinders (sim.world adds them with this radius)
 TEACHER_RADIUS = 0.25
-ANGLE_TOL = 20.0  # deg
-DIST_TOL = 0.3  # m
+ANGLE_TOL = 15.0  # deg
+DIST_TOL = 0.15  # m
 DROP_MEMORY = 4.0  # s
 ARM_REACH = 1.0  # m from the base centre to a graspable object (horizontal)
 CRUISE = 0.45  # m/s
@@ -142,6 +142,7 @@ class Observation:
     sensors: Sensors
     targets: dict[str, TargetPercept] = field(default_factory=dict)
     released: dict[str, float] = field(default_factory=dict)  # object -> when it was let go
+    last_seen: dict[str, tuple[float, float]] = field(default_factory=dict)  # target -> xy
     initial: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
     @property
@@ -166,6 +167,35 @@ def drive_to(obs: Observation, goal: tuple[float, float], heading: float | None,
     err = _wrap(heading - yaw)
     command.drive(0.0, max(-0.8, min(0.8, 2.0 * err)), owner)
     return abs(err) < 0.05
+
+
+CLEARANCE = 0.65  # m kept between the robot's centre and a post or wall when routing
+
+
+class Router:
+    """Waypoints to a goal around the other targets' posts and the walls (the map's segments),
+    with :func:`sim.navigation.plan`; replanned when the goal moves or every second."""
+
+    def __init__(self) -> None:
+        self.goal: tuple[float, float] | None = None
+        self.t = -1e9
+        self.path: list[tuple[float, float]] = []
+
+    def next(self, obs: Observation, goal: tuple[float, float], exclude: set[str]
+             ) -> tuple[tuple[float, float], bool]:
+        """The point to drive to now, and whether it is the goal itself."""
+        x, y, _ = obs.sensors.pose
+        if (self.goal is None or math.dist(goal, self.goal) > 0.2 or obs.t - self.t > 1.0):
+            posts = [(pc.xy, pc.xy) for n, pc in obs.targets.items() if n not in exclude]
+            posts += [((p[0], p[1]), (p[0], p[1])) for n, p in obs.sensors.objects.items()
+                      if n not in obs.targets and n not in exclude and p[2] > 0.2
+                      and n != obs.sensors.holding]
+            self.path = navigation.plan((x, y), goal, list(obs.sensors.obstacles) + posts,
+                                        CLEARANCE)
+            self.goal, self.t = goal, obs.t
+        while len(self.path) > 1 and math.dist(self.path[0], (x, y)) < 0.35:
+            self.path.pop(0)
+        return (self.path[0], len(self.path) == 1) if self.path else (goal, True)
 
 
 class GoalBehavior:
@@ -210,7 +240,7 @@ class Track(GoalBehavior):
         self.angle = float(self.params.get("angle", 90.0))
         self.distance = float(self.params.get("distance", 1.2))
         self._heading: float | None = None
-        self._search = 1.0
+        self.router = Router()
 
     def _percept(self, obs: Observation) -> TargetPercept | None:
         return obs.targets.get(self.target)
@@ -252,11 +282,30 @@ class Track(GoalBehavior):
 
     def act(self, obs: Observation, command: Command) -> None:
         p = self._percept(obs)
-        if p is None or not p.tracked:  # look for it: turn on the spot
-            command.drive(0.0, 0.7 * self._search, self.behavior)
+        if p is None or not p.tracked:
+            # look for it: towards where it was last seen (driving closer if it is out of
+            # the camera's range), else turn on the spot
+            last = obs.last_seen.get(self.target)
+            if last is None:
+                command.drive(0.0, 0.7, self.behavior)
+                return
+            x, y, yaw = obs.sensors.pose
+            if math.hypot(last[0] - x, last[1] - y) > CAMERA_RANGE - 0.5:
+                point, _ = self.router.next(obs, last, {self.target})  # go closer, round posts
+                drive_to(obs, point, None, command, self.behavior, speed=0.3)
+                return
+            err = _wrap(math.atan2(last[1] - y, last[0] - x) - yaw)
+            command.drive(0.0, max(-0.8, min(0.8, 2.0 * err)) if abs(err) > 0.05 else 0.7,
+                          self.behavior)
             return
         goal, heading = self.goal_pose(obs, p)
-        drive_to(obs, goal, heading, command, self.behavior)
+        point, final = self.router.next(obs, goal, {self.target})
+        if final:
+            drive_to(obs, goal, heading, command, self.behavior)
+        else:
+            drive_to(obs, point, None, command, self.behavior)
+            if command.v == 0.0 and command.w == 0.0:  # at a waypoint: keep going
+                self.router.path.pop(0) if len(self.router.path) > 1 else None
 
 
 class PickUp(GoalBehavior):
@@ -274,9 +323,14 @@ class PickUp(GoalBehavior):
             return
         x, y, yaw = obs.sensors.pose
         if math.hypot(pos[0] - x, pos[1] - y) > ARM_REACH:
-            return  # out of reach: the network's Track behaviors bring the robot there
-        command.arm_target = (pos[0], pos[1], pos[2] + 0.06)
+            # out of reach: creep closer if no other behavior drives the base
+            if command.base_owner is None:
+                drive_to(obs, pos[:2], None, command, self.behavior, speed=0.2)
+            return
         ee = obs.sensors.end_effector
+        above = ee is not None and math.hypot(ee[0] - pos[0], ee[1] - pos[1]) < 0.06
+        # come from above, then down onto it (a straight reach sweeps it off its stand)
+        command.arm_target = (pos[0], pos[1], pos[2] + (0.07 if above else 0.3))
         if ee is not None and math.dist(ee, pos) < robot_mod.GRASP_REACH * 0.9:
             command.grasp = self.target
 
@@ -365,6 +419,7 @@ class Perceiver:
         self.tracker = TargetTracker(seed, angle_noise, distance_noise)
         self.released: dict[str, float] = {}
         self.initial: dict[str, tuple[float, float, float]] = {}
+        self.last_seen: dict[str, tuple[float, float]] = {}
         self._held: str | None = None
 
     def observe(self, sensors: Sensors, pose: tuple[float, float, float] | None = None,
@@ -377,4 +432,8 @@ class Perceiver:
         targets = {n: sensors.objects[n][:2] for n in self.targets if n in sensors.objects}
         occluders = [(xy, TARGET_RADIUS) for xy in targets.values()] + list(extra_occluders)
         percepts = self.tracker.update(pose or sensors.pose, targets, occluders)
-        return Observation(sensors, percepts, dict(self.released), dict(self.initial))
+        for name, pc in percepts.items():
+            if pc.tracked:
+                self.last_seen[name] = pc.xy
+        return Observation(sensors, percepts, released=self.released, initial=self.initial,
+                           last_seen=self.last_seen)

@@ -1,0 +1,441 @@
+"""Teachers and learners in the arena (seed 002 sections 3.1 and 4.1).
+
+A *learner* robot follows its teacher and does nothing else with its base; all its behaviors
+(:mod:`sim.goal_behaviors`, in observing mode: no goal parameters) keep reporting whether
+their effects hold, and every tick becomes one frame of a TRACE -- the same JSON shape
+``POST /networks`` takes -- so the simulator and the HTTP surface share one learning
+algorithm (:func:`reasoning.behavior_network.learn_network`).
+
+* :class:`HumanTeacher` is a scripted person (a visual-only body, moved kinematically): it
+  walks at ``WALK`` m/s and waits for the robot when it lags, hands the robot the box ("placed
+  it between the robot's grippers"), takes it back at the destination, and raises the
+  saliency marker ("pay attention now") at the moments that matter.
+* A robot teacher is a robot running a learned network (:class:`~sim.network_executor.
+  NetworkActivity`); it broadcasts a one-bit signal each time it achieves one of the network's
+  behaviors, and the learner marks that frame salient. The marker and the bit carry the same
+  information (section 3.1).
+* :func:`teach_delivery` and :func:`teach_visiting` are the human-led demonstrations of fig. 4
+  and fig. 6; :func:`robot_teaches` one robot-to-robot transmission; :func:`run_network`
+  runs a network on its own; :func:`transfer_chain` repeats transmissions until one fails
+  (the task transfer rate, TTR).
+
+Choices: the learner follows at ``FOLLOW_DISTANCE`` (1.35 m, centre to centre, which keeps our
+1 m-long robot clear of its teacher); the teacher's body hides targets behind it from the
+learner's camera and laser (that is how the destination stops being tracked when the teacher
+steps in to take the box). A robot's signal is seen by its learner in the same tick.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import pybullet as p
+
+from kb.structures import BehaviorNetwork
+from reasoning.behavior_network import Learned, learn_network
+from sim.activity import ActivitySelector, Command, Sensors
+from sim.arena import Base, furnish, sense_base
+from sim.behaviors import AvoidObstacles
+from sim.goal_behaviors import (ARM_HOME, TEACHER_RADIUS, Drop, GoalBehavior, Perceiver,
+                                PickUp, Track, _wrap)
+from sim.network_executor import NetworkActivity
+from sim.scenario import scenario_from
+from sim.status import Status
+from sim.world import TICK, World
+from sim.worlds import arena
+
+FOLLOW_DISTANCE = 1.35
+WALK = 0.45  # m/s
+WAIT_FOR_ROBOT = 2.2  # m: the teacher waits when the robot is farther behind
+ROBOT_RADIUS = 0.45  # a teacher robot's body, as an occluder
+
+
+# --------------------------------------------------------------------------- following
+
+
+def follow(pose: tuple[float, float, float], leader: tuple[float, float],
+           distance: float = FOLLOW_DISTANCE) -> tuple[float, float]:
+    """(v, w) that keep the robot ``distance`` behind ``leader``, facing it."""
+    x, y, yaw = pose
+    d = math.hypot(leader[0] - x, leader[1] - y)
+    err = _wrap(math.atan2(leader[1] - y, leader[0] - x) - yaw)
+    w = max(-1.2, min(1.2, 2.0 * err))
+    if d <= distance:  # close enough: stand still unless the leader went round the back
+        return 0.0, (w if abs(err) > 1.3 else 0.0)
+    v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * (d - distance)) * math.cos(err)
+    return v, w
+
+
+# --------------------------------------------------------------------------- the learner
+
+
+class Learner:
+    """A robot's behaviors watching (no goals), turned into TRACE frames."""
+
+    def __init__(self, targets, objects=("box",), seed: int = 0, angle_noise: float = 0.0,
+                 distance_noise: float = 0.0) -> None:
+        self.behaviors: list[GoalBehavior] = [Track(f"Track({t})") for t in sorted(targets)]
+        for o in objects:
+            self.behaviors += [PickUp(f"PickUp({o})"), Drop(f"Drop({o})")]
+        self.perceiver = Perceiver(targets, seed, angle_noise, distance_noise)
+        self.frames: list[dict] = []
+
+    def observe(self, sensors: Sensors, salient: bool, occluders=()) -> dict:
+        obs = self.perceiver.observe(sensors, extra_occluders=list(occluders))
+        effects, params = {}, {}
+        for b in self.behaviors:
+            holds = b.effects(obs)
+            effects[b.behavior] = holds
+            if holds:
+                seen = b.observed(obs)
+                if seen:
+                    params[b.behavior] = seen
+        frame = {"t": round(sensors.t, 3), "effects": effects, "params": params,
+                 "salient": bool(salient)}
+        self.frames.append(frame)
+        return frame
+
+    def trace(self) -> dict:
+        return {"dt": TICK, "frames": self.frames}
+
+
+# --------------------------------------------------------------------------- the human teacher
+
+
+@dataclass
+class Step:
+    """One action of a scripted teacher: ``walk`` to ``at``, ``wait`` ``seconds``, ``cue`` (show
+    the marker for ``seconds``), ``hand`` the object to the robot, ``take`` it (and put it down
+    at ``at``)."""
+
+    action: str
+    at: tuple[float, float] | None = None
+    seconds: float = 0.0
+    obj: str = "box"
+
+
+class HumanTeacher:
+    """A scripted person who leads the robot; ``salient`` is true while the marker is up."""
+
+    def __init__(self, world: World, start: tuple[float, float], script: list[Step]) -> None:
+        self.world = world
+        self.xy = start
+        self.script = list(script)
+        self.i = 0
+        self.until: float | None = None
+        self.salient = False
+        self.path: list[tuple[float, float]] = [start]
+        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=TEACHER_RADIUS, length=1.7,
+                                  rgbaColor=(0.2, 0.35, 0.9, 1), physicsClientId=world.client)
+        self.body = p.createMultiBody(0, -1, vis, (start[0], start[1], 0.85),
+                                      physicsClientId=world.client)
+
+    @property
+    def done(self) -> bool:
+        return self.i >= len(self.script)
+
+    def tick(self, robot_xy: tuple[float, float]) -> None:
+        """Advance the script by one control tick."""
+        self.salient = False
+        if self.done:
+            return
+        s, t = self.script[self.i], self.world.t
+        if s.action == "walk":
+            if math.dist(robot_xy, self.xy) <= WAIT_FOR_ROBOT:
+                d = math.dist(self.xy, s.at)
+                step = WALK * TICK
+                if d <= step:
+                    self.xy = s.at
+                    self.i += 1
+                else:
+                    self.xy = (self.xy[0] + (s.at[0] - self.xy[0]) * step / d,
+                               self.xy[1] + (s.at[1] - self.xy[1]) * step / d)
+                p.resetBasePositionAndOrientation(self.body, (self.xy[0], self.xy[1], 0.85),
+                                                  (0, 0, 0, 1), physicsClientId=self.world.client)
+                self.path.append(self.xy)
+        elif s.action in ("wait", "cue"):
+            if self.until is None:
+                self.until = t + s.seconds
+            self.salient = s.action == "cue"
+            if t >= self.until - 1e-9:
+                self.until = None
+                self.i += 1
+        elif s.action == "hand":
+            robot, body = self.world.robot, self.world.objects[s.obj]
+            ee = robot.end_effector()
+            p.resetBasePositionAndOrientation(body, ee, (0, 0, 0, 1),
+                                              physicsClientId=self.world.client)
+            robot.grasp(body, s.obj)
+            self.i += 1
+        elif s.action == "take":
+            robot, body = self.world.robot, self.world.objects[s.obj]
+            robot.release()
+            p.resetBasePositionAndOrientation(body, (s.at[0], s.at[1], 0.07), (0, 0, 0, 1),
+                                              physicsClientId=self.world.client)
+            self.i += 1
+        else:
+            raise ValueError(f"unknown teacher action {s.action!r}")
+
+
+def delivery_script() -> tuple[tuple[float, float], list[Step]]:
+    """Fig. 4(a): to the source, the box handed over, through the gate, to the destination,
+    the box taken, back to the source; the marker raised at each of these moments."""
+    return (2.45, 1.1), [
+        Step("walk", (4.45, 1.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
+        # beside the stand, take the box off it and put it between the grippers
+        Step("walk", (3.95, 1.55)), Step("hand"), Step("wait", seconds=1.0),
+        Step("cue", seconds=1.0),
+        # step in front of the robot (hiding the source), then lead on to the gate
+        Step("walk", (3.75, 1.12)), Step("wait", seconds=1.5),
+        Step("walk", (3.5, 1.9)), Step("walk", (2.5, 2.1)), Step("walk", (2.7, 2.8)),
+        Step("walk", (2.7, 4.55)),
+        Step("wait", seconds=1.5), Step("cue", seconds=1.0),
+        Step("walk", (2.7, 6.15)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
+        Step("walk", (2.75, 5.45)), Step("wait", seconds=1.5),
+        Step("take", (3.3, 5.7)), Step("cue", seconds=1.0), Step("wait", seconds=1.0),
+        Step("walk", (3.6, 4.4)), Step("walk", (3.0, 3.3)), Step("walk", (3.2, 2.2)),
+        Step("walk", (4.45, 1.1)), Step("wait", seconds=2.5), Step("cue", seconds=1.0),
+        Step("wait", seconds=1.0),
+    ]
+
+
+def visiting_script() -> tuple[tuple[float, float], list[Step]]:
+    """Fig. 6(a): through the yellow/light-orange gate, visit light green, come back through
+    the pink/orange gate."""
+    return (2.4, 0.9), [
+        Step("walk", (2.7, 1.5)), Step("walk", (2.7, 3.75)), Step("wait", seconds=1.5),
+        Step("cue", seconds=1.0),
+        Step("walk", (2.7, 5.85)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
+        Step("walk", (1.4, 5.2)), Step("walk", (1.4, 2.75)), Step("wait", seconds=1.5),
+        Step("cue", seconds=1.0), Step("walk", (1.4, 1.6)), Step("wait", seconds=1.0),
+    ]
+
+
+# --------------------------------------------------------------------------- episodes
+
+
+@dataclass
+class Episode:
+    """What one demonstration or run produced."""
+
+    status: str  # "success", "fail", "timeout"
+    sim_time: float
+    wall_time: float
+    trace: dict | None = None
+    learned: Learned | None = None
+    paths: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    transcript: list[dict] = field(default_factory=list)
+    signals: list[tuple[float, str]] = field(default_factory=list)
+
+    @property
+    def network(self) -> BehaviorNetwork | None:
+        return self.learned.network if self.learned else None
+
+
+def _targets(scenario) -> list[str]:
+    return [t.name for t in scenario.targets]
+
+
+def _world(scenario_dict: dict, props: bool, seed: int) -> World:
+    w = World(scenario_from(scenario_dict), seed=seed)
+    if props:
+        furnish(w)
+    return w
+
+
+def _picture(world: World, picture, paths: dict) -> None:
+    if picture is not None:
+        from sim.arena import top_view_png
+        top_view_png(world, picture, list(paths.values()))
+
+
+def human_teaches(scenario_dict: dict, script, label: str, props: bool = True,
+                  seed: int = 0, max_time: float = 200.0, picture=None,
+                  progress: Callable[[float], None] | None = None) -> Episode:
+    """A human-led demonstration: the robot follows, watches, and learns a network."""
+    import time as _time
+    wall = _time.perf_counter()
+    start, steps = script
+    with _world(scenario_dict, props, seed) as w:
+        scenario = w.scenario
+        objects = ("box",) if props else ()
+        learner = Learner(_targets(scenario), objects, seed)
+        teacher = HumanTeacher(w, start, steps)
+        avoid = AvoidObstacles()
+        robot_path = []
+        while not teacher.done and w.t < max_time:
+            sensors = w.sense()
+            teacher.tick(sensors.pose[:2])
+            learner.observe(sensors, teacher.salient, [(teacher.xy, TEACHER_RADIUS)])
+            cmd = Command()
+            v, wz = follow(sensors.pose, teacher.xy)
+            cmd.drive(v, wz, "follow")
+            avoid(sensors, cmd)
+            cmd.arm_joints = list(ARM_HOME)
+            w.act(cmd)
+            robot_path.append(sensors.pose[:2])
+            w.step(TICK)
+            if progress is not None and int(w.t * 10) % 50 == 0:
+                progress(w.t)
+        paths = {"learner": robot_path, "teacher": teacher.path}
+        _picture(w, picture, paths)
+        sim_time = w.t
+        status = "success" if teacher.done else "timeout"
+    trace = learner.trace()
+    learned = learn_network(trace, label)
+    return Episode(status, sim_time, _time.perf_counter() - wall, trace, learned, paths)
+
+
+def run_network(network: BehaviorNetwork, scenario_dict: dict, props: bool = True,
+                seed: int = 0, max_time: float = 200.0, noise: tuple[float, float] = (0, 0),
+                picture=None, world_hook: Callable[[World], None] | None = None) -> Episode:
+    """The robot runs ``network`` on its own (with reactive obstacle avoidance), as POST /run
+    does; ``world_hook(world)`` is called every tick (to change the world mid-run)."""
+    import time as _time
+    wall = _time.perf_counter()
+    with _world(scenario_dict, props, seed) as w:
+        act = NetworkActivity(network, {"seed": seed, "angle_noise": noise[0],
+                                        "distance_noise": noise[1],
+                                        "targets": _targets(w.scenario)})
+        selector = ActivitySelector()
+        selector.start(act, 0)
+        selector.start(AvoidObstacles(), 10)
+        status, transcript, path = "timeout", [], []
+        while w.t < max_time:
+            sensors = w.sense()
+            if world_hook is not None:
+                world_hook(w)
+            cmd = selector.tick(sensors)
+            transcript += [{"t": round(sensors.t, 1), **e} for e in cmd.events]
+            w.act(cmd)
+            path.append(sensors.pose[:2])
+            done = [s for a, s in selector.finished if a is act]
+            if done:
+                status = done[0].word
+                break
+            w.step(TICK)
+        _picture(w, picture, {"robot": path})
+        sim_time = w.t
+    return Episode(status, sim_time, _time.perf_counter() - wall, paths={"robot": path},
+                   transcript=transcript, signals=list(act.signals))
+
+
+def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, seed: int = 0,
+                  noise: tuple[float, float] = (0.0, 0.0), max_time: float = 200.0,
+                  picture=None) -> Episode:
+    """One robot-to-robot transmission: the teacher runs ``network`` (and signals each achieved
+    behavior); the learner, an arm-less base starting behind it, follows and learns."""
+    import time as _time
+    wall = _time.perf_counter()
+    with _world(scenario_dict, False, seed) as w:
+        targets = _targets(w.scenario)
+        act = NetworkActivity(network, {"seed": seed, "angle_noise": noise[0],
+                                        "distance_noise": noise[1], "targets": targets})
+        x, y, yaw = w.robot.pose()
+        learner_base = Base(w, (x - FOLLOW_DISTANCE * math.cos(yaw),
+                                y - FOLLOW_DISTANCE * math.sin(yaw)), yaw)
+        learner = Learner(targets, (), seed + 1000, noise[0], noise[1])
+        selector = ActivitySelector()
+        selector.start(act, 0)
+        selector.start(AvoidObstacles(), 10)
+        status, transcript, tpath, lpath = "timeout", [], [], []
+        while w.t < max_time:
+            sensors = w.sense()
+            cmd = selector.tick(sensors)
+            transcript += [{"t": round(sensors.t, 1), **e} for e in cmd.events]
+            signal = any(e["event"] == "signal" for e in cmd.events)
+            w.act(cmd)
+            lsens = sense_base(w, learner_base)
+            learner.observe(lsens, signal, [(sensors.pose[:2], ROBOT_RADIUS)])
+            v, wz = follow(lsens.pose, sensors.pose[:2])
+            learner_base.drive(v, wz)
+            tpath.append(sensors.pose[:2])
+            lpath.append(lsens.pose[:2])
+            done = [s for a, s in selector.finished if a is act]
+            if done:
+                status = done[0].word
+                break
+            w.step(TICK)
+        paths = {"teacher": tpath, "learner": lpath}
+        _picture(w, picture, paths)
+        sim_time = w.t
+    trace = learner.trace()
+    learned = learn_network(trace, label)
+    return Episode(status, sim_time, _time.perf_counter() - wall, trace, learned, paths,
+                   transcript, list(act.signals))
+
+
+# --------------------------------------------------------------------------- task transfer rate
+
+
+def sequence(network: BehaviorNetwork) -> list[str]:
+    """The behaviors of a network in the order they were demonstrated (Init left out)."""
+    return [n.behavior for n in network.nodes if n.behavior != "Init"]
+
+
+def same_task(learned: BehaviorNetwork, reference: BehaviorNetwork) -> bool:
+    """Structurally the same task: the same behaviors in the same order (how section 4.1
+    inspects a learned representation)."""
+    return sequence(learned) == sequence(reference)
+
+
+@dataclass
+class Chain:
+    """One trial of repeated robot-to-robot teaching: TTR is the number of the transmission
+    that failed (a TTR of k: the task was passed on k - 1 times)."""
+
+    ttr: int
+    episodes: list[Episode]
+    reason: str
+
+
+def transfer_chain(reference: BehaviorNetwork, scenario_dict: dict, seed: int,
+                   noise: tuple[float, float], max_links: int = 12,
+                   on_episode: Callable[[int, Episode], None] | None = None) -> Chain:
+    """Teach robot to robot, each learner becoming the next teacher, until a transmission
+    fails: the teacher does not complete the task, or the learner's network is not the task."""
+    current = reference
+    episodes = []
+    for k in range(1, max_links + 1):
+        ep = robot_teaches(current, scenario_dict, reference.label, seed=seed * 100 + k,
+                           noise=noise)
+        episodes.append(ep)
+        if on_episode is not None:
+            on_episode(k, ep)
+        if ep.status != "success":
+            return Chain(k, episodes, f"teacher {ep.status}")
+        if not same_task(ep.network, reference):
+            return Chain(k, episodes, "learned " + " > ".join(sequence(ep.network)))
+        current = ep.network
+    return Chain(max_links + 1, episodes, "no failure")
+
+
+def geometric_ci(ttrs: list[int], confidence: float = 0.98) -> tuple[float, float, float]:
+    """Mean TTR and an exact confidence interval for the mean 1/p of a geometric distribution
+    (support 1, 2, ...), from the sum of the observations (negative binomial; Clemans 1959).
+
+    With n trials summing to s: P(S <= s | p) = P(Binomial(s, p) >= n), so the limits on p
+    solve P(Binomial(s, p) >= n) = a/2 and P(Binomial(s - 1, p) <= n - 1) = a/2.
+    """
+    n, s = len(ttrs), sum(ttrs)
+    a = (1 - confidence) / 2
+
+    def binom_cdf(k: int, m: int, q: float) -> float:
+        return sum(math.comb(m, i) * q ** i * (1 - q) ** (m - i) for i in range(0, k + 1))
+
+    def solve(f, lo=1e-9, hi=1 - 1e-9):
+        for _ in range(100):
+            mid = (lo + hi) / 2
+            if f(mid) > 0:
+                hi = mid
+            else:
+                lo = mid
+        return (lo + hi) / 2
+
+    # large p makes S small. Upper limit: P(S >= s | p_up) = a; lower: P(S <= s | p_lo) = a
+    p_up = 1.0 if s == n else solve(lambda q: a - binom_cdf(n - 1, s - 1, q))
+    p_lo = solve(lambda q: (1 - binom_cdf(n - 1, s, q)) - a)
+    mean = s / n
+    return mean, 1.0 / p_up, 1.0 / p_lo

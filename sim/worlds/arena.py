@@ -1,0 +1,69 @@
+"""The built-in ``arena``: seed 002's 5.4 m x 6.6 m arena, set up for the object-delivery task
+(section 4.1, fig. 4(a)).
+
+The paper shows the arena only as a photograph with coloured targets: the source (light
+green) with the orange box near it, a gate of two targets (light orange on the left, yellow on
+the right as the robot drives up), the destination (dark green), and two distractors on the
+left (orange and yellow; the yellow one is named ``left-yellow`` here so it is a different
+Track target from the gate's). Coordinates (metres, origin in the lower-left corner) are
+chosen for our robot, a Husky about 1 m long: the gate is 2 m wide so it passes 1 m from each
+post, and the source is reached across open floor. The box starts on a thin stand beside the
+source, at the height the arm reaches; :data:`PROPS` lists the box and the stand (not part of
+the SCENARIO shape) and :func:`sim.arena.furnish` adds them to a world.
+
+:data:`VISITING` is fig. 6(a), the environment of the robot-to-robot experiment: a gate of
+yellow and light orange, the light green target to visit, a return gate of pink and orange,
+and two distractors (green at the top, yellow at the bottom right).
+"""
+
+W, H = 5.4, 6.6
+
+WALLS = [
+    {"from": [0.0, 0.0], "to": [W, 0.0]},
+    {"from": [W, 0.0], "to": [W, H]},
+    {"from": [W, H], "to": [0.0, H]},
+    {"from": [0.0, H], "to": [0.0, 0.0]},
+]
+
+SCENARIO = {
+    "locations": {
+        "start": [1.1, 1.1],
+        "source": [4.3, 1.1],
+        "gate": [2.7, 3.4],
+        "destination": [2.7, 6.0],
+    },
+    "obstacles": WALLS,
+    "robot": {"at": "start", "yaw": 0.0},
+    "people": [],
+    "targets": [
+        {"name": "light-green", "color": "light-green", "at": [4.3, 1.1]},
+        {"name": "light-orange", "color": "light-orange", "at": [1.7, 3.4]},
+        {"name": "yellow", "color": "yellow", "at": [3.7, 3.4]},
+        {"name": "dark-green", "color": "dark-green", "at": [2.7, 6.0]},
+        {"name": "orange", "color": "orange", "at": [0.5, 2.3]},
+        {"name": "left-yellow", "color": "yellow", "at": [0.5, 5.2]},
+    ],
+}
+
+#: bodies the delivery task needs beyond the targets: (name, shape, centre, size, rgba, mass)
+PROPS = [
+    ("stand", "cylinder", (3.72, 1.5, 0.25), (0.06, 0.5), (0.5, 0.5, 0.5, 1), 0.0),
+    ("box", "box", (3.72, 1.5, 0.56), (0.06, 0.06, 0.06), (1.0, 0.5, 0.0, 1), 0.15),
+]
+
+VISITING = {
+    "locations": {"start": [1.2, 0.9], "gate": [2.7, 2.6], "visit": [2.7, 5.4],
+                  "return gate": [1.2, 3.9]},
+    "obstacles": WALLS,
+    "robot": {"at": "start", "yaw": 0.0},
+    "people": [],
+    "targets": [
+        {"name": "yellow", "color": "yellow", "at": [3.7, 2.6]},
+        {"name": "light-orange", "color": "light-orange", "at": [1.7, 2.6]},
+        {"name": "light-green", "color": "light-green", "at": [2.7, 5.6]},
+        {"name": "pink", "color": "pink", "at": [0.4, 3.9]},
+        {"name": "orange", "color": "orange", "at": [2.4, 3.9]},
+        {"name": "green", "color": "green", "at": [4.9, 6.2]},
+        {"name": "bottom-yellow", "color": "yellow", "at": [5.0, 0.5]},
+    ],
+}
