@@ -35,7 +35,7 @@ import networkx as nx  # noqa: E402
 
 from kb import KnowledgeBase  # noqa: E402
 from reasoning.repertoire import Repertoire  # noqa: E402
-from reasoning.similarity import similarity_in  # noqa: E402
+from reasoning.similarity import similarity_in, similarity_values  # noqa: E402
 from reasoning.task_graph import learn_demonstrations  # noqa: E402
 from reasoning.task_inference import GraphIndex, infer  # noqa: E402
 from reasoning.taxonomy import build_taxonomy, taxonomy  # noqa: E402
@@ -108,7 +108,7 @@ def bench_similarity(sizes: list[int], rng: random.Random) -> list[dict]:
             assert abs(similarity_in(tax, a, b).value - wu_palmer_lca(g, tax.depth, a, b)) < 1e-9
         vertices = rng.sample(names, min(1000, n))
         q = rng.choice(names)
-        one_vs_all = median_time(lambda: [similarity_in(tax, q, v) for v in vertices], 7)
+        one_vs_all = median_time(lambda: similarity_values(tax, q, vertices), 7)
         one_vs_all_lca = median_time(lambda: [wu_palmer_lca(g, tax.depth, q, v)
                                               for v in vertices[:20]], 3) * len(vertices) / 20
         row = {"classes": n, "build_s": build, "ours_us": per_ours * 1e6,

@@ -53,20 +53,45 @@ def similarity_in(tax: Taxonomy, a: str, b: str) -> Similarity:
     anc_a, anc_b = tax.ancestors[a], tax.ancestors[b]
     if len(anc_b) < len(anc_a):
         anc_a, anc_b = anc_b, anc_a
-    best, best_key = None, None
     depth = tax.depth
+    best, best_value, best_depth = None, -1.0, -1
     for c, da in anc_a.items():
         db = anc_b.get(c)
         if db is None:
             continue
         dc = depth[c]
         value = 2 * dc / (da + db + 2 * dc) if dc else 0.0
-        key = (value, dc, c)
-        if best_key is None or key[:2] > best_key[:2] or (key[:2] == best_key[:2] and c < best_key[2]):
-            best, best_key = c, key
+        if value > best_value or (value == best_value and (
+                dc > best_depth or (dc == best_depth and c < best))):
+            best, best_value, best_depth = c, value, dc
     if best is None:
         return Similarity(a, b, 0.0, None)
-    return Similarity(a, b, best_key[0], best)
+    return Similarity(a, b, best_value, best)
+
+
+def similarity_values(tax: Taxonomy, a: str, candidates: list[str]) -> list[float]:
+    """Sim(a, c) for every candidate, without building result objects: the batch path used to
+    match one class against all vertices of a graph."""
+    a = tax.require(a)
+    anc_a = tax.ancestors[a]
+    depth = tax.depth
+    ancestors = tax.ancestors
+    out = []
+    for cand in candidates:
+        if cand == a:
+            out.append(1.0)
+            continue
+        best = 0.0
+        for c, db in ancestors[cand].items():
+            da = anc_a.get(c)
+            if da is not None:
+                dc = depth[c]
+                if dc:
+                    v = 2 * dc / (da + db + 2 * dc)
+                    if v > best:
+                        best = v
+        out.append(best)
+    return out
 
 
 def wu_palmer(kb, a: str, b: str) -> float:
@@ -86,5 +111,7 @@ def similarity(kb, a: str, b: str) -> Similarity:
 def most_similar(kb, a: str, candidates: Iterable[str]) -> list[Similarity]:
     """Every candidate's similarity to ``a``, best first (ties by name)."""
     tax = taxonomy(kb)
-    sims = [similarity_in(tax, c, a) for c in candidates]
-    return sorted(sims, key=lambda s: (-s.value, s.a))
+    candidates = [tax.require(c) for c in candidates]
+    values = similarity_values(tax, a, candidates)
+    ranked = sorted(zip(values, candidates), key=lambda vc: (-vc[0], vc[1]))
+    return [similarity_in(tax, c, a) for _v, c in ranked]

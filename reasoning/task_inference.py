@@ -31,7 +31,7 @@ from typing import Any
 from kb.structures import TaskGraph
 from ontology.errors import ValidationError
 from reasoning.backtracking import find_analogue
-from reasoning.similarity import similarity_in
+from reasoning.similarity import similarity_values
 from reasoning.taxonomy import Taxonomy
 
 
@@ -114,8 +114,12 @@ class GraphIndex:
         """argmax over V of Sim(a, requested), ties by total weight then name."""
         requested = tax.require(requested)
         best, key = None, None
-        for v in self.graph.vertices:
-            value = similarity_in(tax, v, requested).value
+        vertices = self.graph.vertices
+        values = similarity_values(tax, requested, vertices)
+        top = max(values, default=0.0)
+        for v, value in zip(vertices, values):
+            if value < top:
+                continue
             k = (value, self.total_weight[v], [-ord(c) for c in v])
             if key is None or k > key:
                 best, key = v, k

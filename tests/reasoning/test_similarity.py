@@ -93,3 +93,12 @@ def test_extension_classes_are_seen_and_tables_rebuilt(tmp_path):
     with KnowledgeBase.open(path, ontology=FIXTURES / "extension.ttl") as kb:
         assert wu_palmer(kb, "Mop", "Wipe") == pytest.approx(4 / 6)
         assert taxonomy(kb).is_a("HasSurface", "UserDefinedProperty")
+
+
+def test_batch_path_matches_single_queries(kb):
+    from reasoning.similarity import similarity_values
+    tax = taxonomy(kb)
+    names = sorted(tax.descendants("Activity"))
+    for a in ("Wipe", "Take", "Activity", "Pick"):
+        assert similarity_values(tax, a, names) == pytest.approx(
+            [literal_wu_palmer(tax.parents, a, b) for b in names])
