@@ -108,7 +108,7 @@ class DemonstrationSession:
         """The ZONE STATE perceived after Stop or Watch; returns the steps it adds."""
         if self.state not in ("showing", "watching"):
             raise ValidationError(f"snapshot: not expected now; {self.expected()}")
-        where = f"snapshots[{len(self.snapshots) if self.state == 'watching' else 0}]"
+        where = f"snapshots[{len(self.snapshots) + 1 if self.state == 'watching' else 0}]"
         snap = zones if (isinstance(zones, dict) and all(isinstance(v, ZoneState)
                                                           for v in zones.values())) \
             else zones_from_dict(zones, where)

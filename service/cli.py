@@ -1,4 +1,4 @@
-"""The ``taskkb`` command line: demo, serve, sparql, teach, export, import.
+"""The ``taskkb`` command line: demo, serve, sparql, teach, demonstrate, export, import.
 
 Every subcommand exits 0 on success and 1 with a one-line message on stderr (no traceback) on
 failure; an unexpected internal error exits 2, also with one line.
@@ -204,6 +204,53 @@ def teach(kb: Optional[Path] = KbOption):
             for reply in turn.replies:
                 typer.echo(f"robot: {reply}")
     typer.echo("robot: Goodbye.")
+
+
+@app.command()
+@one_line_errors
+def demonstrate(label: str = typer.Argument(..., help="the task's label, e.g. 'set the table'"),
+                kb: Optional[Path] = KbOption,
+                input_file: Optional[Path] = typer.Option(None, "--input", "-i",
+                                                          help="read from FILE, not stdin")):
+    """Teach a pick/place task by one demonstration (seed 001): one line per event.
+
+    A line is a vocal command (Hello, Follow me, Stop, Watch, Completed) or the ZONE STATE
+    the robot sees, as JSON ({"table": {"objects": [{"id", "type", "pos"}]}}), after Stop
+    (the zone shown) or Watch (after a change). Blank lines and "#" comments are skipped.
+    After Completed the task map is stored; without it nothing is.
+    """
+    from reasoning.demonstration import DemonstrationSession
+
+    session = DemonstrationSession(label)
+    lines = (input_file.read_text().splitlines() if input_file is not None
+             else sys.stdin.read().splitlines())
+    for n, raw in enumerate(lines, 1):
+        text = raw.strip()
+        if not text or text.startswith("#"):
+            continue
+        try:
+            if text.startswith("{"):
+                try:
+                    snapshot = json.loads(text)
+                except ValueError as exc:
+                    raise TaskKBError(f"not a JSON zone state ({exc})") from None
+                steps = session.snapshot(snapshot)
+                for s in steps:
+                    typer.echo(f"robot: I saw {s.primitive.capitalize()}({s.object}) "
+                               f"in the {s.zone}")
+            else:
+                typer.echo(f"robot: {session.command(text)}")
+        except TaskKBError as exc:
+            raise type(exc)(f"line {n}: {exc}") from None
+        if session.state == "completed":
+            break
+    if session.state != "completed":
+        _fail("the demonstration ended without 'Completed'; nothing was stored")
+    task_map = session.result()
+    with _open(kb) as store:
+        store.save(task_map)
+    typer.echo(f"stored task map {task_map.label!r}: " + ", ".join(
+        f"{s.primitive}({s.object}@{s.zone})" for s in task_map.steps))
 
 
 @app.command("export")

@@ -146,3 +146,55 @@ def test_bad_plan_requests(client, auth, label, body, code, needle):
 def test_plan_for_an_activity_of_another_kind_is_404(client, auth, kb_path):
     r = client.post("/taskmaps/patrol the lab/plan", json={"initial": {}})
     assert r.status_code == 404
+
+
+# --------------------------------------------------------------------------- taskkb demonstrate
+
+def _cli(args, stdin):
+    import subprocess
+    import sys
+    return subprocess.run([sys.executable, "-m", "service.cli", *args], input=stdin,
+                          capture_output=True, text=True, timeout=120)
+
+
+def demonstration_lines():
+    import json
+    return "\n".join([
+        "# seed 001 section V-A", "Hello", "Follow me", "Stop",
+        json.dumps({"table": SNAPSHOTS[0]["table"]}), "Follow me", "Stop",
+        json.dumps({"sink": SNAPSHOTS[0]["sink"]}), "Watch", json.dumps(SNAPSHOTS[1]),
+        "Watch", json.dumps(SNAPSHOTS[2]), "Completed", ""])
+
+
+def test_cli_demonstrate_stores_the_task_map(tmp_path):
+    kb_file = tmp_path / "kb.sqlite3"
+    r = _cli(["demonstrate", "set the table", "--kb", str(kb_file)], demonstration_lines())
+    assert r.returncode == 0, r.stderr
+    assert "I saw Pick(bowl) in the sink" in r.stdout
+    assert "stored task map 'set the table'" in r.stdout
+    from kb import KnowledgeBase
+    with KnowledgeBase.open(kb_file) as store:
+        tm = store.load("set the table")
+    assert [(s.primitive, s.object, s.zone) for s in tm.steps] == [
+        ("pick", "bowl", "sink"), ("place", "bowl", "table"),
+        ("pick", "glass", "sink"), ("place", "glass", "table")]
+
+
+@pytest.mark.parametrize("lines, needle", [
+    ("Hello\nWatch\n", "line 2: command: 'Watch' is out of order"),
+    ("Hello\nFollow me\nStop\n{not json\n", "line 4: not a JSON zone state"),
+    ("Hello\nFollow me\nStop\n" + '{"table": {"objects": []}}\nWatch\n'
+     + '{"fridge": {"objects": []}}\n', "line 6: snapshots[1].fridge: unknown zone 'fridge'"),
+    ("Hello\nFollow me\n", "ended without 'Completed'"),
+])
+def test_cli_demonstrate_rejects_bad_input_in_one_line_and_stores_nothing(tmp_path, lines,
+                                                                          needle):
+    kb_file = tmp_path / "kb.sqlite3"
+    r = _cli(["demonstrate", "x", "--kb", str(kb_file)], lines)
+    assert r.returncode == 1
+    assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in r.stderr
+    if kb_file.exists():
+        from kb import KnowledgeBase
+        with KnowledgeBase.open(kb_file) as store:
+            assert not store.exists("x")
