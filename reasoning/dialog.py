@@ -129,6 +129,10 @@ class Session:
         self._saves: list[Structure] = []
         self._deletes: list[str] = []
         self._run: dict | None = None
+        self._rep = None
+        self._rep_tbox = None
+        if kb is not None:
+            self._repertoire()
 
     # ------------------------------------------------------------------ public
     @property
@@ -220,8 +224,17 @@ class Session:
 
     # ------------------------------------------------------------------ lexicon
     def _repertoire(self):
-        from reasoning.repertoire import repertoire
-        return repertoire(self.kb)
+        """The repertoire as it was when the session opened (rebuilt if the TBox changes).
+
+        Rebuilding costs ~0.1 ms per stored activity and every save changes the KB, so the
+        session keeps the one it has: its own drafts it knows, and an exact label stored by
+        someone else since is found in the KB directly (:meth:`exact`). Only "Did you mean"
+        suggestions may miss activities stored after the session opened.
+        """
+        if self._rep is None or self._rep_tbox != self.kb.tbox_version:
+            from reasoning.repertoire import repertoire
+            self._rep, self._rep_tbox = repertoire(self.kb), self.kb.tbox_version
+        return self._rep
 
     def exact(self, text: str):
         from reasoning.repertoire import Match, normalize
@@ -231,6 +244,10 @@ class Session:
         for label, kind in self.known.values():
             if normalize(label) == normalize(text):
                 return Match(label, kind, 1.0)
+        if self.kb is not None and normalize(text) and self.kb.exists(text):
+            stored = self.kb.load(text)
+            if stored.kind != "graph":
+                return Match(stored.label, stored.kind, 1.0)
         return None
 
     def prefix(self, text: str):

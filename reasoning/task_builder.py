@@ -67,6 +67,7 @@ class TaskBuilder:
     def __init__(self, label: str) -> None:
         self.label = label
         self.items: list[TaskItem] = []
+        self._by_id: dict[str, TaskItem] = {}
         self.first: str | None = None
         self.contingencies: list[Contingency] = []
         self.pending: list[Link] = []
@@ -82,10 +83,7 @@ class TaskBuilder:
         return str(n)
 
     def _item(self, item_id: str) -> TaskItem:
-        for it in self.items:
-            if it.id == item_id:
-                return it
-        raise KeyError(item_id)
+        return self._by_id[item_id]
 
     def _permanent(self) -> list[Condition]:
         return [copy.deepcopy(b.condition) for b in self.blocks if b.kind == "while"]
@@ -97,6 +95,7 @@ class TaskBuilder:
         for src, link in self.pending:
             setattr(self._item(src), link, item.id)
         self.items.append(item)
+        self._by_id[item.id] = item
         self.pending = ends
         return item
 

@@ -1,0 +1,118 @@
+"""Dialog benchmark for issue 3 (teach by dialog): how long one utterance takes to handle.
+
+Target (issue 3, "Speed"): an utterance is handled in < 10 ms. Measured for each KB size (number
+of stored activities besides the seed tasks):
+
+* ``hear``: :meth:`reasoning.dialog.Session.hear` alone, over the figs. 6, 7, 11, 12, 13
+  transcripts (51 utterances; the repertoire lookups and the draft building included);
+* ``hear+store``: the same plus applying each turn to the KB (``kb.save``), as the service does;
+* ``deep``: one utterance appended to a task already holding N items (loops holding an
+  if/otherwise, repeated): how the cost grows with task size -- each utterance snapshots the
+  session and builds the stored draft, both O(items).
+
+Run: ``python benchmarks/bench_dialog.py [--sizes 0,1000,10000] [--repeat 3]``; prints a table
+and writes ``benchmarks/results/dialog.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from kb import KnowledgeBase  # noqa: E402
+from kb.structures import Task, TaskItem  # noqa: E402
+from reasoning.dialog import Session  # noqa: E402
+
+
+def transcripts():
+    import importlib
+    return importlib.import_module("service.scenarios.05_dialog").TRANSCRIPTS
+
+
+def filler(kb, n: int) -> None:
+    for i in range(n):
+        kb.save(Task(f"filler task number {i}", [TaskItem("1", activity="say",
+                                                          params={"text": f"hello {i}"})]))
+
+
+def run_transcripts(kb, locations, store: bool) -> list[float]:
+    from service.routes.dialog import apply_turn
+    times = []
+    for _, _, lines in transcripts():
+        s = Session(kb, locations)
+        for text, at in lines:
+            t0 = time.perf_counter()
+            turn = s.hear(text, at)
+            if store:
+                apply_turn(kb, turn)
+            times.append(time.perf_counter() - t0)
+        if not store:  # later figures need the earlier tasks
+            apply_turn(kb, turn)
+            for st in s.stack:
+                kb.save(st.builder.build())
+    return times
+
+
+def deep(kb, locations, items: int) -> float:
+    s = Session(kb, locations)
+    s.hear("When I say deep task")
+    for i in range(items):
+        s.hear(["While Kevin is not here", "If you see Paul", f"say word {i}", "Otherwise",
+                f"say other {i}", "before", f"say then {i}", "After that"][i % 8])
+    t0 = time.perf_counter()
+    for i in range(20):
+        s.hear(f"say more {i}")
+    return (time.perf_counter() - t0) / 20
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", default="0,1000,10000")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    from service.routes.dialog import world_locations
+    locations = world_locations("lab")
+    rows = []
+    for size in [int(x) for x in args.sizes.split(",")]:
+        with tempfile.TemporaryDirectory() as tmp:
+            with KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+                t0 = time.perf_counter()
+                filler(kb, size)
+                fill = time.perf_counter() - t0
+                hear, both = [], []
+                for _ in range(args.repeat):
+                    hear += run_transcripts(kb, locations, store=False)
+                    both += run_transcripts(kb, locations, store=True)
+                row = {"stored": size, "fill_s": round(fill, 1),
+                       "hear_median_ms": round(statistics.median(hear) * 1000, 3),
+                       "hear_p95_ms": round(sorted(hear)[int(len(hear) * 0.95)] * 1000, 3),
+                       "hear_max_ms": round(max(hear) * 1000, 3),
+                       "store_median_ms": round(statistics.median(both) * 1000, 3),
+                       "store_p95_ms": round(sorted(both)[int(len(both) * 0.95)] * 1000, 3),
+                       "deep": {n: round(deep(kb, locations, n) * 1000, 3)
+                                for n in (10, 100, 500)}}
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    out = ROOT / "benchmarks" / "results" / "dialog.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(rows, indent=1) + "\n")
+    print(f"| stored activities | hear median / p95 / max (ms) | hear + kb.save median / p95 "
+          f"(ms) | one more utterance at 10 / 100 / 500 items (ms) |")
+    print("| --- | --- | --- | --- |")
+    for r in rows:
+        d = r["deep"]
+        print(f"| {r['stored']} | {r['hear_median_ms']} / {r['hear_p95_ms']} / "
+              f"{r['hear_max_ms']} | {r['store_median_ms']} / {r['store_p95_ms']} | "
+              f"{d[10]} / {d[100]} / {d[500]} |")
+
+
+if __name__ == "__main__":
+    main()
