@@ -13,7 +13,9 @@ Perception is computed from the simulation state, not from pixels (DESIGN.md). T
 follows section 4.1 and fig. 3: the colour camera *detects* a target inside its field of view
 (``CAMERA_HALF_FOV`` either side of the heading, up to ``CAMERA_RANGE``, with a clear line of
 sight); once detected, the laser keeps *tracking* it anywhere in the front half-plane -- the
-paper's [0, 180] degree range -- until it leaves that range or is hidden. Angles use the
+paper's [0, 180] degree range -- until it leaves that range, goes farther than the Track
+range's 2 m (``LASER_RANGE``), or is hidden. The camera alone sees farther, so a target seen
+only from afar yields a node whose distance the off-line filter rejects. Angles use the
 paper's convention: 0 deg is the robot's right, 90 straight ahead, 180 its left; distances
 are metres from the robot's centre. Seeded Gaussian noise on the reported angle and distance
 stands in for sensor noise (robot-to-robot teaching, section 4.1 "Learning from robots").
@@ -47,9 +49,10 @@ from reasoning.behavior_network import parse_behavior_id
 from sim import navigation, robot as robot_mod
 from sim.activity import Command, Sensors
 
-CAMERA_HALF_FOV = math.radians(30.0)
+CAMERA_HALF_FOV = math.radians(45.0)  # a wide-angle camera: 90 deg across
 CAMERA_RANGE = 4.0
 TRACK_HALF = math.radians(90.0)  # the laser's half of the [0, 180] deg range
+LASER_RANGE = 2.0  # m: the laser keeps a target it was handed within the Track range
 TARGET_RADIUS = 0.15  # the arena's target cylinders (sim.world adds them with this radius)
 TEACHER_RADIUS = 0.25
 ANGLE_TOL = 15.0  # deg
@@ -121,7 +124,8 @@ class TargetTracker:
             others = [(c, r) for c, r in occluders if math.dist(c, (tx, ty)) > 1e-6]
             clear = d <= CAMERA_RANGE and not _blocked((x, y), (tx, ty), others)
             visible = clear and abs(b) <= CAMERA_HALF_FOV
-            tracked = visible or (name in self.tracked and clear and abs(b) <= TRACK_HALF)
+            tracked = visible or (name in self.tracked and clear and abs(b) <= TRACK_HALF
+                                  and d <= LASER_RANGE)
             if tracked:
                 self.tracked.add(name)
             else:
@@ -267,7 +271,9 @@ class Track(GoalBehavior):
         x, y, _ = obs.sensors.pose
         tx, ty = p.xy
         beta = bearing_of(self.angle)
-        heading = self._heading if self._heading is not None else math.atan2(ty - y, tx - x)
+        # first guess: the heading from which the target already appears at the wanted angle
+        heading = (self._heading if self._heading is not None
+                   else math.atan2(ty - y, tx - x) - beta)
         for _ in range(4):
             gx = tx - self.distance * math.cos(heading + beta)
             gy = ty - self.distance * math.sin(heading + beta)
@@ -286,8 +292,9 @@ class Track(GoalBehavior):
             # look for it: towards where it was last seen (driving closer if it is out of
             # the camera's range), else turn on the spot
             last = obs.last_seen.get(self.target)
-            if last is None:
-                command.drive(0.0, 0.7, self.behavior)
+            if last is None:  # never seen: turn towards the side it is wanted on
+                side = -1.0 if bearing_of(self.angle) < -0.2 else 1.0
+                command.drive(0.0, 0.7 * side, self.behavior)
                 return
             x, y, yaw = obs.sensors.pose
             if math.hypot(last[0] - x, last[1] - y) > CAMERA_RANGE - 0.5:

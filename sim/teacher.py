@@ -56,16 +56,31 @@ ROBOT_RADIUS = 0.45  # a teacher robot's body, as an occluder
 
 
 def follow(pose: tuple[float, float, float], leader: tuple[float, float],
-           distance: float = FOLLOW_DISTANCE) -> tuple[float, float]:
-    """(v, w) that keep the robot ``distance`` behind ``leader``, facing it."""
+           distance: float = FOLLOW_DISTANCE, trail: list[tuple[float, float]] = (),
+           posts: list[tuple[float, float]] = ()) -> tuple[float, float]:
+    """(v, w) that keep the robot ``distance`` behind ``leader``. It heads straight for the
+    leader when that line keeps clear of the ``posts``, else for the latest point of the
+    leader's ``trail`` that it can reach in a straight line (so it goes round a post the way
+    its leader did instead of cutting the corner into it)."""
     x, y, yaw = pose
     d = math.hypot(leader[0] - x, leader[1] - y)
-    err = _wrap(math.atan2(leader[1] - y, leader[0] - x) - yaw)
+    aim = leader
+    if posts and not _clear((x, y), leader, posts):
+        for point in reversed(trail):
+            if _clear((x, y), point, posts):
+                aim = point
+                break
+    err = _wrap(math.atan2(aim[1] - y, aim[0] - x) - yaw)
     w = max(-1.2, min(1.2, 2.0 * err))
     if d <= distance:  # close enough: stand still unless the leader went round the back
         return 0.0, (w if abs(err) > 1.3 else 0.0)
-    v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * (d - distance)) * math.cos(err)
+    v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * (d - distance) + 0.1) * math.cos(err)
     return v, w
+
+
+def _clear(a, b, posts, clearance: float = 0.62) -> bool:
+    from sim.navigation import point_segment_distance
+    return all(point_segment_distance(c, (a, b)) >= clearance for c in posts)
 
 
 # --------------------------------------------------------------------------- the learner
@@ -202,14 +217,14 @@ def delivery_script() -> tuple[tuple[float, float], list[Step]]:
 
 
 def visiting_script() -> tuple[tuple[float, float], list[Step]]:
-    """Fig. 6(a): through the yellow/light-orange gate, visit light green, come back through
+    """Fig. 6(a): through the light-orange/yellow gate, visit light green, come back through
     the pink/orange gate."""
-    return (2.4, 0.9), [
-        Step("walk", (2.7, 1.5)), Step("walk", (2.7, 3.75)), Step("wait", seconds=1.5),
-        Step("cue", seconds=1.0),
-        Step("walk", (2.7, 5.85)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
-        Step("walk", (1.4, 5.2)), Step("walk", (1.4, 2.75)), Step("wait", seconds=1.5),
-        Step("cue", seconds=1.0), Step("walk", (1.4, 1.6)), Step("wait", seconds=1.0),
+    return (3.6, 1.95), [
+        Step("walk", (3.6, 4.3)), Step("wait", seconds=1.5), Step("cue", seconds=1.0),
+        Step("walk", (3.6, 6.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
+        Step("walk", (2.2, 6.15)), Step("walk", (1.2, 5.8)), Step("walk", (0.95, 2.95)),
+        Step("wait", seconds=1.5), Step("cue", seconds=1.0), Step("walk", (0.95, 1.4)),
+        Step("wait", seconds=1.0),
     ]
 
 
@@ -263,6 +278,7 @@ def human_teaches(scenario_dict: dict, script, label: str, props: bool = True,
         objects = ("box",) if props else ()
         learner = Learner(_targets(scenario), objects, seed)
         teacher = HumanTeacher(w, start, steps)
+        posts = [t.at for t in scenario.targets]
         avoid = AvoidObstacles()
         robot_path = []
         while not teacher.done and w.t < max_time:
@@ -270,7 +286,7 @@ def human_teaches(scenario_dict: dict, script, label: str, props: bool = True,
             teacher.tick(sensors.pose[:2])
             learner.observe(sensors, teacher.salient, [(teacher.xy, TEACHER_RADIUS)])
             cmd = Command()
-            v, wz = follow(sensors.pose, teacher.xy)
+            v, wz = follow(sensors.pose, teacher.xy, trail=teacher.path, posts=posts)
             cmd.drive(v, wz, "follow")
             avoid(sensors, cmd)
             cmd.arm_joints = list(ARM_HOME)
@@ -337,6 +353,7 @@ def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, see
         learner_base = Base(w, (x - FOLLOW_DISTANCE * math.cos(yaw),
                                 y - FOLLOW_DISTANCE * math.sin(yaw)), yaw)
         learner = Learner(targets, (), seed + 1000, noise[0], noise[1])
+        posts = [t.at for t in w.scenario.targets]
         selector = ActivitySelector()
         selector.start(act, 0)
         selector.start(AvoidObstacles(), 10)
@@ -349,7 +366,7 @@ def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, see
             w.act(cmd)
             lsens = sense_base(w, learner_base)
             learner.observe(lsens, signal, [(sensors.pose[:2], ROBOT_RADIUS)])
-            v, wz = follow(lsens.pose, sensors.pose[:2])
+            v, wz = follow(lsens.pose, sensors.pose[:2], trail=tpath, posts=posts)
             learner_base.drive(v, wz)
             tpath.append(sensors.pose[:2])
             lpath.append(lsens.pose[:2])

@@ -52,18 +52,21 @@ PROPS = [
 ]
 
 VISITING = {
-    "locations": {"start": [1.2, 0.9], "gate": [2.7, 2.6], "visit": [2.7, 5.4],
-                  "return gate": [1.2, 3.9]},
+    "locations": {"start": [3.6, 1.95], "gate": [3.6, 3.0], "visit": [3.6, 5.9],
+                  "return gate": [0.95, 4.3]},
     "obstacles": WALLS,
-    "robot": {"at": "start", "yaw": 0.0},
+    "robot": {"at": "start", "yaw": 1.5708},
     "people": [],
     "targets": [
-        {"name": "yellow", "color": "yellow", "at": [3.7, 2.6]},
-        {"name": "light-orange", "color": "light-orange", "at": [1.7, 2.6]},
-        {"name": "light-green", "color": "light-green", "at": [2.7, 5.6]},
-        {"name": "pink", "color": "pink", "at": [0.4, 3.9]},
-        {"name": "orange", "color": "orange", "at": [2.4, 3.9]},
-        {"name": "green", "color": "green", "at": [4.9, 6.2]},
+        {"name": "yellow", "color": "yellow", "at": [4.6, 3.0]},
+        {"name": "light-orange", "color": "light-orange", "at": [2.6, 3.0]},
+        {"name": "light-green", "color": "light-green", "at": [3.6, 5.9]},
+        {"name": "pink", "color": "pink", "at": [0.2, 4.3]},
+        {"name": "orange", "color": "orange", "at": [1.7, 4.3]},
+        {"name": "green", "color": "green", "at": [0.3, 6.3]},
         {"name": "bottom-yellow", "color": "yellow", "at": [5.0, 0.5]},
     ],
 }
+
+#: where a learner starts in the visiting task: behind its teacher (who starts at "start")
+VISITING_LEARNER = {"at": [3.6, 0.6], "yaw": 1.5708}
