@@ -6,6 +6,8 @@ of stored activities besides the seed tasks):
 * ``hear``: :meth:`reasoning.dialog.Session.hear` alone, over the figs. 6, 7, 11, 12, 13
   transcripts (51 utterances; the repertoire lookups and the draft building included);
 * ``hear+store``: the same plus applying each turn to the KB (``kb.save``), as the service does;
+* ``open``: opening a session right after the KB changed (the session builds the repertoire
+  index once; utterances then never rebuild it);
 * ``deep``: one utterance appended to a task already holding N items (loops holding an
   if/otherwise, repeated): how the cost grows with task size -- each utterance snapshots the
   session and builds the stored draft, both O(items).
@@ -91,7 +93,13 @@ def main() -> None:
                 for _ in range(args.repeat):
                     hear += run_transcripts(kb, locations, store=False)
                     both += run_transcripts(kb, locations, store=True)
+                kb.save(Task("one more", [TaskItem("1", activity="say",
+                                                   params={"text": "x"})]))
+                t0 = time.perf_counter()
+                Session(kb, locations)
+                opened = time.perf_counter() - t0
                 row = {"stored": size, "fill_s": round(fill, 1),
+                       "open_ms": round(opened * 1000, 1),
                        "hear_median_ms": round(statistics.median(hear) * 1000, 3),
                        "hear_p95_ms": round(sorted(hear)[int(len(hear) * 0.95)] * 1000, 3),
                        "hear_max_ms": round(max(hear) * 1000, 3),
@@ -104,12 +112,12 @@ def main() -> None:
     out = ROOT / "benchmarks" / "results" / "dialog.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=1) + "\n")
-    print(f"| stored activities | hear median / p95 / max (ms) | hear + kb.save median / p95 "
+    print(f"| stored activities | open a session (ms) | hear median / p95 / max (ms) | hear + kb.save median / p95 "
           f"(ms) | one more utterance at 10 / 100 / 500 items (ms) |")
-    print("| --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- |")
     for r in rows:
         d = r["deep"]
-        print(f"| {r['stored']} | {r['hear_median_ms']} / {r['hear_p95_ms']} / "
+        print(f"| {r['stored']} | {r['open_ms']} | {r['hear_median_ms']} / {r['hear_p95_ms']} / "
               f"{r['hear_max_ms']} | {r['store_median_ms']} / {r['store_p95_ms']} | "
               f"{d[10]} / {d[100]} / {d[500]} |")
 

@@ -220,3 +220,29 @@ def test_taskkb_teach_in_the_terminal(kb_path):
         assert [i.params for i in kb.load("fetch").items] == [{"location": "door"},
                                                               {"location": "QRIOs"}]
         assert kb.load("wave").items[0].params == {"text": "hello"}
+
+
+def test_random_utterances_over_http_never_5xx(client, auth):
+    """Seeded random utterances and teacher positions: always 200 (words) or 422 (not an
+    utterance), never a 5xx; every stored activity stays readable."""
+    import random
+    rng = random.Random(99)
+    words = ("when i say let me show you what to do if while otherwise before after that "
+             "meanwhile yes no thank you is that understood describe where was i come here say "
+             "go to the door ask kevin to follow paul exit task the has failed two you see "
+             "someone is not here let's make a to-do list called ' \" . , ?").split()
+    sid = open_session(client, auth)
+    for n in range(150):
+        text = " ".join(rng.choice(words) for _ in range(rng.randint(0, 8)))
+        at = rng.choice([None, "door", [rng.uniform(-5, 15), rng.uniform(-5, 15)], "nowhere",
+                         [1], 7])
+        body = {"text": text} if at is None else {"text": text, "teacher_at": at}
+        r = client.post(f"/dialog/{sid}", json=body, headers=auth)
+        assert r.status_code in (200, 422), (body, r.text)
+        if r.status_code == 200:
+            assert r.json()["replies"] and r.json()["mode"] in ("training", "execution")
+    from urllib.parse import quote
+    for a in client.get("/activities").json():
+        path = "/activities/" + quote(a["label"], safe="")
+        assert client.get(path).status_code == 200
+        assert client.get(path + "/description").status_code == 200
