@@ -42,6 +42,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Iterable
 
 from kb.structures import ObjectState, Step, TaskMap, ZoneState
@@ -152,18 +153,31 @@ def free_spot(state: Zones, zone: str, keep_clear: Iterable[tuple[float, float, 
         xmin, xmax, ymin, ymax = -extent[0], extent[0], -extent[1], extent[1]
     else:
         xmin, xmax, ymin, ymax = extent
-    cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
     blockers = [o.pos for o in state.get(zone, ZoneState([])).objects] + list(keep_clear)
     z = 0.0
     if state.get(zone) and state[zone].objects:
         z = min(o.pos[2] for o in state[zone].objects)
-    xs = [xmin + i * GRID for i in range(int((xmax - xmin) / GRID + 1e-9) + 1)]
-    ys = [ymin + j * GRID for j in range(int((ymax - ymin) / GRID + 1e-9) + 1)]
-    cells = sorted(((x - cx) ** 2 + (y - cy) ** 2, x, y) for x in xs for y in ys)
-    for _, x, y in cells:
-        if all(planar_distance((x, y), b) > clearance for b in blockers):
+    # a hash grid of the blockers (cell = clearance): a candidate checks 9 cells, not all
+    grid: dict[tuple[int, int], list] = {}
+    for b in blockers:
+        grid.setdefault((math.floor(b[0] / clearance), math.floor(b[1] / clearance)),
+                        []).append(b)
+    for x, y in _cells(round(xmin, 6), round(xmax, 6), round(ymin, 6), round(ymax, 6)):
+        gx, gy = math.floor(x / clearance), math.floor(y / clearance)
+        if all(planar_distance((x, y), b) > clearance
+               for dx in (-1, 0, 1) for dy in (-1, 0, 1) for b in grid.get((gx + dx, gy + dy), ())):
             return (round(x, 4), round(y, 4), z)
     return None
+
+
+@lru_cache(maxsize=64)
+def _cells(xmin: float, xmax: float, ymin: float, ymax: float) -> tuple[tuple[float, float], ...]:
+    """The free-space grid of an area, nearest its centre first (cached per area)."""
+    cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
+    xs = [xmin + i * GRID for i in range(int((xmax - xmin) / GRID + 1e-9) + 1)]
+    ys = [ymin + j * GRID for j in range(int((ymax - ymin) / GRID + 1e-9) + 1)]
+    return tuple((x, y) for _, x, y in sorted(((x - cx) ** 2 + (y - cy) ** 2, x, y)
+                                              for x in xs for y in ys))
 
 
 def _apply(state: Zones, step: Step, hand: list[ObjectState]) -> None:

@@ -1,0 +1,118 @@
+"""Benchmark for issue 4 (seed 001): execution-map planning cost as scenes grow, and the
+four-step table setting on the simulated robot.
+
+Planning: for each (objects, zones) pair a seeded synthetic task -- every object moved from its
+start zone to a spot in another zone -- and an observed start state in which a third of the
+objects already sit at their final spots, a third are elsewhere in their target zone, the rest
+are in their start zone, and one foreign object blocks a target spot in every zone (so all
+four planner phases work). ``plan`` is timed over repeated calls (median).
+
+Execution: ``set the table`` from the paper's first start state in the ``kitchen`` world, run
+headless through ``sim.runner.run``; the figure is simulated seconds per wall second.
+
+Run: ``python benchmarks/bench_execution_map.py`` (``--quick`` for fewer sizes, ``--no-sim``
+to skip the robot). Target (issue 4): 50 objects / 4 zones in < 10 ms; the table setting
+>= 10x faster than real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from kb.structures import ObjectState, Step, TaskMap, ZoneState  # noqa: E402
+from reasoning.execution_map import plan  # noqa: E402
+
+TYPES = ["bowl", "glass", "plate", "cup", "fork", "knife", "spoon", "mug"]
+
+
+def scene(n_objects: int, n_zones: int, seed: int = 0):
+    """A task map and an observed initial state with ``n_objects`` objects in ``n_zones``."""
+    rng = random.Random(seed)
+    zones = [f"zone{i}" for i in range(n_zones)]
+    per = -(-n_objects // n_zones) + 2
+    side = max(2, int(per ** 0.5) + 1)
+    spots = [(-0.4 + 0.8 * (i % side) / side, -0.4 + 0.8 * (i // side) / side, 0.0)
+             for i in range(side * side)]
+    start_slot = {z: 0 for z in zones}
+    goal_slot = {z: 0 for z in zones}
+    steps, final, initial, observed = [], {z: [] for z in zones}, {z: [] for z in zones}, \
+        {z: [] for z in zones}
+    for i in range(n_objects):
+        oid, otype = f"o{i}", TYPES[i % len(TYPES)]
+        src = zones[i % n_zones]
+        dst = zones[(i + 1) % n_zones] if n_zones > 1 else src
+        s_pos = spots[start_slot[src] % len(spots)]
+        start_slot[src] += 1
+        g_pos = spots[(goal_slot[dst] + len(spots) // 2) % len(spots)]
+        goal_slot[dst] += 1
+        initial[src].append(ObjectState(oid, otype, s_pos))
+        final[dst].append(ObjectState(oid, otype, g_pos))
+        steps += [Step("pick", oid, src, s_pos), Step("place", oid, dst, g_pos)]
+        r = rng.random()
+        if r < 1 / 3:
+            observed[dst].append(ObjectState(oid, otype, g_pos))
+        elif r < 2 / 3:
+            observed[dst].append(ObjectState(oid, otype, (g_pos[0] + 0.5, g_pos[1], 0.0)))
+        else:
+            observed[src].append(ObjectState(oid, otype, s_pos))
+    occupied = {(z, o.pos) for z in zones for o in observed[z]}
+    for k, z in enumerate(zones):  # one foreign object on a free target spot per zone
+        for o in final[z]:
+            if (z, o.pos) not in occupied:
+                observed[z].append(ObjectState(f"junk{k}", "box", o.pos))
+                break
+    tm = TaskMap("bench", steps, {z: ZoneState(v) for z, v in final.items()},
+                 {z: ZoneState(v) for z, v in initial.items()})
+    return tm, {z: ZoneState(v) for z, v in observed.items()}
+
+
+def time_plan(n_objects: int, n_zones: int, repeat: int) -> tuple[float, int]:
+    tm, observed = scene(n_objects, n_zones)
+    em = plan(tm, observed, extents={z: (2.0, 2.0) for z in observed})
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        plan(tm, observed, extents={z: (2.0, 2.0) for z in observed})
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1000, len(em.steps)
+
+
+def time_table_setting() -> tuple[float, float, str]:
+    from kb import KnowledgeBase, examples
+    from sim.runner import run
+    with KnowledgeBase.open() as kb:
+        kb.save(examples.set_the_table())
+        r = run(kb, "set the table", world="kitchen", max_time=300)
+    return r.sim_time, r.wall_time, r.status
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--no-sim", action="store_true")
+    args = ap.parse_args()
+    objects = [10, 50, 100] if args.quick else [10, 25, 50, 100, 200, 400]
+    zones = [1, 4] if args.quick else [1, 2, 4, 8]
+    print("| objects | " + " | ".join(f"{z} zone{'s' if z > 1 else ''}" for z in zones) + " |")
+    print("| --- |" + " --- |" * len(zones))
+    for n in objects:
+        cells = []
+        for z in zones:
+            ms, nsteps = time_plan(n, z, repeat=20 if n <= 100 else 5)
+            cells.append(f"{ms:.2f} ms ({nsteps} steps)")
+        print(f"| {n} | " + " | ".join(cells) + " |", flush=True)
+    if not args.no_sim:
+        sim_s, wall_s, status = time_table_setting()
+        print(f"\nset the table (kitchen, 4 steps): {status}, {sim_s:.1f} sim s in "
+              f"{wall_s:.1f} wall s = {sim_s / wall_s:.1f}x real time")
+
+
+if __name__ == "__main__":
+    main()
