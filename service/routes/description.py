@@ -15,6 +15,6 @@ from service.deps import KB
 router = APIRouter(tags=["activities"])
 
 
-@router.get("/activities/{label}/description", summary="A stored activity in plain words")
+@router.get("/activities/{label:path}/description", summary="A stored activity in plain words")
 def describe_activity(label: str, kb: KB) -> dict:
     return {"label": label, "text": describe_label(kb, label)}
