@@ -19,6 +19,7 @@ import json
 import re
 from collections import defaultdict
 from datetime import datetime, timezone
+from functools import lru_cache
 from typing import Any, Callable, Iterable
 from urllib.parse import quote
 
@@ -70,8 +71,13 @@ def root_iri(kind: str, label: str) -> str:
     return f"{KB_NAMESPACE}{space}/{slug(label)}"
 
 
+@lru_cache(maxsize=65536)
+def _segment(s: str) -> str:
+    return "/" + quote(s, safe="")
+
+
 def _part(root: str, *segments: Any) -> str:
-    return root + "".join("/" + quote(str(s), safe="") for s in segments)
+    return root + "".join(_segment(str(s)) for s in segments)
 
 
 class _Writer:

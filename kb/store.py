@@ -13,6 +13,7 @@ so a malformed file is reported with its name and line before anything is touche
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import shutil
@@ -270,16 +271,29 @@ class KnowledgeBase:
         return self._abox.graph
 
     def _insert(self, triples: list[Triple]) -> None:
-        g = self._subgraph()
+        """Insert into the KB's own graph in two batched statements (owlready2's per-triple
+        path also re-runs ANALYZE every thousand triples)."""
+        c = self._subgraph().c
         ab = self._world._abbreviate
         to_rdf = self._world._to_rdf
+        ids: dict[str, int] = {}
+
+        def sid_of(iri: str) -> int:
+            sid = ids.get(iri)
+            if sid is None:
+                sid = ids[iri] = ab(iri)
+            return sid
+
+        objs, datas = [], []
         for s, p, o in triples:
-            sid, pid = ab(s), ab(p)
             if isinstance(o, IRI):
-                g._add_obj_triple_raw_spo(sid, pid, ab(o))
+                objs.append((c, sid_of(s), sid_of(p), sid_of(o)))
             else:
                 value, datatype = to_rdf(o)
-                g._add_data_triple_raw_spod(sid, pid, value, datatype)
+                datas.append((c, sid_of(s), sid_of(p), value, datatype))
+        db = self._world.graph.db
+        db.executemany("INSERT OR IGNORE INTO objs VALUES (?, ?, ?, ?)", objs)
+        db.executemany("INSERT OR IGNORE INTO datas VALUES (?, ?, ?, ?, ?)", datas)
 
     def _subject_triples(self, sid: int) -> list[tuple[str, Any]]:
         w = self._world
@@ -339,7 +353,7 @@ class KnowledgeBase:
         a class the TBox does not have. On any error nothing is written.
         """
         with self._write():
-            root, triples = encode(structure, self.class_iri)
+            root, triples = encode(structure, functools.lru_cache(maxsize=None)(self.class_iri))
             existing = self._kind_at(root)
             if existing is not None and existing != structure.kind:
                 raise ConflictError(f"label {structure.label!r} is already used by a stored "
@@ -348,17 +362,19 @@ class KnowledgeBase:
             self._insert(triples)
             return root
 
-    def update_graph(self, graph, vertices=(), transitions=()) -> str:
+    def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
         """Store a task graph incrementally: rewrite only the named vertices and transition
         indices (plus the graph's own counts), so learning one demonstration into a large graph
         costs what the demonstration touched (seed 003, Algorithm 1 updates edges in place).
-        Falls back to a whole save when the graph is not stored yet."""
+        ``weights`` are transitions whose weight alone changed: one UPDATE each. Falls back
+        to a whole save when the graph is not stored yet."""
         from kb import codec
         root = root_iri("graph", graph.name)
+        class_iri = functools.lru_cache(maxsize=None)(self.class_iri)
         with self._write():
             found = self._kind_at(root)
             if found is None:
-                _, triples = encode(graph, self.class_iri)
+                _, triples = encode(graph, class_iri)
                 self._insert(triples)
                 return root
             if found != "graph":  # pragma: no cover - graphs have their own label space
@@ -370,14 +386,22 @@ class KnowledgeBase:
                 db.execute("DELETE FROM datas WHERE s=? AND p=?", (rid, pid))
                 db.execute("DELETE FROM objs WHERE s=? AND p=?", (rid, pid))
             w = codec._Writer()
-            codec.graph_root_triples(w, root, graph, self.class_iri)
+            codec.graph_root_triples(w, root, graph, class_iri)
             position = {name: n for n, name in enumerate(graph.vertices)}
             for name in vertices:
                 self._delete_subjects(self._structure_subjects(codec.vertex_iri(root, name)))
-                codec.graph_vertex_triples(w, root, position[name], name, self.class_iri)
+                codec.graph_vertex_triples(w, root, position[name], name, class_iri)
             for n in transitions:
                 self._delete_subjects(self._structure_subjects(codec.transition_iri(root, n)))
-                codec.graph_transition_triples(w, root, n, graph.transitions[n], self.class_iri)
+                codec.graph_transition_triples(w, root, n, graph.transitions[n], class_iri)
+            weight_p = self._abbrev(codec.TK.weight)
+            for n in weights:
+                tid = self._abbrev(codec.transition_iri(root, n), False)
+                if tid is None:  # not stored yet after all: write it whole
+                    codec.graph_transition_triples(w, root, n, graph.transitions[n], class_iri)
+                    continue
+                db.execute("UPDATE datas SET o=? WHERE s=? AND p=?",
+                           (graph.transitions[n].weight, tid, weight_p))
             self._insert(w.triples)
             return root
 

@@ -131,6 +131,21 @@ def common_class(tax: Taxonomy, a: str, b: str) -> str:
     return max(shared, key=lambda c: (tax.depth[c], [-ord(ch) for ch in c]))
 
 
+@dataclass
+class Changes:
+    """What one demonstration touched: new vertices, transitions whose content changed, and
+    transitions whose weight alone grew (the common case, stored with one update)."""
+
+    vertices: set[str] = field(default_factory=set)
+    transitions: set[int] = field(default_factory=set)
+    weights: set[int] = field(default_factory=set)
+
+    def merge(self, other: Changes) -> None:
+        self.vertices |= other.vertices
+        self.transitions |= other.transitions
+        self.weights = (self.weights | other.weights) - self.transitions
+
+
 class TaskGraphLearner:
     """Algorithm 1, incremental: feed demonstrations one at a time with :meth:`learn`."""
 
@@ -144,14 +159,14 @@ class TaskGraphLearner:
     def is_user_defined(self, prop: str) -> bool:
         return "UserDefinedProperty" in self.tax and self.tax.is_a(prop, "UserDefinedProperty")
 
-    def learn(self, steps: list[Observation]) -> tuple[set[str], set[int]]:
-        """Add one (validated) demonstration; return the vertices and transitions it touched."""
+    def learn(self, steps: list[Observation]) -> Changes:
+        """Add one (validated) demonstration; return what it touched."""
         g = self.graph
         g.demonstrations += 1
-        touched_v: set[str] = set()
-        touched_t: set[int] = set()
+        changes = Changes()
+        touched_v, touched_t = changes.vertices, changes.transitions
         if not steps:
-            return touched_v, touched_t
+            return changes
         self._add_vertex(steps[0].activity, touched_v)
         state = dict(steps[0].properties)
         self._add_props(state)
@@ -175,10 +190,13 @@ class TaskGraphLearner:
                 n = len(g.transitions)
                 g.transitions.append(Transition(prev.activity, cur.activity, 1, changed, objects))
                 self._edge[key] = n
-            else:  # lines 20-28
-                self._update_edge(g.transitions[n], changed, objects)
-            touched_t.add(n)
-        return touched_v, touched_t
+                touched_t.add(n)
+            elif self._update_edge(g.transitions[n], changed, objects):  # lines 20-28
+                touched_t.add(n)
+            else:
+                changes.weights.add(n)
+        changes.weights -= touched_t
+        return changes
 
     def _add_vertex(self, name: str, touched: set[str]) -> None:
         if name not in self._vertex:
@@ -194,15 +212,21 @@ class TaskGraphLearner:
         self.graph.properties.sort()
 
     def _update_edge(self, t: Transition, changed: list[TransitionProperty],
-                     objects: list[str]) -> None:
+                     objects: list[str]) -> bool:
+        """Lines 20-28; True when more than the weight changed."""
         t.weight += 1
+        structural = False
         have = {p.property: p for p in t.properties}
         for p in changed:
             old = have.get(p.property)
             if old is None:
                 t.properties.append(p)
+                structural = True
             elif old.variable and p.variable:
-                old.after = _examples(old.after, *(p.after or []))
+                merged = _examples(old.after, *(p.after or []))
+                if merged != old.after:
+                    old.after = merged
+                    structural = True
         objs = list(t.objects)
         for o in objects:
             if o in objs:
@@ -213,7 +237,11 @@ class TaskGraphLearner:
                 objs[best] = common_class(self.tax, objs[best], o)
             else:
                 objs.append(o)
-        t.objects = sorted(set(objs))
+        objs = sorted(set(objs))
+        if objs != t.objects:
+            t.objects = objs
+            structural = True
+        return structural
 
 
 def _examples(existing: Any, *values: Any) -> list:
@@ -261,14 +289,12 @@ def learn_demonstrations(kb, name: str, demonstrations: list[Any]) -> TaskGraph:
             graph = kb.load(name, kind="graph") if kb.exists(name, kind="graph") \
                 else TaskGraph(name)
             learner = TaskGraphLearner(graph, tax)
-        touched_v: set[str] = set()
-        touched_t: set[int] = set()
+        changes = Changes()
         try:
             for steps in parsed:
-                v, t = learner.learn(steps)
-                touched_v |= v
-                touched_t |= t
-            kb.update_graph(learner.graph, touched_v, touched_t)
+                changes.merge(learner.learn(steps))
+            kb.update_graph(learner.graph, changes.vertices, changes.transitions,
+                            changes.weights)
         except BaseException:
             # the store rolled back; the learner is ahead of it, so forget it
             cache.pop(name, None)

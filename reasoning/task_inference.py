@@ -24,7 +24,8 @@ search, done here with the weight tie-break folded in.
 
 from __future__ import annotations
 
-from collections import defaultdict, deque
+import weakref
+from collections import defaultdict
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -140,16 +141,19 @@ class GraphIndex:
         best = {source: 0}
         back: dict[str, str] = {}
         frontier = [source]
+        succ = self.succ
         while frontier and target not in dist:
             layer: dict[str, tuple[int, str]] = {}
             for u in frontier:
-                for v, w in self.succ.get(u, ()):
+                bu = best[u]
+                for v, w in succ.get(u, ()):
                     if v in dist:
                         continue
-                    cand = (best[u] + w, u)
-                    if v not in layer or (cand[0], [-ord(c) for c in cand[1]]) > \
-                            (layer[v][0], [-ord(c) for c in layer[v][1]]):
-                        layer[v] = cand
+                    total = bu + w
+                    old = layer.get(v)
+                    # heavier first; equal weight: the alphabetically first predecessor
+                    if old is None or total > old[0] or (total == old[0] and u < old[1]):
+                        layer[v] = (total, u)
             for v, (w, u) in layer.items():
                 dist[v] = dist[u] + 1
                 best[v] = w
@@ -271,7 +275,8 @@ def infer_task(kb, name: str, key: str, stop: str, start: str | None = None,
     for field_name, value in (("key", key), ("stop", stop), ("start", start)):
         if value is not None and value not in tax and value.removeprefix("tk:") not in tax:
             tax.require(value)  # UnknownTermError names it
-    graph = kb.load(name, kind="graph")
+    index = graph_index(kb, name)
+    graph = index.graph
     value_classes: dict[str, list[str]] = {}
     individuals: dict[str, str] = {}
     for t in graph.transitions:
@@ -287,7 +292,28 @@ def infer_task(kb, name: str, key: str, stop: str, start: str | None = None,
             cls = kb.individual_class(name_)
             if cls:
                 individuals[name_] = cls
-    return infer(tax, graph, key, stop, start, properties, scene, individuals, value_classes)
+    return infer(tax, graph, key, stop, start, properties, scene, individuals, value_classes,
+                 index)
+
+
+_INDEXES: "weakref.WeakKeyDictionary[object, dict]" = weakref.WeakKeyDictionary()
+
+
+def graph_index(kb, name: str) -> GraphIndex:
+    """The index of the stored graph ``name``, kept until the KB's data changes; the learner's
+    in-memory graph is reused when it is current, so inference after learning reads nothing."""
+    from reasoning import task_graph
+    version = (kb.data_version, kb.tbox_version)
+    per_kb = _INDEXES.setdefault(kb, {})
+    hit = per_kb.get(name)
+    if hit is not None and hit[0] == version:
+        return hit[1]
+    learner = task_graph._LEARNERS.get(kb, {}).get(name)
+    graph = learner[1].graph if learner is not None and learner[0] == version \
+        else kb.load(name, kind="graph")
+    index = GraphIndex(graph)
+    per_kb[name] = (version, index)
+    return index
 
 
 def save_inferred_task(kb, graph_name: str, label: Any, activities: Any,

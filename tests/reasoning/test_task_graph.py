@@ -121,8 +121,8 @@ def test_learner_is_independent_of_the_store(kb):
     from reasoning.task_graph import parse_demonstration
     tax = taxonomy(kb)
     learner = TaskGraphLearner(TaskGraph("x"), tax)
-    touched_v, touched_t = learner.learn(parse_demonstration(steps("a1", "a2", "a1"), tax))
-    assert touched_v == {"Reach", "Take"} and touched_t == {0, 1}
-    touched_v, touched_t = learner.learn(parse_demonstration(steps("a2", "a1"), tax))
-    assert touched_v == set() and touched_t == {1}
+    ch = learner.learn(parse_demonstration(steps("a1", "a2", "a1"), tax))
+    assert ch.vertices == {"Reach", "Take"} and ch.transitions == {0, 1} and not ch.weights
+    ch = learner.learn(parse_demonstration(steps("a2", "a1"), tax))
+    assert ch.vertices == set() and ch.transitions == set() and ch.weights == {1}
     assert learner.graph.transitions[1].weight == 2
