@@ -198,3 +198,45 @@ def test_cli_demonstrate_rejects_bad_input_in_one_line_and_stores_nothing(tmp_pa
         from kb import KnowledgeBase
         with KnowledgeBase.open(kb_file) as store:
             assert not store.exists("x")
+
+
+# --------------------------------------------------------------------------- POST /run
+
+def test_run_a_learned_task_map_in_the_kitchen(client, auth):
+    """Learned over HTTP, run over HTTP: the events of the contract, in time order."""
+    learn(client, auth)
+    r = client.post("/run", json={"activity": "set the table", "world": "kitchen",
+                                  "max_time": 300})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["status"] == "success"
+    moves = [(e["event"], e["object"], e["zone"]) for e in body["transcript"]
+             if e["event"] in ("pick", "place")]
+    assert moves == [("pick", "bowl", "sink"), ("place", "bowl", "table"),
+                     ("pick", "glass", "sink"), ("place", "glass", "table")]
+    ends = [e for e in body["transcript"] if e["event"] in ("pick_end", "place_end", "task_end")]
+    assert ends and all(e["status"] == "success" for e in ends)
+    times = [e["t"] for e in body["transcript"]]
+    assert times == sorted(times)
+
+
+def test_run_with_an_object_missing_fails_naming_it(client, auth):
+    learn(client, auth)
+    world = {"world": "kitchen", "zones": {
+        "table": {"pose": [2.5, 0, 0], "objects": []},
+        "sink": {"pose": [0, 2.5, 1.5708], "objects": [obj("bowl", "bowl", [0, 0, 0])]}}}
+    r = client.post("/run", json={"activity": "set the table", "world": world, "max_time": 60})
+    assert r.status_code == 200
+    body = r.json()
+    assert body["status"] == "fail"
+    end = [e for e in body["transcript"] if e["event"] == "task_end"][0]
+    assert "glass" in end["reason"]
+
+
+def test_run_with_bad_zones_is_422(client, auth):
+    learn(client, auth)
+    world = {"world": "kitchen", "zones": {"table": {"objects": [{"id": "b", "type": "bowl",
+                                                                  "pos": [0, 0]}]}}}
+    r = client.post("/run", json={"activity": "set the table", "world": world})
+    assert r.status_code == 422
+    assert "pos" in r.json()["detail"]
