@@ -96,5 +96,5 @@ def run(kb, say, output: Path) -> None:
                                    "robot": {"at": "table"}})
             with World(final) as w:
                 snapshot_png(w, picture, "table")
-            say(f"Final table: {picture.name}")
+            say(f"![the table after run {n}]({picture.name})")
         say("")
