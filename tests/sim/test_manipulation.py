@@ -184,3 +184,16 @@ def test_picture_of_the_table_is_a_png(tmp_path):
         snapshot_png(w, path, "table", width=64, height=48)
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 200
+
+
+def test_a_dialog_trained_task_calls_the_task_map(table_kb):
+    """The task map is an activity of the repertoire: a task item runs it by its label."""
+    from kb.structures import Task, TaskItem
+    table_kb.save(Task("prepare dinner", [
+        TaskItem("1", activity="set the table", on_success="2"),
+        TaskItem("2", activity="say", params={"text": "Dinner is ready"})], first="1"))
+    r = run(table_kb, "prepare dinner", world="kitchen", max_time=300)
+    assert r.status == "success"
+    names = [e["event"] for e in r.transcript]
+    assert names.index("place_end") < names.index("say")
+    assert [e["label"] for e in r.events("task_end")] == ["set the table", "prepare dinner"]
