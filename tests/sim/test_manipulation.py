@@ -197,3 +197,22 @@ def test_a_dialog_trained_task_calls_the_task_map(table_kb):
     names = [e["event"] for e in r.transcript]
     assert names.index("place_end") < names.index("say")
     assert [e["label"] for e in r.events("task_end")] == ["set the table", "prepare dinner"]
+
+
+def test_one_zone_obstruction_is_set_aside_as_in_fig4(kb):
+    """Fig. 4 on the robot: one zone of interest, a foreign mug on the cup's final spot: the
+    planner adds a lone Pick of the mug; the robot sets it aside off the zone, then moves the
+    cup."""
+    from reasoning.task_map import learn_task_map
+    kb.save(learn_task_map("tidy", [
+        {"table": ZoneState([ObjectState("cup", "cup", (-0.2, -0.2, 0))])},
+        {"table": ZoneState([ObjectState("cup", "cup", (-0.05, 0.1, 0))])}]))
+    sc = scenario_from({"world": "kitchen", "zones": {"table": {"pose": TABLE, "objects": [
+        obj("cup", "cup", -0.2, -0.2), obj("junk", "mug", -0.05, 0.12)]}}})
+    r = run(kb, "tidy", world=sc, max_time=200)
+    assert r.status == "success", r.transcript[-1]
+    assert moves(r) == [("pick", "junk", "table"), ("pick", "cup", "table"),
+                        ("place", "cup", "table")]
+    assert r.events("set_aside")[0]["object"] == "junk"
+    final = r.events("task_end")[0]["final"]["table"]["objects"]
+    assert [o["id"] for o in final] == ["cup"] and near(final[0]["pos"], (-0.05, 0.1))
