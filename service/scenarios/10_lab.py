@@ -58,8 +58,31 @@ TRAINING = [
 ]
 
 
+def _taught_as_in_the_paper(kb) -> list[str]:
+    """What differs in the taught structures from what figs. 6-13 describe (empty: nothing)."""
+    problems = []
+    patrol = kb.load("patrol the lab")
+    if [c.activity for c in patrol.contingencies] != ["sound the alert"]:
+        problems.append("patrol the lab has no 'sound the alert' contingency")
+    drive = kb.load("drive around the lab")
+    places = [i.params.get("location") for i in drive.items if i.kind == "activity"]
+    if places != ["door", "QRIOs", "AIBOs"]:
+        problems.append(f"drive around the lab goes to {places}")
+    if kb.load("talk about the robots").max_num_tries != 2:
+        problems.append("talk about the robots does not try each item twice")
+    return problems
+
+
 def teach(kb, say) -> str:
-    """Teach the lab tasks by dialog; return how they were stored."""
+    """Teach the lab tasks by dialog; return how they were stored.
+
+    The lab labels are forgotten first, so the dialog meets "drive around the lab" as a new
+    task (training on the fly, fig. 7) even when the KB already holds the seed copies.
+    """
+    wanted = [s.label for s in lab.lab_tasks()]
+    for label in wanted:
+        if kb.exists(label):
+            kb.delete(label)
     try:
         from reasoning.dialog import Session
         session = Session(kb, locations=lab.SCENARIO["locations"])
@@ -70,10 +93,12 @@ def teach(kb, say) -> str:
             for label in turn.deletes:
                 if kb.exists(label):
                     kb.delete(label)
-        wanted = [s.label for s in lab.lab_tasks()]
         missing = [w for w in wanted if not kb.exists(w)]
         if missing:
             raise RuntimeError(f"the dialog did not store {', '.join(missing)}")
+        problems = _taught_as_in_the_paper(kb)
+        if problems:
+            raise RuntimeError("; ".join(problems))
         say(f"Taught by dialog ({len(TRAINING)} utterances): {', '.join(wanted)}.")
         return "dialog"
     except Exception as exc:  # the dialog is another capability: fall back, and say so

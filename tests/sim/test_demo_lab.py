@@ -6,7 +6,7 @@ from __future__ import annotations
 import importlib
 import struct
 
-from kb import KnowledgeBase
+from kb import KnowledgeBase, examples
 
 demo = importlib.import_module("service.scenarios.10_lab")
 
@@ -14,6 +14,10 @@ demo = importlib.import_module("service.scenarios.10_lab")
 def test_lab_demo_teaches_by_dialog_and_runs_both_experiments(tmp_path):
     lines: list[str] = []
     with KnowledgeBase.open(tmp_path / "kb.sqlite3") as kb:
+        # as in `taskkb demo`, the KB already holds the hand-written seed copies
+        for make in (examples.drive_around_the_lab, examples.patrol_the_lab,
+                     examples.talk_about_the_robots):
+            kb.save(make())
         demo.run(kb, lines.append, tmp_path)
         assert kb.load("patrol the lab").contingencies[0].activity == "sound the alert"
     text = "\n".join(lines)
