@@ -88,3 +88,18 @@ def test_run_can_return_a_path_picture(stored):
 
 def test_run_needs_no_token_but_is_listed_in_openapi(stored):
     assert "/run" in stored.get("/openapi.json").json()["paths"]
+
+
+def test_a_task_taught_over_http_runs_on_the_robot(client, auth):
+    """The contract between the dialog and the executor: teach fig. 6 by POST /dialog, then
+    POST /run it with Kevin in sight and with Paul in sight."""
+    sid = client.post("/dialog", json={}, headers=auth).json()["session"]
+    for text in ("When I say sound the alert", "If you see Kevin", "say hi Kevin",
+                 "Otherwise", "say intruder alert", "Thank you"):
+        r = client.post(f"/dialog/{sid}", json={"text": text}, headers=auth)
+        assert r.status_code == 200, r.text
+    for person, words in (("Kevin", "hi Kevin"), ("Paul", "intruder alert")):
+        r = client.post("/run", json={"activity": "sound the alert", "max_time": 20, "world": {
+            "world": "lab", "people": [{"name": person, "at": "QRIOs"}]}})
+        says = [e["text"] for e in r.json()["transcript"] if e["event"] == "say"]
+        assert r.json()["status"] == "success" and says == [words]
