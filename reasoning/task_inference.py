@@ -317,7 +317,7 @@ def graph_index(kb, name: str) -> GraphIndex:
 
 
 def save_inferred_task(kb, graph_name: str, label: Any, activities: Any,
-                       values: Any = None, learn: bool = True):
+                       values: Any = None, learn: bool = True, obj: Any = None):
     """Store an inferred structure, with its variables filled, as a task (seed 003, fig. 5b).
 
     ``activities`` is the inferred sequence as the user accepted it -- possibly with an activity
@@ -374,10 +374,14 @@ def save_inferred_task(kb, graph_name: str, label: Any, activities: Any,
                 missing.append(f"{p.property} of {w} (position {i + 1})")
     if missing:
         raise ValidationError(f"values: fill in {', '.join(missing)}")
+    if obj is not None and (not isinstance(obj, str) or not obj.strip()):
+        raise ValidationError("object: expected a class, individual or scene object name")
     classes = kb.classes()
     items = []
     for i, a in enumerate(acts):
         params = {"class": a, **filled.get(i, {})}
+        if obj is not None:
+            params["object"] = obj
         items.append(TaskItem(str(i + 1), activity=classes[a].label or a, params=params,
                               on_success=str(i + 2) if i + 1 < len(acts) else None))
     task = InferredTask(" ".join(label.split()), items, "1", [], graph.name)

@@ -51,10 +51,10 @@ class TaskEffort:
                 "activities": list(self.activities)}
 
 
-SORTING_TASKS = [
-    ("put the orange into the squeezing area", "SqueezeArea"),
-    ("put the good orange into the box", "Box"),
-    ("put the bad orange into the trash", "Trash"),
+SORTING_TASKS = [  # label, destination, what it acts on (ids of the built-in sorting world)
+    ("put the orange into the squeezing area", "SqueezeArea", "Orange"),
+    ("put the good orange into the box", "Box", "good_orange"),
+    ("put the bad orange into the trash", "Trash", "bad_orange"),
 ]
 
 
@@ -62,9 +62,11 @@ def _store_demonstrated(kb, graph: str, label: str, demo: list[dict]) -> TaskEff
     """Whole kinesthetic demonstration: learned into the graph and stored as a task."""
     learn_demonstrations(kb, graph, [demo])
     classes = kb.classes()
+    obj = demo[0]["objects"][0] if demo and demo[0]["objects"] else None
     items = [TaskItem(str(i + 1), activity=classes[o["activity"]].label,
-                      params={"class": o["activity"], **{k: v for k, v in o["properties"].items()
-                                                         if _user_defined(kb, k)}},
+                      params={"class": o["activity"], **({"object": obj} if obj else {}),
+                              **{k: v for k, v in o["properties"].items()
+                                 if _user_defined(kb, k)}},
                       on_success=str(i + 2) if i + 1 < len(demo) else None)
              for i, o in enumerate(demo)]
     kb.save(InferredTask(label, items, "1", [], graph))
@@ -85,7 +87,7 @@ def teach_sorting(kb, graph: str = "sandwich", inference: bool = True) -> list[T
     """Orange-sorting tasks 1-5 (seed 003 IV-C), over a graph already trained on sandwiches."""
     scene = examples.SORTING_SCENE
     out = []
-    for label, dest in SORTING_TASKS:
+    for label, dest, obj in SORTING_TASKS:
         if not inference:
             out.append(_store_demonstrated(kb, graph, label, _pick_and_place_demo(dest)))
             continue
@@ -95,7 +97,7 @@ def teach_sorting(kb, graph: str = "sandwich", inference: bool = True) -> list[T
             if dest not in v.candidates:
                 raise TaskKBError(f"{dest} is not among the candidates {v.candidates}")
             values.append({"position": v.position, "property": v.property, "value": dest})
-        save_inferred_task(kb, graph, label, inf.activities, values)
+        save_inferred_task(kb, graph, label, inf.activities, values, obj=obj)
         out.append(TaskEffort(label, values=len(values), requests=1, method="inference",
                               activities=tuple(inf.activities)))
     # task 4 is unknown: nothing in the graph is similar to Squeeze, so it is demonstrated
@@ -115,7 +117,8 @@ def teach_sorting(kb, graph: str = "sandwich", inference: bool = True) -> list[T
         chosen = {"HasTexture": "soft", "HasDestination": "SqueezeArea"}
         values = [{"position": v.position, "property": v.property,
                    "value": chosen[v.property]} for v in inf.variables]
-        save_inferred_task(kb, graph, "identify the bad orange", inf.activities, values)
+        save_inferred_task(kb, graph, "identify the bad orange", inf.activities, values,
+                           obj="Orange")
         out.append(TaskEffort("identify the bad orange", values=len(values), requests=1,
                               method="inference", activities=tuple(inf.activities)))
     else:
@@ -139,7 +142,7 @@ def teach_cleaning(kb, graph: str = "sandwich", inference: bool = True) -> TaskE
     dests = iter(["Plate", "Sink"])  # above the plate, then back to the sink
     values = [{"position": v.position, "property": v.property, "value": next(dests)}
               for v in inf.variables]
-    save_inferred_task(kb, graph, label, replaced, values)
+    save_inferred_task(kb, graph, label, replaced, values, obj="Sponge")
     return TaskEffort(label, steps=1 if replaced != inf.activities else 0, values=len(values),
                       requests=1, method="inference+replace", activities=tuple(replaced))
 

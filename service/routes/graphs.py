@@ -36,6 +36,8 @@ class SaveRequest(BaseModel):
                                                     "property": "HasDestination",
                                                     "value": "Trash"}]])
     learn: bool = True
+    object: Optional[Any] = Field(None, description="what the task acts on, e.g. Orange",
+                                  examples=["Orange"])
 
 
 @router.get("/graphs", summary="Every stored task graph")
@@ -64,4 +66,4 @@ def post_infer(name: str, body: InferRequest, kb: KB) -> dict:
              summary="Save an inferred task with its variables filled (seed 003, fig. 5b)")
 def post_task(name: str, body: SaveRequest, kb: KB) -> dict:
     return save_inferred_task(kb, name, body.label, body.activities, body.values,
-                              body.learn).to_dict()
+                              body.learn, body.object).to_dict()
