@@ -46,8 +46,13 @@ class Base:
     def __init__(self, world: World, xy: tuple[float, float], yaw: float = 0.0) -> None:
         self.client = world.client
         orn = p.getQuaternionFromEuler((0, 0, yaw))
-        self.body = p.loadURDF("husky/husky.urdf", [xy[0], xy[1], 0.15], orn,
-                               physicsClientId=self.client)
+        try:
+            from sim.robot import quiet_stdout
+        except ImportError:  # older robot module
+            from contextlib import nullcontext as quiet_stdout
+        with quiet_stdout():
+            self.body = p.loadURDF("husky/husky.urdf", [xy[0], xy[1], 0.15], orn,
+                                   physicsClientId=self.client)
         self.held_name = None
         self.path: list[tuple[float, float, float]] = []
 

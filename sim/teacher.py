@@ -49,7 +49,9 @@ from sim.worlds import arena
 FOLLOW_DISTANCE = 1.35
 WALK = 0.45  # m/s
 WAIT_FOR_ROBOT = 2.2  # m: the teacher waits when the robot is farther behind
-ROBOT_RADIUS = 0.45  # a teacher robot's body, as an occluder
+#: what of a teacher robot hides targets from its follower: its base is 0.39 m high and the
+#: targets 0.6 m, so only the folded arm above the base (a column about 0.12 m in radius) does
+ROBOT_RADIUS = 0.12
 
 
 # --------------------------------------------------------------------------- following
@@ -76,6 +78,29 @@ def follow(pose: tuple[float, float, float], leader: tuple[float, float],
         return 0.0, (w if abs(err) > 1.3 else 0.0)
     v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * (d - distance) + 0.1) * math.cos(err)
     return v, w
+
+
+class TrailFollower:
+    """Follow a leader along its own path (its trail of positions), never cutting corners, and
+    stop ``distance`` from it: a robot learner retraces where its robot teacher went, so it
+    sees each target from about where the teacher did."""
+
+    def __init__(self, distance: float = FOLLOW_DISTANCE) -> None:
+        self.distance = distance
+        self.i = 0
+
+    def __call__(self, pose, leader, trail) -> tuple[float, float]:
+        x, y, yaw = pose
+        while self.i < len(trail) - 1 and math.dist(trail[self.i], (x, y)) < 0.35:
+            self.i += 1
+        if math.dist(leader, (x, y)) <= self.distance or not trail:
+            return 0.0, 0.0
+        aim = trail[min(self.i, len(trail) - 1)]
+        err = _wrap(math.atan2(aim[1] - y, aim[0] - x) - yaw)
+        w = max(-1.2, min(1.2, 2.0 * err))
+        gap = math.dist(leader, (x, y)) - self.distance
+        v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * gap + 0.1) * math.cos(err)
+        return v, w
 
 
 def _clear(a, b, posts, clearance: float = 0.62) -> bool:
@@ -222,7 +247,8 @@ def visiting_script() -> tuple[tuple[float, float], list[Step]]:
     return (3.6, 1.95), [
         Step("walk", (3.6, 4.3)), Step("wait", seconds=1.5), Step("cue", seconds=1.0),
         Step("walk", (3.6, 6.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
-        Step("walk", (2.2, 6.15)), Step("walk", (1.2, 5.8)), Step("walk", (0.95, 2.95)),
+        Step("walk", (3.6, 5.45)), Step("wait", seconds=1.5),  # in front of it: hidden
+        Step("walk", (2.2, 6.15)), Step("walk", (1.2, 5.8)), Step("walk", (0.95, 3.15)),
         Step("wait", seconds=1.5), Step("cue", seconds=1.0), Step("walk", (0.95, 1.4)),
         Step("wait", seconds=1.0),
     ]
@@ -338,9 +364,14 @@ def run_network(network: BehaviorNetwork, scenario_dict: dict, props: bool = Tru
                    transcript=transcript, signals=list(act.signals))
 
 
+ROBOT_EPSILON = 5.0  # s: a robot teacher hides targets from its follower for seconds
+AFTER = 6.0  # s the learner keeps watching after its teacher is done (the teacher drives on)
+SIGNAL_HOLD = 4.0  # s a robot's one-bit "pay attention" message stays in force, like a marker
+
+
 def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, seed: int = 0,
                   noise: tuple[float, float] = (0.0, 0.0), max_time: float = 200.0,
-                  picture=None) -> Episode:
+                  picture=None, epsilon: float = ROBOT_EPSILON) -> Episode:
     """One robot-to-robot transmission: the teacher runs ``network`` (and signals each achieved
     behavior); the learner, an arm-less base starting behind it, follows and learns."""
     import time as _time
@@ -353,33 +384,43 @@ def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, see
         learner_base = Base(w, (x - FOLLOW_DISTANCE * math.cos(yaw),
                                 y - FOLLOW_DISTANCE * math.sin(yaw)), yaw)
         learner = Learner(targets, (), seed + 1000, noise[0], noise[1])
-        posts = [t.at for t in w.scenario.targets]
+        follower = TrailFollower()
         selector = ActivitySelector()
         selector.start(act, 0)
         selector.start(AvoidObstacles(), 10)
         status, transcript, tpath, lpath = "timeout", [], [], []
+        finished_at = heard = None
         while w.t < max_time:
             sensors = w.sense()
-            cmd = selector.tick(sensors)
+            if finished_at is None:
+                cmd = selector.tick(sensors)
+            else:  # done: the teacher goes on its way, out of the learner's view
+                cmd = Command()
+                cmd.drive(0.35, 0.0, "leave")
+                AvoidObstacles()(sensors, cmd)
             transcript += [{"t": round(sensors.t, 1), **e} for e in cmd.events]
-            signal = any(e["event"] == "signal" for e in cmd.events)
+            if any(e["event"] == "signal" for e in cmd.events):
+                heard = sensors.t
+            signal = heard is not None and sensors.t - heard < SIGNAL_HOLD - 1e-9
             w.act(cmd)
             lsens = sense_base(w, learner_base)
             learner.observe(lsens, signal, [(sensors.pose[:2], ROBOT_RADIUS)])
-            v, wz = follow(lsens.pose, sensors.pose[:2], trail=tpath, posts=posts)
-            learner_base.drive(v, wz)
-            tpath.append(sensors.pose[:2])
             lpath.append(lsens.pose[:2])
+            if not tpath or math.dist(tpath[-1], sensors.pose[:2]) > 0.05:
+                tpath.append(sensors.pose[:2])
+            v, wz = follower(lsens.pose, sensors.pose[:2], tpath)
+            learner_base.drive(v, wz)
             done = [s for a, s in selector.finished if a is act]
-            if done:
-                status = done[0].word
+            if done and finished_at is None:
+                status, finished_at = done[0].word, w.t
+            if finished_at is not None and w.t - finished_at >= AFTER - 1e-9:
                 break
             w.step(TICK)
         paths = {"teacher": tpath, "learner": lpath}
         _picture(w, picture, paths)
         sim_time = w.t
     trace = learner.trace()
-    learned = learn_network(trace, label)
+    learned = learn_network(trace, label, epsilon=epsilon)
     return Episode(status, sim_time, _time.perf_counter() - wall, trace, learned, paths,
                    transcript, list(act.signals))
 
@@ -392,10 +433,29 @@ def sequence(network: BehaviorNetwork) -> list[str]:
     return [n.behavior for n in network.nodes if n.behavior != "Init"]
 
 
+TOGETHER = 2.0  # s: behaviors first observed this close together form one step of the task
+
+
+def steps(network: BehaviorNetwork, together: float = TOGETHER) -> list[list[str]]:
+    """The task's sequencing: behaviors in the order they were first observed, those first
+    observed within ``together`` seconds of each other (a gate's two posts) as one step."""
+    nodes = sorted((n for n in network.nodes if n.behavior != "Init"),
+                   key=lambda n: n.interval[0])
+    out: list[list[str]] = []
+    last = None
+    for n in nodes:
+        if last is not None and n.interval[0] - last <= together:
+            out[-1].append(n.behavior)
+        else:
+            out.append([n.behavior])
+        last = n.interval[0]
+    return [sorted(g) for g in out]
+
+
 def same_task(learned: BehaviorNetwork, reference: BehaviorNetwork) -> bool:
-    """Structurally the same task: the same behaviors in the same order (how section 4.1
-    inspects a learned representation)."""
-    return sequence(learned) == sequence(reference)
+    """Structurally the same task -- "sequencing of the relevant behaviors", how section 4.1
+    inspects a learned representation: the same steps in the same order (see :func:`steps`)."""
+    return steps(learned) == steps(reference)
 
 
 @dataclass

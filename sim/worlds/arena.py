@@ -63,7 +63,7 @@ VISITING = {
         {"name": "light-green", "color": "light-green", "at": [3.6, 5.9]},
         {"name": "pink", "color": "pink", "at": [0.2, 4.3]},
         {"name": "orange", "color": "orange", "at": [1.7, 4.3]},
-        {"name": "green", "color": "green", "at": [0.3, 6.3]},
+        {"name": "green", "color": "green", "at": [5.1, 6.4]},
         {"name": "bottom-yellow", "color": "yellow", "at": [5.0, 0.5]},
     ],
 }
