@@ -202,11 +202,15 @@ def bench_repertoire(n: int, rng: random.Random) -> dict:
     exact = [median_time(lambda q=q: rep.lookup(q), 3) for q in sample]
     typos = [q[:3] + q[4:] for q in sample]
     near = [median_time(lambda q=q: rep.lookup(q), 3) for q in typos]
+    found = sum(1 for q, t in zip(sample, typos) if (rep.lookup(t) or [None])[0] is not None
+                and rep.lookup(t)[0].label == q) / len(sample)
     row = {"activities": n, "build_s": build, "exact_p50_ms": statistics.median(exact) * 1e3,
+           "near_miss_top1": found,
            "near_miss_p50_ms": statistics.median(near) * 1e3,
            "near_miss_p95_ms": sorted(near)[int(0.95 * len(near))] * 1e3}
     print(f"Repertoire {n} activities: exact lookup p50 {row['exact_p50_ms']:.3f} ms, near miss "
-          f"p50 {row['near_miss_p50_ms']:.3f} ms (p95 {row['near_miss_p95_ms']:.3f}); index "
+          f"p50 {row['near_miss_p50_ms']:.3f} ms (p95 {row['near_miss_p95_ms']:.3f}, right label "
+          f"first for {found:.0%} of one-letter typos); index "
           f"built in {build:.2f} s", flush=True)
     return row
 

@@ -105,7 +105,7 @@ class Repertoire:
         out.sort(key=lambda m: (-m.score, normalize(m.label)))
         return out[:limit]
 
-    def _candidates(self, key: str, cap: int = 60, budget: int = 20000) -> list[str]:
+    def _candidates(self, key: str, cap: int = 25, budget: int = 4000) -> list[str]:
         """Entries sharing the query's rarest words and trigrams, most shared first.
 
         Postings are visited rarest first until ``budget`` entries have been counted, so a
