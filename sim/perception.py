@@ -32,6 +32,20 @@ def holds(condition: Condition, sensors: Sensors) -> bool:
     return value != condition.negated
 
 
+def witnesses(condition: Condition, sensors: Sensors) -> frozenset[str]:
+    """The people who make a positive "someone" condition true on this tick (casefolded
+    names); for any other condition, ``{"*"}`` when it holds and the empty set when not.
+
+    Contingencies use it to fire again for each newcomer: "meanwhile if you see someone"
+    greets a second person who comes into view while the first is still there.
+    """
+    subject = condition.subject.strip().casefold()
+    if subject in ANYONE and not condition.negated:
+        return frozenset(p.name.casefold() for p in sensors.people.values()
+                         if condition.predicate == "sees" or p.near)
+    return frozenset({"*"}) if holds(condition, sensors) else frozenset()
+
+
 def describe(condition: Condition) -> str:
     if condition.text:
         return condition.text

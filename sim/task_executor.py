@@ -22,7 +22,9 @@ What the paper fixes:
 Where the paper is silent (``docs/executor.md`` has the full list):
 
 * contingencies are edge-triggered: one fires when its event *becomes* true, and cannot fire
-  again until the event has been false on some tick. Only one contingency runs at a time;
+  again until the event has been false on some tick -- except that an event about "someone"
+  also fires when a person comes into view who was not in view on the previous tick (each
+  newcomer is a new event). Only one contingency runs at a time;
   the first listed wins on a tie; a contingency event checked while another runs only updates
   its edge state;
 * a failed precondition inside a loop exits the loop: the item's flow goes to the ``while``
@@ -45,7 +47,7 @@ from ontology.errors import NotFoundError
 from sim.activity import Activity, Command, Sensors
 from sim.behaviors import StateChecker
 from sim.executors import Resolver, register
-from sim.perception import describe, holds
+from sim.perception import describe, holds, witnesses
 from sim.status import Status
 
 #: control nodes (if/while/exit/fail) processed in one tick at most; a loop with no activity
@@ -76,7 +78,7 @@ class TaskActivity(Activity):
         self.child: Activity | None = None
         self.child_item: TaskItem | None = None
         self.started = False
-        self.edge = [False] * len(self.task.contingencies)
+        self.edge: list[frozenset] = [frozenset()] * len(self.task.contingencies)
         self.interrupt: Activity | None = None
         self.interrupt_index: int | None = None
         self.result: Status | None = None
@@ -116,8 +118,8 @@ class TaskActivity(Activity):
         when an interrupt used this tick, or None when the items may run."""
         fire = None
         for i, cont in enumerate(self.task.contingencies):
-            value = holds(cont.event, sensors)
-            if value and not self.edge[i] and self.interrupt is None and fire is None:
+            value = witnesses(cont.event, sensors)
+            if value - self.edge[i] and self.interrupt is None and fire is None:
                 fire = i
             self.edge[i] = value
         if fire is not None:

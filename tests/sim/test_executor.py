@@ -158,6 +158,21 @@ def test_contingency_is_edge_triggered_and_resumes(kb):
     assert r.status == "success" and r.events("goto_end")[0]["status"] == "success"
 
 
+def test_someone_contingency_fires_again_for_a_newcomer(kb):
+    t = Task("watch", [TaskItem("1", activity="go to", params={"location": "b"})],
+             contingencies=[Contingency(Condition("sees", "someone"), "sound the alert")])
+    kb.save(Task("sound the alert", [
+        TaskItem("1", "if", condition=Condition("sees", "Kevin"), on_success="2",
+                 on_failure="3"), say("2", "hi Kevin"), say("3", "intruder alert")]))
+    # Kevin stays in view; Paul joins him at 3 s: a second alert (Kevin is still seen, so
+    # "sound the alert" greets Kevin again -- its if sees Kevin first)
+    r = run(kb, t, world({"name": "Kevin", "at": [1, 2.5], "from": 1},
+                         {"name": "Paul", "at": [3, 2.5], "from": 3}), max_time=40)
+    fired = [e["t"] for e in r.events("interrupt")]
+    assert len(fired) == 2 and 1.0 <= fired[0] <= 1.2 and 3.0 <= fired[1] <= 3.2
+    assert r.status == "success"
+
+
 def test_contingency_ends_when_its_event_is_over(kb):
     t = Task("drive", [TaskItem("1", activity="go to", params={"location": "b"})],
              contingencies=[Contingency(Condition("sees", "Paul"), "follow", {"person": "Paul"})])
