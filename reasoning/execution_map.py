@@ -211,7 +211,8 @@ def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERAN
     :class:`ValidationError` for an observed zone the task map does not know.
     """
     extents = extents or {}
-    check_snapshots([observed], "initial") if observed else None
+    if observed:
+        check_snapshots([observed], "initial")
     known = set(task_map.final) | set(task_map.initial) | {s.zone for s in task_map.steps}
     for zone in observed:
         if zone not in known:
@@ -288,6 +289,7 @@ def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERAN
         if here is not None:
             emit(Step("pick", obs_id, here[0], here[1].pos))
         emit(Step("place", obs_id, fzone, fpos))
+        at_final.add(obs_id)  # in place now: it never blocks a later Place
     for obs_id in takeaway:
         here = _where(state, obs_id)
         if here is not None:

@@ -249,3 +249,15 @@ def test_step_achieved_needs_the_right_zone_and_position():
     assert not step_achieved(step, {"t": Z([]), "s": Z([O("b", "bowl", (0, 0, 0))])}, None)
     assert step_achieved(Step("pick", "b", "t"), {"t": Z([])}, "b")
     assert not step_achieved(Step("pick", "b", "t"), {"t": Z([O("b", "bowl", (0, 0, 0))])}, None)
+
+
+def test_an_object_placed_earlier_in_the_map_is_not_moved_away_again():
+    """Two final spots 6 cm apart (closer than the clearance): the second Place must not
+    treat the first object, already placed, as an obstruction."""
+    tm = learn_task_map("close pair", [
+        {"t": Z([]), "s": Z([O("a", "cup", (0, 0, 0)), O("b", "cup", (0.2, 0, 0))])},
+        {"t": Z([O("a", "cup", (0.0, 0.0, 0)), O("b", "cup", (0.06, 0.0, 0))]), "s": Z([])}])
+    em = plan(tm, copy.deepcopy(tm.initial))
+    assert brief(em.steps) == [("pick", "a", "s"), ("place", "a", "t"),
+                               ("pick", "b", "s"), ("place", "b", "t")]
+    assert em.added == []
