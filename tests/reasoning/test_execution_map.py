@@ -261,3 +261,37 @@ def test_an_object_placed_earlier_in_the_map_is_not_moved_away_again():
     assert brief(em.steps) == [("pick", "a", "s"), ("place", "a", "t"),
                                ("pick", "b", "s"), ("place", "b", "t")]
     assert em.added == []
+
+
+def _free_spot_reference(state, zone, keep_clear, clearance, extent):
+    """The obvious version: every grid point, nearest the centre first, against every blocker."""
+    import math as m
+    from reasoning.execution_map import GRID
+    hx, hy = extent
+    pts = []
+    i = 0
+    while -hx + i * GRID <= hx + 1e-9:
+        j = 0
+        while -hy + j * GRID <= hy + 1e-9:
+            pts.append((-hx + i * GRID, -hy + j * GRID))
+            j += 1
+        i += 1
+    pts.sort(key=lambda q: (q[0] ** 2 + q[1] ** 2, q[0], q[1]))
+    blockers = [o.pos for o in state[zone].objects] + list(keep_clear)
+    for x, y in pts:
+        if all(m.hypot(x - b[0], y - b[1]) > clearance for b in blockers):
+            return (round(x, 4), round(y, 4))
+    return None
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_free_spot_fast_path_matches_the_reference(seed):
+    import random
+    rng = random.Random(seed)
+    objs = [O(f"o{i}", "x", (rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), 0.0))
+            for i in range(rng.randint(0, 25))]
+    state = {"z": Z(objs)}
+    keep = [(rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), 0.0) for _ in range(3)]
+    fast = free_spot(state, "z", keep, clearance=0.08, extent=(0.35, 0.25))
+    slow = _free_spot_reference(state, "z", keep, 0.08, (0.35, 0.25))
+    assert (fast[:2] if fast else None) == slow
