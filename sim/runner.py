@@ -10,6 +10,7 @@ The transcript is the activities' events stamped with the sim time (rounded to 0
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -22,7 +23,7 @@ from sim.scenario import Scenario, scenario_from
 from sim.world import TICK, World
 
 DEFAULT_MAX_TIME = 300.0
-MAX_TIME_CAP = 600.0
+MAX_TIME_CAP = 600.0  # a longer max_time is capped to this
 
 
 @dataclass
@@ -39,9 +40,12 @@ class RunResult:
     said: list[tuple[float, str, str | None]] = field(default_factory=list)
     snapshot: Any = None  # an (h, w, 3) render of the final scene when asked for
 
+    max_time: float = DEFAULT_MAX_TIME
+
     def to_dict(self) -> dict:
         return {"activity": self.activity, "status": self.status,
-                "sim_time": round(self.sim_time, 2), "transcript": self.transcript}
+                "sim_time": round(self.sim_time, 2), "max_time": self.max_time,
+                "transcript": self.transcript}
 
     def events(self, name: str) -> list[dict]:
         return [e for e in self.transcript if e["event"] == name]
@@ -53,10 +57,11 @@ def check_max_time(value: Any, where: str = "max_time") -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValidationError(f"{where}: expected a number of sim seconds, got "
                               f"{type(value).__name__}")
-    if not 0 < value <= MAX_TIME_CAP:
-        raise ValidationError(f"{where}: must be more than 0 and at most {MAX_TIME_CAP:g} sim "
-                              f"seconds, got {value}")
-    return float(value)
+    if not math.isfinite(value) and value > 0:
+        return MAX_TIME_CAP
+    if not value > 0:
+        raise ValidationError(f"{where}: must be more than 0 sim seconds, got {value}")
+    return min(float(value), MAX_TIME_CAP)  # longer asks are capped, not refused
 
 
 def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = None,
@@ -111,6 +116,6 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
             from sim.picture import scene_image
             image = scene_image(w)
     return RunResult(status, sim_time, transcript, label, path, scenario,
-                     time.perf_counter() - wall, said, image)
+                     time.perf_counter() - wall, said, image, limit)
 
 

@@ -1,7 +1,7 @@
 """``POST /run``: run a stored activity (or a primitive behavior) on the simulated robot.
 
 Body: ``{"activity": LABEL, "world": BUILT_IN_NAME or SCENARIO (default "lab"), "max_time":
-SIM_SECONDS (default 300, at most 600), "params": {...} (optional, for a behavior),
+SIM_SECONDS (default 300; more than 600 is capped to 600), "params": {...} (optional, for a behavior),
 "picture": true (optional)}``. Answer: ``{"status": "success" | "fail" | "timeout",
 "sim_time", "transcript": [EVENT]}``, plus ``"picture"`` (a top-down PNG of the robot's
 path as a ``data:image/png;base64,...`` URL) when asked for.
@@ -32,8 +32,9 @@ FIELDS = ("activity", "world", "max_time", "params", "picture")
 
 @router.post("/run", summary="Run an activity in a simulated world, headless",
              description=f"`max_time` defaults to {DEFAULT_MAX_TIME:g} and is capped at "
-                         f"{MAX_TIME_CAP:g} sim seconds; an activity still running then ends "
-                         "with status `timeout`. Unknown activity: 404; bad world: 422.")
+                         f"{MAX_TIME_CAP:g} sim seconds (the answer's `max_time` is the limit "
+                         "used); an activity still running then ends with status `timeout`. "
+                         "Unknown activity: 404; bad world or max_time: 422.")
 def post_run(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
     if not isinstance(body, dict):
         raise ValidationError(f"body: expected an object with 'activity', got "

@@ -63,8 +63,8 @@ def test_run_a_primitive_behavior_and_time_out(stored):
     ({"activity": 7}, 422, "activity"),
     ({"activity": "say", "world": "moon"}, 422, "world: 'moon'"),
     ({"activity": "say", "world": {"people": [{"name": "K"}]}}, 422, "world.people[0].at"),
-    ({"activity": "say", "max_time": 10000}, 422, "max_time"),
     ({"activity": "say", "max_time": -1}, 422, "max_time"),
+    ({"activity": "say", "max_time": 0}, 422, "max_time"),
     ({"activity": "say", "max_time": "long"}, 422, "max_time"),
     ({"activity": "say", "speed": 3}, 422, "speed: unknown field"),
     ([1, 2], 422, "body"),
@@ -73,6 +73,15 @@ def test_bad_run_requests_name_the_field(stored, body, status, words):
     r = stored.post("/run", json=body)
     assert r.status_code == status, r.text
     assert words in r.json()["detail"]
+
+
+def test_max_time_has_a_default_and_a_cap(stored):
+    r = stored.post("/run", json={"activity": "say", "params": {"text": "hi"}})
+    assert r.json()["max_time"] == 300
+    r = stored.post("/run", json={"activity": "say", "params": {"text": "hi"},
+                                  "max_time": 10000})
+    assert r.status_code == 200 and r.json()["max_time"] == 600
+    assert r.json()["status"] == "success"
 
 
 def test_run_can_return_a_path_picture(stored):
