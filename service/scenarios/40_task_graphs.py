@@ -55,3 +55,19 @@ def run(kb, say, output) -> None:
             f"({r['reduction_total']:.0%} fewer). The paper measured time: "
             f"{PAPER_TIME_REDUCTION[name]:.0%} less.")
     say(f"Picture of the graph with the inferred pick-and-place path: {output / 'task-graph.svg'}")
+    # the inferred structures on the simulated robot
+    from sim.picture import write_png
+    from sim.runner import run
+    for label, world, picture in (("put the good orange into the box", "sorting", "sorting.png"),
+                                  ("put the bad orange into the trash", "sorting", None),
+                                  ("clean the plate", "cleaning", "cleaning.png")):
+        result = run(kb, label, world, max_time=300, snapshot=picture is not None)
+        steps = [e for e in result.transcript
+                 if e["event"] in ("pick", "place", "carry", "wipe", "squeeze", "release")]
+        say(f"Robot runs '{label}' in the {world} world: {result.status} after "
+            f"{result.sim_time:.0f} sim s -- " + "; ".join(
+                f"{e['event']} {e.get('object')}" + (f" in {e['zone']}" if e.get("zone") else "")
+                for e in steps))
+        if picture and result.snapshot is not None:
+            write_png(output / picture, result.snapshot)
+            say(f"Picture of the final scene: {output / picture}")
