@@ -6,7 +6,8 @@ The teacher drives learning with five commands (the support primitives P^S, eq. 
 ``Follow me``        the robot follows the teacher to a zone of interest ...
 ``Stop``             ... and stores it there: the next snapshot is that zone's initial state.
 ``Watch``            the robot looks at a zone after a change; the next snapshot is its new state,
-                     and the Pick/Place steps are inferred at once (:func:`reasoning.task_map.infer_steps`).
+                     and the Pick/Place steps are inferred at once
+                     (:func:`reasoning.task_map.infer_steps`).
 ``Completed``        end: the task map is built (steps + final state of every zone).
 
 :class:`DemonstrationSession` is a small deterministic state machine: :meth:`command` takes an

@@ -46,7 +46,8 @@ FORWARD = 0.62  # m ahead of the arm's base where the arm reaches down best
 DOCK_SIDE = 0.08  # m the docking line may shift sideways (the body must pass between the legs)
 BACK_OUT = 0.7  # m the robot reverses out of a zone before driving on
 ABOVE = 0.22  # m above the object's top for the approach of the gripper
-GRIP = 0.06  # m between the end effector and the object's top when grasping (clears a taller neighbour)
+#: m between the end effector and the object's top when grasping (clears a taller neighbour)
+GRIP = 0.06
 ARM_TOL = 0.02  # m
 ARM_TICKS = 20  # ticks (2 s) an arm motion may take to settle at its target
 ARM_SPEED = 0.3  # m/s of the gripper along a straight line

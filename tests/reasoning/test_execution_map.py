@@ -182,8 +182,8 @@ def test_unknown_zone_in_the_initial_state(table_map):
 
 
 def test_duplicate_ids_across_zones(table_map):
-    start = {"table": Z([O("bowl", "bowl", (0, 0, 0))]), "sink": Z([O("bowl", "bowl", (0, 0, 0)),
-                                                                     O("glass", "glass", (0, 0, 0))])}
+    start = {"table": Z([O("bowl", "bowl", (0, 0, 0))]),
+             "sink": Z([O("bowl", "bowl", (0, 0, 0)), O("glass", "glass", (0, 0, 0))])}
     with pytest.raises(ValidationError, match="also in zone"):
         plan(table_map, start)
 

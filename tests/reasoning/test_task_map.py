@@ -20,7 +20,8 @@ BOWL_T, GLASS_T = (-0.0432, 0.0075, -0.0212), (-0.2226, 0.0148, -0.0164)
 def set_the_table_snapshots() -> list[dict]:
     """Section V-A: initial state, after the bowl moved, after the glass moved."""
     return [
-        {"table": Z([]), "sink": Z([O("bowl", "bowl", BOWL_SINK), O("glass", "glass", GLASS_SINK)])},
+        {"table": Z([]),
+         "sink": Z([O("bowl", "bowl", BOWL_SINK), O("glass", "glass", GLASS_SINK)])},
         {"table": Z([O("bowl", "bowl", BOWL_T)]), "sink": Z([O("glass", "glass", GLASS_SINK)])},
         {"table": Z([O("bowl", "bowl", BOWL_T), O("glass", "glass", GLASS_T)]), "sink": Z([])},
     ]
@@ -67,8 +68,9 @@ def test_a_move_within_the_tolerance_is_no_step():
 
 
 def test_objects_renumbered_by_perception_are_matched_by_type():
-    pairs, vanished, appeared = match_objects([O("0", "bowl", (0, 0, 0)), O("1", "glass", (.2, 0, 0))],
-                                              [O("7", "glass", (.2, 0, 0)), O("8", "bowl", (0, 0, 0))])
+    pairs, vanished, appeared = match_objects(
+        [O("0", "bowl", (0, 0, 0)), O("1", "glass", (.2, 0, 0))],
+        [O("7", "glass", (.2, 0, 0)), O("8", "bowl", (0, 0, 0))])
     assert {(a.id, b.id) for a, b in pairs} == {("0", "8"), ("1", "7")}
     assert vanished == appeared == []
 

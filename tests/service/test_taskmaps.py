@@ -86,8 +86,9 @@ BAD_LEARN = [
         {"id": "b", "pos": [0, 0, 0]}]}}]}, 422, "type: missing"),
     ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
         obj("b", "bowl", [0, 0, 0]), obj("b", "bowl", [1, 0, 0])]}}]}, 422, "not unique"),
-    ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [obj("bowl", "bowl", [0, 0, 0])]},
-                                                  "sink": {"objects": [obj("bowl", "bowl", [0, 0, 0])]}}]},
+    ({"label": "x", "snapshots": [SNAPSHOTS[0], {
+        "table": {"objects": [obj("bowl", "bowl", [0, 0, 0])]},
+        "sink": {"objects": [obj("bowl", "bowl", [0, 0, 0])]}}]},
      422, "also in zone"),
     ({"label": "x", "snapshots": [SNAPSHOTS[0], {"table": {"objects": [
         obj("b", "bowl", [0, "a", 0])]}}]}, 422, r"pos\[1\]: expected a number"),
