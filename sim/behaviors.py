@@ -88,8 +88,9 @@ class Goto(Activity):
             command.emit("goto", location=self._shown())
             goal = sensors.location(self.location)
             if goal is None:
-                command.emit("goto_end", location=self._shown(), status="fail",
-                             reason=f"{self.location!r} is not on the map")
+                why = ("no location given (params: location, or x and y)"
+                       if self.location is None else f"{self.location!r} is not on the map")
+                command.emit("goto_end", location=self._shown(), status="fail", reason=why)
                 return Status.FAILURE
             self.goal = goal
             self.waypoints = navigation.plan(sensors.pose[:2], goal, sensors.obstacles,
