@@ -238,17 +238,50 @@ class StateChecker(Activity):
 
 
 class AvoidObstacles(Activity):
-    """Stop forward motion when something is within ``DISTANCE`` ahead; turn away from it,
-    the way navigation was already turning when it was turning."""
+    """Reactive detours around what the map does not show (seed 000 section III's example).
+
+    When the base is driven forward and something is within ``DISTANCE`` ahead, it takes the
+    base over: it turns on the spot -- the way navigation was already turning, else towards
+    the freer side -- until the way ahead is clear, then drives straight on for ``PASS``
+    seconds (curving slightly back) before handing the base back to navigation. Navigation
+    stopping the base (arrived, speaking, suspended) ends a detour at once.
+    """
 
     name = "avoid"
     DISTANCE = 0.45
+    CLEAR = 1.0
+    PASS = 3.0
+
+    def initialise(self) -> None:
+        self.mode: str | None = None
+        self.turn = 1.0
+        self.until = 0.0
 
     def update(self, sensors: Sensors, command: Command) -> Status:
-        ahead = [d for a, d in sensors.ranges if abs(a) <= 0.3]
-        if command.v > 0 and ahead and min(ahead) < self.DISTANCE:
+        ahead = min((d for a, d in sensors.ranges if abs(a) <= 0.3), default=sensors.max_range)
+        wide = min((d for _, d in sensors.ranges), default=sensors.max_range)
+        if command.base_owner is None or command.v < 0:
+            self.mode = None  # nobody drives (arrived, speaking, suspended), or reversing
+            return Status.RUNNING
+        if command.v <= 0 and self.mode is None:
+            return Status.RUNNING
+        if self.mode is None and ahead < self.DISTANCE:
             left = min((d for a, d in sensors.ranges if a > 0), default=sensors.max_range)
             right = min((d for a, d in sensors.ranges if a < 0), default=sensors.max_range)
-            turn = command.w if abs(command.w) > 0.2 else (1.0 if left >= right else -1.0)
-            command.v, command.w = 0.0, math.copysign(robot_mod.MAX_TURN * 0.6, turn)
+            self.turn = (math.copysign(1.0, command.w) if abs(command.w) > 0.2
+                         else (1.0 if left >= right else -1.0))
+            self.mode = "turn"
+        if self.mode == "pass":
+            if sensors.t >= self.until:
+                self.mode = None
+            elif ahead < self.DISTANCE:
+                self.mode = "turn"
+            else:
+                command.v, command.w = robot_mod.MAX_SPEED * 0.75, -self.turn * 0.15
+        if self.mode == "turn":
+            if wide >= self.CLEAR:
+                self.mode, self.until = "pass", sensors.t + self.PASS
+                command.v, command.w = robot_mod.MAX_SPEED * 0.75, 0.0
+            else:
+                command.v, command.w = 0.0, self.turn * robot_mod.MAX_TURN * 0.6
         return Status.RUNNING

@@ -79,3 +79,14 @@ def test_path_picture_shows_walls_and_the_path(kb, tmp_path):
     wall = np.all(img == (110, 100, 90), axis=2).sum()
     trail = ((img[:, :, 1] == 60) & (img[:, :, 0] >= 40)).sum()
     assert wall > 100 and trail > 100
+
+
+@pytest.mark.parametrize("at", [[2.0, 0.0], [2.0, 0.3], [2.0, -0.2]])
+def test_reactive_avoidance_passes_an_unmapped_pillar(kb, at):
+    """A pillar not on the map stands in the way: AvoidObstacles turns, passes, hands back."""
+    r = run(kb, "go to", {"locations": {"a": [0, 0], "b": [4, 0]}, "robot": {"at": "a"},
+                          "targets": [{"name": "pillar", "color": "red", "at": at}]},
+            params={"location": "b"}, max_time=60)
+    assert r.status == "success" and r.sim_time < 30
+    # the robot never drove through the pillar
+    assert min(math.dist(p[1:], at) for p in r.path) > 0.4
