@@ -188,6 +188,21 @@ def bench_learning_and_inference(n_acts: int, n_demos: int, rng: random.Random) 
         return row
 
 
+def bench_sandwich_learning(copies: int) -> dict:
+    """Learning rate on realistic data: the seed-003 sandwich demonstrations repeated (mostly
+    weight updates of existing transitions, as a growing data set of one domain gives)."""
+    from kb import examples
+    demos = examples.sandwich_demonstrations() * copies
+    with tempfile.TemporaryDirectory() as tmp, KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+        t = time.perf_counter()
+        for i in range(0, len(demos), 500):
+            learn_demonstrations(kb, "sandwich", demos[i:i + 500])
+        rate = len(demos) / (time.perf_counter() - t)
+    print(f"Sandwich demonstrations x{copies} ({len(demos)}): learn {rate:.0f}/s batched",
+          flush=True)
+    return {"demonstrations": len(demos), "learn_batched_per_s": rate}
+
+
 def bench_repertoire(n: int, rng: random.Random) -> dict:
     words = ["patrol", "lab", "give", "tour", "set", "table", "clear", "sort", "orange", "wipe",
              "plate", "deliver", "box", "visit", "targets", "sound", "alert", "fetch", "cup",
@@ -226,6 +241,7 @@ def main(argv=None) -> int:
                "similarity": bench_similarity(sizes, rng),
                "task_graph": bench_learning_and_inference(100 if args.quick else 1000,
                                                           500 if args.quick else 10000, rng),
+               "sandwich_learning": bench_sandwich_learning(20 if args.quick else 1000),
                "repertoire": bench_repertoire(2000 if args.quick else 100000, rng)}
     out = ROOT / "benchmarks" / "results" / "reasoning.json"
     out.parent.mkdir(parents=True, exist_ok=True)

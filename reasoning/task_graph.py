@@ -87,17 +87,25 @@ def parse_demonstration(steps: Any, tax: Taxonomy,
     if not isinstance(steps, list) or not steps:
         raise ValidationError(f"{where}: expected a non-empty list of observations")
     out = []
+    known: dict[tuple[str, str], str] = {}  # (name, root) -> class, checked once per call
+
+    def below(name: str, root: str, at: str, what: str) -> str:
+        hit = known.get((name, root))
+        if hit is None:
+            hit = known[(name, root)] = _class_below(tax, name, root, at, what)
+        return hit
+
     for i, raw in enumerate(steps):
         obs = Observation.from_dict(raw, f"{where}[{i}]")
-        obs.activity = _class_below(tax, obs.activity, "Activity", f"{where}[{i}].activity",
-                                    "an activity class")
-        obs.properties = {_class_below(tax, k, "Property", f"{where}[{i}].properties.{k}",
-                                       "a property class"): v
+        obs.activity = below(obs.activity, "Activity", f"{where}[{i}].activity",
+                             "an activity class")
+        obs.properties = {below(k, "Property", f"{where}[{i}].properties.{k}",
+                                "a property class"): v
                           for k, v in obs.properties.items()}
         classes = []
         for j, o in enumerate(obs.objects):
             name = o[3:] if o.startswith("tk:") else o
-            if name in tax:
+            if name in tax.parents:
                 classes.append(name)
                 continue
             cls = individual_class(o)
@@ -155,9 +163,14 @@ class TaskGraphLearner:
         self._vertex = set(self.graph.vertices)
         self._edge = {(t.source, t.target): n for n, t in enumerate(self.graph.transitions)}
         self._props = set(self.graph.properties)
+        self._udp: dict[str, bool] = {}
 
     def is_user_defined(self, prop: str) -> bool:
-        return "UserDefinedProperty" in self.tax and self.tax.is_a(prop, "UserDefinedProperty")
+        hit = self._udp.get(prop)
+        if hit is None:
+            hit = self._udp[prop] = ("UserDefinedProperty" in self.tax
+                                     and self.tax.is_a(prop, "UserDefinedProperty"))
+        return hit
 
     def learn(self, steps: list[Observation]) -> Changes:
         """Add one (validated) demonstration; return what it touched."""
@@ -176,13 +189,12 @@ class TaskGraphLearner:
             state.update(cur.properties)
             self._add_props(cur.properties)
             changed = []
-            for p in sorted(set(before) | set(state)):
-                if before.get(p) != state.get(p):
-                    if self.is_user_defined(p):  # lines 14-16: the value becomes a variable
-                        changed.append(TransitionProperty(p, None, _examples([], state.get(p)),
-                                                          True))
-                    else:
-                        changed.append(TransitionProperty(p, before.get(p), state.get(p)))
+            # the state only gains keys, so the changed properties are among its keys
+            for p in sorted(k for k in state if before.get(k) != state[k]):
+                if self.is_user_defined(p):  # lines 14-16: the value becomes a variable
+                    changed.append(TransitionProperty(p, None, _examples([], state[p]), True))
+                else:
+                    changed.append(TransitionProperty(p, before.get(p), state[p]))
             objects = sorted(set(cur.objects or prev.objects))
             key = (prev.activity, cur.activity)
             n = self._edge.get(key)

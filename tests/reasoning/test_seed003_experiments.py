@@ -47,7 +47,7 @@ def test_teaching_effort_with_and_without_inference(tmp_path):
             if inference:
                 trash = kb.load("put the bad orange into the trash")
                 assert trash.items[2].params == {"class": "PutSomethingSomewhere",
-                                                 "HasDestination": "Trash", "object": "Orange"}
+                                                 "HasDestination": "Trash", "object": "bad_orange"}
                 plate = kb.load("clean the plate")
                 assert [i.params["class"] for i in plate.items] == \
                     ["Reach", "Take", "PutSomethingSomewhere", "Wipe",
