@@ -148,23 +148,25 @@ def timed_reps(call, labels: list[str], reps: int, budget: float) -> tuple[dict,
     """Run ``call(label)`` once as warm-up (reported as ``first_s``), then up to ``reps`` timed
     calls, stopping after ``budget`` seconds once 3 are done. A warm-up slower than ``budget``
     is the only measurement (n=1) -- no point repeating a multi-second query."""
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     result = call(labels[0])
-    first = time.perf_counter() - t
+    first, first_cpu = time.perf_counter() - t, time.process_time() - c
     if first > budget:
-        return {"first_s": first, **summarize([first])}, result
+        return {"first_s": first, **summarize([first]), "cpu_median_s": first_cpu}, result
     times: list[float] = []
+    cpu: list[float] = []
     spent = 0.0
     for j in range(reps):
         lab = labels[(j + 1) % len(labels)]
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         call(lab)
         dt = time.perf_counter() - t
+        cpu.append(time.process_time() - c)
         times.append(dt)
         spent += dt
         if len(times) >= 3 and spent > budget:
             break
-    return {"first_s": first, **summarize(times)}, result
+    return {"first_s": first, **summarize(times), "cpu_median_s": statistics.median(cpu)}, result
 
 
 # ============================================================================ workers (subprocesses)
@@ -213,14 +215,15 @@ def worker_open(args) -> None:
     """One cold open in this fresh process: import time, ``KnowledgeBase.open`` time, memory."""
     t0 = time.perf_counter()
     from kb import KnowledgeBase
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     kb = KnowledgeBase.open(args.kb)
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     rows = kb.sparql('SELECT ?t WHERE { ?t rdfs:label "task 1" }')
     t3 = time.perf_counter()
     mem = rss_mb()
     kb.close()
     emit({"event": "result", "step": "open", "import_s": t1 - t0, "open_s": t2 - t1,
+          "open_cpu_s": c2 - c1,
           "first_query_s": t3 - t2, "rows": len(rows), **mem})
 
 
@@ -233,28 +236,31 @@ def worker_engine(args) -> None:
     engine = args.engine
     steps = args.steps.split(",")
     labels = [label_of(k) for k in label_sequence(args.size, args.reps + 1)]
+    if engine in ("ours", "prepared", "fallback"):  # imports are not part of the load
+        from kb import KnowledgeBase
+    elif engine == "pyoxigraph":
+        import pyoxigraph
+    elif engine == "rdflib":
+        import rdflib
+    else:
+        raise SystemExit(f"unknown engine {engine!r}")
     base = rss_mb()
     emit({"event": "start", "step": "load"})
     t = time.perf_counter()
     kb = None
     if engine in ("ours", "prepared", "fallback"):
-        from kb import KnowledgeBase
         kb = KnowledgeBase.open(args.kb)
         if engine == "fallback":
             kb.rdflib_graph()
         loaded = None
     elif engine == "pyoxigraph":
-        import pyoxigraph
-        store = pyoxigraph.Store()
+        store = pyoxigraph.Store()  # in memory
         store.bulk_load(path=args.nt, format=pyoxigraph.RdfFormat.N_TRIPLES)
         loaded = len(store)
-    elif engine == "rdflib":
-        import rdflib
-        graph = rdflib.Graph()
+    else:
+        graph = rdflib.Graph()  # in memory
         graph.parse(args.nt, format="nt")
         loaded = len(graph)
-    else:
-        raise SystemExit(f"unknown engine {engine!r}")
     load_s = time.perf_counter() - t
     after = rss_mb()
     emit({"event": "result", "step": "load", "load_s": load_s, "triples": loaded,
@@ -270,21 +276,20 @@ def worker_engine(args) -> None:
                 return [[str(v) for v in r] for r in rows]
             return call
         if engine == "prepared":
-            from kb.sparql import _with_prefixes
-            prepared = kb.world.prepare_sparql(_with_prefixes(template.format(label="??1")),
+            prepared = kb.world.prepare_sparql(PREFIXES + template.format(label="??1"),
                                                error_on_undefined_entities=False)
-            conv = kb._sparql
 
             def call(label):
-                raw = list(prepared.execute_raw((label,) if has_param else ()))
-                return raw
-            call.convert = lambda raw: [[str(conv._resource(r[0])) if prepared.column_types[0]
-                                         == "objs" else str(r[0])] for r in raw]
+                return list(prepared.execute_raw((label,) if has_param else ()))
+            call.convert = lambda raw: _convert_raw(kb, prepared.column_types, raw)
             return call
-        if engine == "fallback":
+        if engine == "fallback":  # what kb.sparql does when owlready2 cannot answer
+            from ontology.vocab import PREFIXES as NS
+            rdf_view = kb.rdflib_graph()
+
             def call(label):
-                rows = kb._sparql._rdflib_query(template.format(label=_literal(label)), "SELECT")
-                return [[str(v) for v in r] for r in rows]
+                return [[str(t) for t in row] for row in
+                        rdf_view.query(template.format(label=_literal(label)), initNs=NS)]
             return call
         if engine == "pyoxigraph":
             def call(label):
@@ -312,6 +317,27 @@ def worker_engine(args) -> None:
     emit({"event": "result", "step": "memory_end", **rss_mb()})
     if kb is not None:
         kb.close()
+
+
+def _convert_raw(kb, types: list[str], raw: list) -> list[list[str]]:
+    """owlready2's raw rows (storids, value+datatype pairs) as strings, as kb.sparql does."""
+    w, out = kb.world, []
+
+    def resource(storid):
+        return f"_:b{-storid}" if storid < 0 else w._unabbreviate(storid)
+    for r in raw:
+        row, i = [], 0
+        while i < len(r):
+            if types[i] in ("objs", "onto"):
+                row.append(resource(r[i]) if types[i] == "objs" else str(r[i]))
+                i += 1
+            else:
+                value, datatype = r[i], r[i + 1]
+                row.append(resource(value) if datatype == "o"
+                           else str(w._to_python(value, datatype)))
+                i += 2
+        out.append(row)
+    return out
 
 
 def _write_save_new(kb, args) -> dict:
@@ -393,50 +419,54 @@ class Worker:
 
 def run_steps(argv: list[str], steps: list[str], limits: dict[str, float], log: Path,
               say) -> dict[str, dict]:
-    """Run a worker for ``steps``; a step over its limit is recorded as cut off, the worker is
-    killed and restarted for the remaining steps (``load`` is redone, not re-reported)."""
+    """Run a worker for ``steps`` (in order), each under its time limit.
+
+    ``limits`` maps a step name to seconds, with ``default`` for the rest and ``startup`` for the
+    time before the worker's first message. A step over its limit is recorded as cut off and the
+    worker is killed; a new worker is started for the steps after it (an engine worker loads its
+    data again first; that second load is not reported). A cut-off load ends the run.
+    """
     results: dict[str, dict] = {}
-    remaining = list(steps)
     while True:
-        todo = [s for s in remaining if s not in results]
-        if not todo and "load" in results or ("load" in results and results["load"].get("cut_off")):
+        todo = [s for s in steps if s not in results]
+        if not todo:
             break
-        query_steps = [s for s in todo if s != "load"]
-        w = Worker(argv + ["--steps", ",".join(query_steps)], log)
-        current, started = None, time.perf_counter()
+        w = Worker(argv + ["--steps", ",".join(s for s in todo if s != "load")], log)
+        current, t0, cut = None, time.perf_counter(), None
         try:
             while True:
-                limit = limits.get(current, limits["default"]) if current else limits["load"]
-                msg = w.next(timeout=max(0.1, limit - (time.perf_counter() - started)))
+                limit = limits.get(current, limits["default"]) if current else limits["startup"]
+                msg = w.next(timeout=max(0.1, limit - (time.perf_counter() - t0)))
                 if msg is None:
                     break
                 if msg["event"] == "start":
-                    current, started = msg["step"], time.perf_counter()
+                    current, t0 = msg["step"], time.perf_counter()
                     continue
                 step = msg.pop("step")
                 msg.pop("event")
-                if step == "load" and "load" in results:
-                    current = None
-                    continue
-                results[step] = msg
-                say(step, msg)
-                current, started = None, time.perf_counter()
+                if step not in results:
+                    results[step] = msg
+                    say(step, msg)
+                current, t0 = None, time.perf_counter()
         except queue.Empty:
-            step = current or "load"
-            results[step] = {"cut_off": True, "limit_s": limits.get(step, limits["default"])}
-            say(step, results[step])
+            cut = current or "startup"
             w.kill()
-            w.close()
-            if step == "load":
-                for s in todo:
-                    results.setdefault(s, {"skipped": "load cut off"})
-                break
-            continue
         rc = w.close()
-        if rc != 0:
+        if cut is None:
             for s in todo:
-                results.setdefault(s, {"error": f"worker exited with {rc}; see {log}"})
-        break
+                if s not in results:
+                    results[s] = {"error": f"worker exited with {rc} before this step; see {log}"}
+            break
+        if cut == "startup":
+            for s in todo:
+                results.setdefault(s, {"error": f"no output within {limits['startup']:.0f} s"})
+            break
+        results[cut] = {"cut_off": True, "limit_s": limits.get(cut, limits["default"])}
+        say(cut, results[cut])
+        if cut == "load":
+            for s in todo:
+                results.setdefault(s, {"skipped": "load was cut off"})
+            break
     return results
 
 
@@ -465,14 +495,20 @@ def machine_info() -> dict:
         except md.PackageNotFoundError:
             versions[pkg] = None
     versions["sqlite"] = sqlite3.sqlite_version
+    commit, dirty = os.environ.get("BENCH_GIT_COMMIT"), None  # set when run from a snapshot
     try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                capture_output=True, text=True).stdout.strip()
+        if not commit:
+            commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                    capture_output=True, text=True).stdout.strip() or None
+            dirty = subprocess.run(["git", "status", "--porcelain", "kb", "ontology"], cwd=ROOT,
+                                   capture_output=True, text=True).stdout.split("\n")
+            dirty = [d[3:] for d in dirty if d.strip()]
     except OSError:
-        commit = None
-    return {"nproc": os.cpu_count(), "usable_cpus": len(os.sched_getaffinity(0)), "cpu": cpu,
+        pass
+    return {"loadavg_at_start": os.getloadavg(), "nproc": os.cpu_count(), "usable_cpus": len(os.sched_getaffinity(0)), "cpu": cpu,
             "memory_gb": mem, "python": platform.python_version(),
-            "platform": platform.platform(), "packages": versions, "git_commit": commit}
+            "platform": platform.platform(), "packages": versions, "git_commit": commit,
+            "uncommitted_kb_changes": dirty}
 
 
 # ---------------------------------------------------------------------------- formatting
@@ -481,7 +517,7 @@ def fmt_time(r: dict | None, key: str = "median_s") -> str:
     if not r:
         return "-"
     if r.get("cut_off"):
-        return f"> {r['limit_s']:.0f} s (cut off)"
+        return f"> {r['limit_s']:g} s (cut off)"
     if "error" in r or "skipped" in r:
         return "n/a"
     s = r[key]
@@ -541,6 +577,10 @@ def size_report(n: int, res: dict, markdown: bool) -> str:
     title = f"{n:,} tasks ({gen.get('triples', 0):,} triples, {gen.get('abox_triples', 0):,} in the ABox)"
     lines.append(f"#### {title}" if markdown else f"=== {title} ===")
     lines.append("")
+    if res.get("loadavg_after"):
+        lines.append("Load average when this size finished: "
+                     + " / ".join(f"{x:.1f}" for x in res["loadavg_after"]) + " (1/5/15 min).")
+        lines.append("")
     if gen:
         lines.append(f"Generation (bulk, one transaction): {gen['generate_s']:.1f} s "
                      f"({gen['tasks_per_s']:,.0f} tasks/s); KB file {gen['kb_file_mb']:.0f} MB; "
@@ -552,7 +592,7 @@ def size_report(n: int, res: dict, markdown: bool) -> str:
         o = opens
         rows.append(["KnowledgeBase.open(path), fresh process", fmt_time(o["open"]),
                      f"min {fmt_time(o['open'], 'min_s')}, max {fmt_time(o['open'], 'max_s')}, "
-                     f"n={o['open']['n']}; import kb {fmt_time(o['import'])}; first query after "
+                     f"n={o['open']['n']}; CPU time {fmt_time(o['open_cpu'])}; import kb {fmt_time(o['import'])}; first query after "
                      f"open {fmt_time(o['first_query'])}; RSS {o['rss_mb']:.0f} MB"])
     for step, what in (("save_new", "kb.save(new task)"), ("save_replace", "kb.save(replace same label)"),
                        ("load_task", "kb.load(label)"), ("delete", "kb.delete(label)")):
@@ -570,7 +610,11 @@ def size_report(n: int, res: dict, markdown: bool) -> str:
         ld = eng.get(e, {}).get("load")
         load_row.append(fmt_time(ld, "load_s") if ld and "load_s" in ld else fmt_time(ld))
         mem_row.append(f"{ld['rss_mb']:.0f} MB (+{ld['rss_delta_mb']:.0f})" if ld and "rss_mb" in ld else "-")
-    qrows = [load_row, mem_row]
+    end_row = ["RSS after queries (peak)"]
+    for e in ENGINES:
+        me = eng.get(e, {}).get("memory_end")
+        end_row.append(f"{me['rss_mb']:.0f} MB ({me['peak_rss_mb']:.0f})" if me else "-")
+    qrows = [load_row, mem_row, end_row]
     for q in QUERIES:
         row = [q]
         for e in ENGINES:
@@ -667,13 +711,14 @@ def main(argv=None) -> int:
               "sizes": {}}
     m = report["machine"]
     print(f"machine: {m['nproc']} CPUs ({m['cpu']}), {m['memory_gb']} GB, Python {m['python']}, "
-          + ", ".join(f"{k} {v}" for k, v in m["packages"].items()), flush=True)
+          + ", ".join(f"{k} {v}" for k, v in m["packages"].items())
+          + f"; code at {m['git_commit']}", flush=True)
     print(f"workdir: {workdir}  (worker stderr: {log})", flush=True)
 
     def say_for(prefix):
         def say(step, msg):
             if msg.get("cut_off"):
-                text = f"> {msg['limit_s']:.0f} s (cut off)"
+                text = f"> {msg['limit_s']:g} s (cut off)"
             elif "median_s" in msg:
                 text = f"median {fmt_time(msg)} n={msg['n']}"
             elif "load_s" in msg:
@@ -692,21 +737,21 @@ def main(argv=None) -> int:
             report["sizes"][str(n)] = res
             base = ["--kb", str(kb_path), "--nt", str(nt_path), "--size", str(n)]
             gen_limit = max(600.0, n * 0.01)
-            res["kb"] = run_steps(["--worker", "generate", *base], ["load", "generate", "export"],
-                                  {"load": gen_limit, "default": gen_limit}, log, say_for("kb"))
-            res["kb"].pop("load", None)
+            res["kb"] = run_steps(["--worker", "generate", *base], ["generate", "export"],
+                                  {"startup": 120.0, "default": gen_limit}, log, say_for("kb"))
             if "generate_s" not in res["kb"].get("generate", {}):
                 print(f"  generation failed; see {log}", flush=True)
                 continue
             runs = []
             for _ in range(args.opens):
-                r = run_steps(["--worker", "open", *base], ["load", "open"],
-                              {"load": 120.0, "default": 120.0}, log, lambda *a: None)
+                r = run_steps(["--worker", "open", *base], ["open"],
+                              {"startup": 120.0, "default": 120.0}, log, lambda *a: None)
                 if "open_s" in r.get("open", {}):
                     runs.append(r["open"])
             if runs:
                 res["open"] = {"runs": runs,
                                "open": summarize([r["open_s"] for r in runs]),
+                               "open_cpu": summarize([r["open_cpu_s"] for r in runs]),
                                "import": summarize([r["import_s"] for r in runs]),
                                "first_query": summarize([r["first_query_s"] for r in runs]),
                                "rss_mb": statistics.median(r["rss_mb"] for r in runs)}
@@ -718,9 +763,11 @@ def main(argv=None) -> int:
                     steps += list(WRITE_STEPS)
                 argv = ["--worker", "engine", "--engine", e, *base, "--reps", str(args.reps),
                         "--budget", str(args.budget), "--writes", str(args.writes)]
-                limits = {"load": args.load_timeout, "default": args.step_timeout}
+                limits = {"startup": 120.0, "load": args.load_timeout,
+                          "default": args.step_timeout}
                 res["engines"][e] = run_steps(argv, steps, limits, log, say_for(e))
             res["mismatches"] = mismatches(res["engines"])
+            res["loadavg_after"] = os.getloadavg()  # other work on the machine skews timings
             report["elapsed_s"] = time.perf_counter() - started
             out_path.write_text(json.dumps(report, indent=1) + "\n")
     finally:
