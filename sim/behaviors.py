@@ -73,8 +73,15 @@ class Goto(Activity):
         else:
             self.location = params.get("to")
 
+    #: detours around what the map does not show: turn until the rays are clear for CLEAR m,
+    #: then drive on for PASS s curving slightly back, then follow the plan again
+    BLOCKED, CLEAR, PASS = 0.45, 1.0, 3.0
+
     def initialise(self) -> None:
         self.goal = None
+        self.detour: str | None = None
+        self.turn = 1.0
+        self.pass_until = 0.0
         self.waypoints: list[tuple[float, float]] = []
         self.best = math.inf
         self.best_t = 0.0
@@ -112,8 +119,34 @@ class Goto(Activity):
         while len(self.waypoints) > 1 and sensors.distance_to(self.waypoints[0]) < WAYPOINT:
             self.waypoints.pop(0)
         v, w = steer(sensors, self.waypoints[0], slow_down=len(self.waypoints) == 1)
+        v, w = self._detour(sensors, v, w, d)
         command.drive(v, w, self.label)
         return Status.RUNNING
+
+    def _detour(self, sensors: Sensors, v: float, w: float, d: float) -> tuple[float, float]:
+        ahead = min((r for a, r in sensors.ranges if abs(a) <= 0.3), default=sensors.max_range)
+        wide = min((r for _, r in sensors.ranges), default=sensors.max_range)
+        if self.detour is None:
+            if v > 0 and ahead < self.BLOCKED and d > ahead + 0.6:
+                left = min((r for a, r in sensors.ranges if a > 0), default=sensors.max_range)
+                right = min((r for a, r in sensors.ranges if a < 0), default=sensors.max_range)
+                self.turn = (math.copysign(1.0, w) if abs(w) > 0.2
+                             else (1.0 if left >= right else -1.0))
+                self.detour = "turn"
+            else:
+                return v, w
+        if self.detour == "pass":
+            if sensors.t >= self.pass_until:
+                self.detour = None
+                return v, w
+            if ahead < self.BLOCKED:
+                self.detour = "turn"
+            else:
+                return robot_mod.MAX_SPEED * 0.75, -self.turn * 0.15
+        if wide >= self.CLEAR:
+            self.detour, self.pass_until = "pass", sensors.t + self.PASS
+            return robot_mod.MAX_SPEED * 0.75, 0.0
+        return 0.0, self.turn * robot_mod.MAX_TURN * 0.6
 
 
 class Say(Activity):
@@ -238,50 +271,18 @@ class StateChecker(Activity):
 
 
 class AvoidObstacles(Activity):
-    """Reactive detours around what the map does not show (seed 000 section III's example).
-
-    When the base is driven forward and something is within ``DISTANCE`` ahead, it takes the
-    base over: it turns on the spot -- the way navigation was already turning, else towards
-    the freer side -- until the way ahead is clear, then drives straight on for ``PASS``
-    seconds (curving slightly back) before handing the base back to navigation. Navigation
-    stopping the base (arrived, speaking, suspended) ends a detour at once.
-    """
+    """Stop forward motion when something is within ``DISTANCE`` ahead; turn away from it,
+    the way navigation was already turning when it was turning. Stateless, one tick at a
+    time (other executors rely on exactly this); :class:`Goto` makes its own detours."""
 
     name = "avoid"
     DISTANCE = 0.45
-    CLEAR = 1.0
-    PASS = 3.0
-
-    def initialise(self) -> None:
-        self.mode: str | None = None
-        self.turn = 1.0
-        self.until = 0.0
 
     def update(self, sensors: Sensors, command: Command) -> Status:
-        ahead = min((d for a, d in sensors.ranges if abs(a) <= 0.3), default=sensors.max_range)
-        wide = min((d for _, d in sensors.ranges), default=sensors.max_range)
-        if command.base_owner is None or command.v < 0:
-            self.mode = None  # nobody drives (arrived, speaking, suspended), or reversing
-            return Status.RUNNING
-        if command.v <= 0 and self.mode is None:
-            return Status.RUNNING
-        if self.mode is None and ahead < self.DISTANCE:
+        ahead = [d for a, d in sensors.ranges if abs(a) <= 0.3]
+        if command.v > 0 and ahead and min(ahead) < self.DISTANCE:
             left = min((d for a, d in sensors.ranges if a > 0), default=sensors.max_range)
             right = min((d for a, d in sensors.ranges if a < 0), default=sensors.max_range)
-            self.turn = (math.copysign(1.0, command.w) if abs(command.w) > 0.2
-                         else (1.0 if left >= right else -1.0))
-            self.mode = "turn"
-        if self.mode == "pass":
-            if sensors.t >= self.until:
-                self.mode = None
-            elif ahead < self.DISTANCE:
-                self.mode = "turn"
-            else:
-                command.v, command.w = robot_mod.MAX_SPEED * 0.75, -self.turn * 0.15
-        if self.mode == "turn":
-            if wide >= self.CLEAR:
-                self.mode, self.until = "pass", sensors.t + self.PASS
-                command.v, command.w = robot_mod.MAX_SPEED * 0.75, 0.0
-            else:
-                command.v, command.w = 0.0, self.turn * robot_mod.MAX_TURN * 0.6
+            turn = command.w if abs(command.w) > 0.2 else (1.0 if left >= right else -1.0)
+            command.v, command.w = 0.0, math.copysign(robot_mod.MAX_TURN * 0.6, turn)
         return Status.RUNNING

@@ -83,7 +83,7 @@ def test_path_picture_shows_walls_and_the_path(kb, tmp_path):
 
 @pytest.mark.parametrize("at", [[2.0, 0.0], [2.0, 0.3], [2.0, -0.2]])
 def test_reactive_avoidance_passes_an_unmapped_pillar(kb, at):
-    """A pillar not on the map stands in the way: AvoidObstacles turns, passes, hands back."""
+    """A pillar not on the map stands in the way: Goto's detour turns, passes, replans."""
     r = run(kb, "go to", {"locations": {"a": [0, 0], "b": [4, 0]}, "robot": {"at": "a"},
                           "targets": [{"name": "pillar", "color": "red", "at": at}]},
             params={"location": "b"}, max_time=60)
