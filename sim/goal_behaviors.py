@@ -50,13 +50,14 @@ from sim import navigation, robot as robot_mod
 from sim.activity import Command, Sensors
 
 CAMERA_HALF_FOV = math.radians(45.0)  # a wide-angle camera: 90 deg across
-CAMERA_RANGE = 4.0
+CAMERA_RANGE = 3.0
 TRACK_HALF = math.radians(90.0)  # the laser's half of the [0, 180] deg range
 LASER_RANGE = 2.0  # m: the laser keeps a target it was handed within the Track range
 TARGET_RADIUS = 0.15  # the arena's target cylinders (sim.world adds them with this radius)
 TEACHER_RADIUS = 0.25
 ANGLE_TOL = 15.0  # deg
 DIST_TOL = 0.15  # m
+KEEP = 1.8  # a met Track goal stays met within KEEP times the tolerances
 DROP_MEMORY = 4.0  # s
 ARM_REACH = 1.0  # m from the base centre to a graspable object (horizontal)
 CRUISE = 0.45  # m/s
@@ -173,7 +174,7 @@ def drive_to(obs: Observation, goal: tuple[float, float], heading: float | None,
     return abs(err) < 0.05
 
 
-CLEARANCE = 0.65  # m kept between the robot's centre and a post or wall when routing
+CLEARANCE = 0.75  # m kept between the robot's centre and a post or wall when routing
 
 
 class Router:
@@ -245,6 +246,10 @@ class Track(GoalBehavior):
         self.distance = float(self.params.get("distance", 1.2))
         self._heading: float | None = None
         self.router = Router()
+        self._met = False
+        self._wanted = False
+        self._stuck_since: float | None = None
+        self._backoff_until: float | None = None
 
     def _percept(self, obs: Observation) -> TargetPercept | None:
         return obs.targets.get(self.target)
@@ -252,11 +257,16 @@ class Track(GoalBehavior):
     def effects(self, obs: Observation) -> bool:
         p = self._percept(obs)
         if p is None or not p.tracked:
+            self._met = False
             return False
         if not self.goal:
             return True
-        return (abs(p.angle - self.angle) <= ANGLE_TOL
-                and abs(p.distance - self.distance) <= DIST_TOL)
+        # hysteresis: met within the tolerances, still met within KEEP times them, so a goal
+        # reached at the edge of its tolerance survives the next behavior's small moves
+        k = KEEP if self._met else 1.0
+        self._met = (abs(p.angle - self.angle) <= ANGLE_TOL * k
+                     and abs(p.distance - self.distance) <= DIST_TOL * k)
+        return self._met
 
     def observed(self, obs: Observation) -> dict:
         p = self._percept(obs)
@@ -264,6 +274,7 @@ class Track(GoalBehavior):
 
     def start(self, obs: Observation) -> None:
         self._heading = None
+        self._wanted, self._stuck_since, self._backoff_until = False, None, None
 
     def goal_pose(self, obs: Observation, p: TargetPercept) -> tuple[tuple[float, float], float]:
         """Where to stand (and face) so the target is at (angle, distance): the heading is the
@@ -286,7 +297,33 @@ class Track(GoalBehavior):
         gy = ty - self.distance * math.sin(heading + beta)
         return (gx, gy), heading
 
+    def _unstick(self, obs: Observation, command: Command) -> bool:
+        """Back off for a moment when the base has been told to go but has not moved (a post
+        or the reactive obstacle avoidance in the way); True while backing off."""
+        t = obs.t
+        if self._backoff_until is not None and t < self._backoff_until:
+            command.drive(-0.2, 0.0, self.behavior)
+            return True
+        self._backoff_until = None
+        if self._wanted and obs.sensors.speed < 0.02:
+            if self._stuck_since is None:
+                self._stuck_since = t
+            elif t - self._stuck_since > 2.0:
+                self._stuck_since, self._backoff_until = None, t + 1.2
+                self.router.goal = None  # replan afterwards
+                command.drive(-0.2, 0.0, self.behavior)
+                return True
+        else:
+            self._stuck_since = None
+        return False
+
     def act(self, obs: Observation, command: Command) -> None:
+        if self._unstick(obs, command):
+            return
+        self._act(obs, command)
+        self._wanted = command.v > 0.05
+
+    def _act(self, obs: Observation, command: Command) -> None:
         p = self._percept(obs)
         if p is None or not p.tracked:
             # look for it: towards where it was last seen (driving closer if it is out of

@@ -244,12 +244,12 @@ def delivery_script() -> tuple[tuple[float, float], list[Step]]:
 def visiting_script() -> tuple[tuple[float, float], list[Step]]:
     """Fig. 6(a): through the light-orange/yellow gate, visit light green, come back through
     the pink/orange gate."""
-    return (3.6, 1.95), [
-        Step("walk", (3.6, 4.3)), Step("wait", seconds=1.5), Step("cue", seconds=1.0),
-        Step("walk", (3.6, 6.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
-        Step("walk", (3.6, 5.45)), Step("wait", seconds=1.5),  # in front of it: hidden
-        Step("walk", (2.2, 6.15)), Step("walk", (1.2, 5.8)), Step("walk", (0.95, 3.15)),
-        Step("wait", seconds=1.5), Step("cue", seconds=1.0), Step("walk", (0.95, 1.4)),
+    return (4.05, 1.95), [
+        Step("walk", (4.05, 4.35)), Step("wait", seconds=1.5), Step("cue", seconds=1.0),
+        Step("walk", (4.05, 6.2)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
+        Step("walk", (4.05, 5.55)), Step("wait", seconds=1.5),  # in front of it: hidden
+        Step("walk", (2.6, 6.2)), Step("walk", (1.2, 5.6)), Step("walk", (1.0, 3.1)),
+        Step("wait", seconds=1.5), Step("cue", seconds=1.0), Step("walk", (1.0, 1.3)),
         Step("wait", seconds=1.0),
     ]
 
@@ -269,6 +269,7 @@ class Episode:
     paths: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
     transcript: list[dict] = field(default_factory=list)
     signals: list[tuple[float, str]] = field(default_factory=list)
+    objects: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # at the end
 
     @property
     def network(self) -> BehaviorNetwork | None:
@@ -360,8 +361,9 @@ def run_network(network: BehaviorNetwork, scenario_dict: dict, props: bool = Tru
             w.step(TICK)
         _picture(w, picture, {"robot": path})
         sim_time = w.t
+        objects = dict(w.sense().objects)
     return Episode(status, sim_time, _time.perf_counter() - wall, paths={"robot": path},
-                   transcript=transcript, signals=list(act.signals))
+                   transcript=transcript, signals=list(act.signals), objects=objects)
 
 
 ROBOT_EPSILON = 5.0  # s: a robot teacher hides targets from its follower for seconds
@@ -433,7 +435,7 @@ def sequence(network: BehaviorNetwork) -> list[str]:
     return [n.behavior for n in network.nodes if n.behavior != "Init"]
 
 
-TOGETHER = 2.0  # s: behaviors first observed this close together form one step of the task
+TOGETHER = 4.0  # s: behaviors first observed this close together form one step of the task
 
 
 def steps(network: BehaviorNetwork, together: float = TOGETHER) -> list[list[str]]:

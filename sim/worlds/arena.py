@@ -52,21 +52,21 @@ PROPS = [
 ]
 
 VISITING = {
-    "locations": {"start": [3.6, 1.95], "gate": [3.6, 3.0], "visit": [3.6, 5.9],
-                  "return gate": [0.95, 4.3]},
+    "locations": {"start": [4.05, 1.95], "gate": [4.05, 3.15], "visit": [4.05, 6.0],
+                  "return gate": [1.0, 4.2]},
     "obstacles": WALLS,
     "robot": {"at": "start", "yaw": 1.5708},
     "people": [],
     "targets": [
-        {"name": "yellow", "color": "yellow", "at": [4.6, 3.0]},
-        {"name": "light-orange", "color": "light-orange", "at": [2.6, 3.0]},
-        {"name": "light-green", "color": "light-green", "at": [3.6, 5.9]},
-        {"name": "pink", "color": "pink", "at": [0.2, 4.3]},
-        {"name": "orange", "color": "orange", "at": [1.7, 4.3]},
-        {"name": "green", "color": "green", "at": [5.1, 6.4]},
-        {"name": "bottom-yellow", "color": "yellow", "at": [5.0, 0.5]},
+        {"name": "yellow", "color": "yellow", "at": [5.0, 3.15]},
+        {"name": "light-orange", "color": "light-orange", "at": [3.1, 3.15]},
+        {"name": "light-green", "color": "light-green", "at": [4.05, 6.0]},
+        {"name": "pink", "color": "pink", "at": [0.3, 4.2]},
+        {"name": "orange", "color": "orange", "at": [1.7, 4.2]},
+        {"name": "green", "color": "green", "at": [0.3, 6.35]},
+        {"name": "bottom-yellow", "color": "yellow", "at": [1.8, 0.5]},
     ],
 }
 
 #: where a learner starts in the visiting task: behind its teacher (who starts at "start")
-VISITING_LEARNER = {"at": [3.6, 0.6], "yaw": 1.5708}
+VISITING_LEARNER = {"at": [4.05, 0.6], "yaw": 1.5708}
