@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import threading
 import warnings
 from typing import Any, Callable
 
@@ -39,6 +40,7 @@ BehaviorFactory = Callable[[str, dict], Activity]
 _KINDS: dict[str, KindFactory] = {}
 _BEHAVIORS: dict[str, BehaviorFactory] = {}
 _loaded = False
+_load_lock = threading.RLock()
 
 #: the labels of the built-in behaviors when no KB is at hand (the TBox's rdfs:labels)
 DEFAULT_LABELS = {"go to": "Goto", "say": "Say", "ask": "Ask", "follow": "Follow",
@@ -69,14 +71,17 @@ def _load() -> None:
     global _loaded
     if _loaded:
         return
-    _loaded = True
-    import sim
-    for info in pkgutil.iter_modules(sim.__path__):
-        if not info.ispkg and info.name != "executors":
-            try:
-                importlib.import_module(f"sim.{info.name}")
-            except Exception as exc:  # one broken module must not take the repertoire down
-                warnings.warn(f"sim.{info.name} could not be imported: {exc!r}")
+    with _load_lock:  # concurrent first runs (two POST /run at once) wait for one import
+        if _loaded:
+            return
+        import sim
+        for info in pkgutil.iter_modules(sim.__path__):
+            if not info.ispkg and info.name != "executors":
+                try:
+                    importlib.import_module(f"sim.{info.name}")
+                except Exception as exc:  # one broken module must not take all runs down
+                    warnings.warn(f"sim.{info.name} could not be imported: {exc!r}")
+        _loaded = True
 
 
 def _builtin_behaviors() -> None:
