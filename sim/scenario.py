@@ -130,6 +130,8 @@ def _list(v: Any, where: str) -> list:
 
 
 KEYS = ("world", "locations", "obstacles", "robot", "people", "zones", "targets")
+#: the most of each a scenario may hold (a run is bounded in size as well as in time)
+LIMITS = {"locations": 500, "obstacles": 300, "people": 100, "targets": 200, "zones": 50}
 
 
 def scenario_from(value: Any, where: str = "world") -> Scenario:
@@ -145,6 +147,10 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
     if unknown:
         raise ValidationError(f"{where}.{unknown[0]}: unknown field (scenario fields: "
                               f"{', '.join(KEYS)})")
+    for key, most in LIMITS.items():
+        if isinstance(value.get(key), (list, dict)) and len(value[key]) > most:
+            raise ValidationError(f"{where}.{key}: at most {most} allowed, got "
+                                  f"{len(value[key])}")
     base = Scenario()
     if value.get("world") is not None:
         name = value["world"]

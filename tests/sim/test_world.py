@@ -44,6 +44,7 @@ def test_scenario_extends_a_builtin_world():
     ({"targets": [{"name": "t"}]}, "world.targets[0].at: missing"),
     ({"zones": {"table": {"objects": [{"id": "x"}]}}}, "world.zones.table.objects[0].type"),
     ({"flying": True}, "world.flying: unknown field"),
+    ({"obstacles": [{"from": [0, 0], "to": [1, 0]}] * 301}, "world.obstacles: at most 300"),
 ])
 def test_bad_scenarios_name_the_field(bad, field):
     with pytest.raises(ValidationError) as err:
