@@ -132,6 +132,7 @@ def run(kb, say, output) -> None:
     for label, people, robot, name in (
             ("patrol the lab", PATROL_PEOPLE, "lab center", "patrol"),
             ("give the lab tour", TOUR_PEOPLE, "door", "tour")):
+        say(f"Running '{label}' in the lab, headless, in simulated time ...")
         result = runner.run(kb, label, {"world": "lab", "robot": {"at": robot}, "people": people},
                      max_time=300, snapshot=True)
         rtf = result.sim_time / result.wall_time if result.wall_time else 0.0
