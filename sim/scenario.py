@@ -4,6 +4,10 @@
 [x, y], "to": [x, y]}], "robot": {"at": LABEL or [x, y]}, "people": [{"name", "at", "from",
 "until", "talk"}], "zones": ZONE STATE, "targets": [{"name", "color", "at"}]}``
 
+An extra, optional person field ``"walk": [{"t": SECONDS, "at": LABEL or [x, y]}, ...]``
+makes the person walk from ``at`` through those places, reaching each at its time ("Kevin
+walks to the door", fig. 8).
+
 :func:`scenario_from` accepts a built-in world's name or such an object. With ``"world"`` the
 object extends that built-in world: its locations are merged in (a label given again moves the
 location), its obstacles, people and targets are added, and ``robot`` and ``zones`` replace the
@@ -35,6 +39,9 @@ class Person:
     start: float = 0.0
     until: float | None = None
     talk: float = DEFAULT_TALK
+    #: optional walk: (sim time, place) waypoints; between them the person walks in a
+    #: straight line, before the first they stand at ``at``, after the last at the last place
+    walk: list[tuple[float, str | Point]] = field(default_factory=list)
 
     def present(self, t: float) -> bool:
         return self.start <= t and (self.until is None or t < self.until)
@@ -60,6 +67,20 @@ class Scenario:
     zones: dict[str, ZoneState] = field(default_factory=dict)
     targets: list[Target] = field(default_factory=list)
 
+    def person_at(self, person: Person, t: float) -> Point:
+        """Where ``person`` stands at sim time ``t`` (following their walk, if any)."""
+        here = self.position(person.at)
+        prev_t = None
+        for wt, place in person.walk:
+            xy = self.position(place)
+            if t < wt:
+                if prev_t is None:
+                    return here
+                f = (t - prev_t) / (wt - prev_t) if wt > prev_t else 1.0
+                return (here[0] + (xy[0] - here[0]) * f, here[1] + (xy[1] - here[1]) * f)
+            prev_t, here = wt, xy
+        return here
+
     def position(self, at: str | Point, where: str = "at") -> Point:
         if isinstance(at, str):
             from sim.activity import location_key
@@ -79,7 +100,8 @@ class Scenario:
             "obstacles": [{"from": list(a), "to": list(b)} for a, b in self.obstacles],
             "robot": {"at": at(self.robot_at), "yaw": self.robot_yaw},
             "people": [{"name": p.name, "at": at(p.at), "from": p.start, "until": p.until,
-                        "talk": p.talk} for p in self.people],
+                        "talk": p.talk, "walk": [{"t": t, "at": at(a)} for t, a in p.walk]}
+                       for p in self.people],
             "zones": {z: s.to_dict() for z, s in self.zones.items()},
             "targets": [{"name": t.name, "color": t.color, "at": list(t.at)}
                         for t in self.targets],
@@ -195,8 +217,19 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
         until = None if until is None else _num(until, f"{w}.until")
         if until is not None and until < start:
             raise ValidationError(f"{w}.until: {until} is before from ({start})")
+        walk = []
+        for j, step in enumerate(_list(pd.get("walk", []), f"{w}.walk")):
+            ws = f"{w}.walk[{j}]"
+            if not isinstance(step, dict) or "t" not in step or "at" not in step:
+                raise ValidationError(f"{ws}: expected {{\"t\": SECONDS, \"at\": LABEL or "
+                                      "[x, y]}")
+            wt = _num(step["t"], f"{ws}.t", 0.0)
+            if walk and wt < walk[-1][0]:
+                raise ValidationError(f"{ws}.t: {wt} is before the previous waypoint's time")
+            walk.append((wt, _at(step["at"], f"{ws}.at")))
         sc.people.append(Person(_name(pd["name"], f"{w}.name"), _at(pd["at"], f"{w}.at"),
-                                start, until, _num(pd.get("talk", DEFAULT_TALK), f"{w}.talk", 0.0)))
+                                start, until, _num(pd.get("talk", DEFAULT_TALK), f"{w}.talk", 0.0),
+                                walk))
     if value.get("zones") is not None:
         sc.zones = zones_from_dict(value["zones"], f"{where}.zones")
     for i, td in enumerate(_list(value.get("targets", []), f"{where}.targets")):
@@ -213,4 +246,6 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
     sc.position(sc.robot_at, f"{where}.robot.at")
     for i, pr in enumerate(sc.people):
         sc.position(pr.at, f"{where}.people[{i}].at")
+        for j, (_, place) in enumerate(pr.walk):
+            sc.position(place, f"{where}.people[{i}].walk[{j}].at")
     return sc

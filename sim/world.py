@@ -8,7 +8,7 @@ physics at 240 Hz in simulated time, and offers the two halves of a control tick
 Perception (seed 000 sections VI-VII; readings chosen where the paper is silent):
 
 * a person *is in the world* between their ``from`` and ``until`` sim seconds, standing at
-  their ``at``;
+  their ``at`` (or walking along their ``walk``, see :mod:`sim.scenario`);
 * the robot *sees* a person when nothing blocks the straight line from its sensor (1 m above
   the floor) to the person and they are within ``SEE_RANGE`` (8 m; CMAssist's omnidirectional
   camera has no blind angle, so there is no field of view). Line of sight is a pybullet
@@ -160,6 +160,12 @@ class World:
         t = self.t
         for ps in self.people:
             show = ps.spec.present(t)
+            if ps.spec.walk:
+                xy = self.scenario.person_at(ps.spec, t)
+                if show and ps.shown and xy != ps.xy:
+                    p.resetBasePositionAndOrientation(ps.body, (xy[0], xy[1], 0.85),
+                                                      (0, 0, 0, 1), physicsClientId=self.client)
+                ps.xy = xy
             if show != ps.shown:
                 pos = (ps.xy[0], ps.xy[1], 0.85) if show else (0, 0, -10)
                 p.resetBasePositionAndOrientation(ps.body, pos, (0, 0, 0, 1),

@@ -90,3 +90,17 @@ def test_reactive_avoidance_passes_an_unmapped_pillar(kb, at):
     assert r.status == "success" and r.sim_time < 30
     # the robot never drove through the pillar
     assert min(math.dist(p[1:], at) for p in r.path) > 0.4
+
+
+def test_follow_a_walking_person(kb):
+    """Follow(p) (seed 000 VI): Kevin walks 5 m down a corridor; the robot keeps ~1 m."""
+    r = run(kb, "follow", {"locations": {"a": [0, 0], "end": [6.5, 0]}, "robot": {"at": "a"},
+                           "people": [{"name": "Kevin", "at": [1.5, 0.0],
+                                       "walk": [{"t": 3, "at": [1.5, 0.0]},
+                                                {"t": 23, "at": "end"}]}]},
+            params={"person": "Kevin"}, max_time=30)
+    assert r.status == "timeout"  # following never ends by itself
+    mid = min(r.path, key=lambda p: abs(p[0] - 13))  # Kevin at x = 4.0 then
+    assert 2.0 < mid[1] < 3.6
+    x, y = r.path[-1][1:]
+    assert 0.7 < math.dist((x, y), (6.5, 0.0)) < 1.5

@@ -44,6 +44,12 @@ def test_scenario_extends_a_builtin_world():
     ({"targets": [{"name": "t"}]}, "world.targets[0].at: missing"),
     ({"zones": {"table": {"objects": [{"id": "x"}]}}}, "world.zones.table.objects[0].type"),
     ({"flying": True}, "world.flying: unknown field"),
+    ({"people": [{"name": "K", "at": [0, 0], "walk": [{"t": 1}]}]}, "world.people[0].walk[0]"),
+    ({"people": [{"name": "K", "at": [0, 0], "walk": [{"t": 5, "at": [1, 1]},
+                                                     {"t": 2, "at": [2, 2]}]}]},
+     "world.people[0].walk[1].t"),
+    ({"people": [{"name": "K", "at": [0, 0], "walk": [{"t": 1, "at": "moon"}]}]},
+     "world.people[0].walk[0].at: 'moon'"),
     ({"obstacles": [{"from": [0, 0], "to": [1, 0]}] * 301}, "world.obstacles: at most 300"),
 ])
 def test_bad_scenarios_name_the_field(bad, field):
