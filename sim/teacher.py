@@ -222,7 +222,7 @@ class HumanTeacher:
 def delivery_script() -> tuple[tuple[float, float], list[Step]]:
     """Fig. 4(a): to the source, the box handed over, through the gate, to the destination,
     the box taken, back to the source; the marker raised at each of these moments."""
-    return (2.45, 1.1), [
+    return (2.85, 1.1), [
         Step("walk", (4.45, 1.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
         # beside the stand, take the box off it and put it between the grippers
         Step("walk", (3.95, 1.55)), Step("hand"), Step("wait", seconds=1.0),

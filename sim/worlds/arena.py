@@ -27,7 +27,7 @@ WALLS = [
 
 SCENARIO = {
     "locations": {
-        "start": [1.1, 1.1],
+        "start": [1.5, 1.1],
         "source": [4.3, 1.1],
         "gate": [2.7, 3.4],
         "destination": [2.7, 6.0],

@@ -48,10 +48,10 @@ def test_object_delivery_fig5_learned_from_a_human_teacher(delivery):
     assert lk[("PickUp(box)", "Drop(box)")] == "enabling"  # the hand-over at the destination
     assert lk[("Track(dark-green)", "Drop(box)")] == "ordering"
     assert lk[("Drop(box)", "Track(light-green)#2")] == "ordering"
-    # the distractors never made it in; the far one was filtered by distance
+    # the distractors never made it in; sightings off the task were dropped by the cues
     behaviors = {n.behavior for n in net.nodes}
     assert not behaviors & {"Track(orange)", "Track(left-yellow)"}
-    assert ("Track(left-yellow)", "far") in {(d.behavior, d.reason) for d in delivery.learned.dropped}
+    assert "not salient" in {d.reason for d in delivery.learned.dropped}
     # "track the light orange target until it is at 180 degrees, then the yellow at 0"
     params = {n.id: n.params for n in net.nodes}
     assert abs(params["Track(light-orange)"]["angle"] - 180) < 10
@@ -86,11 +86,17 @@ def test_world_changes_mid_run_box_knocked_out_and_put_back(delivery):
                                               physicsClientId=w.client)
             state["done"] = True
 
-    run = T.run_network(delivery.network, arena.SCENARIO, world_hook=knock, max_time=250)
+    run = T.run_network(delivery.network, arena.SCENARIO, world_hook=knock, max_time=120)
     assert state["done"]
-    assert run.status == "success", run.transcript[-1]
-    pickups = [e for e in run.transcript if e["event"] == "pickup"]
-    assert len(pickups) >= 2
+    events = [(e["event"], e.get("node")) for e in run.transcript]
+    # the source is tracked again, the box picked up again, and then delivered
+    knocked = events.index(("track", "Track(dark-green)"))
+    after = events[knocked:]
+    assert ("track", "Track(light-green)#1") in after
+    second = after.index(("pickup", "PickUp(box)"))
+    assert ("signal", "Drop(box)") in after[second:]
+    box, dest = run.objects["box"], dict(arena.SCENARIO["locations"])["destination"]
+    assert math.dist(box[:2], dest) < 1.6
 
 
 def test_the_simulated_learner_produces_the_post_networks_trace(delivery, client, auth):
@@ -107,6 +113,7 @@ def test_visiting_targets_fig6(visiting):
     assert T.steps(net) == [["Track(light-orange)", "Track(yellow)"], ["Track(light-green)"],
                             ["Track(orange)", "Track(pink)"]]
     assert not {n.behavior for n in net.nodes} & {"Track(green)", "Track(bottom-yellow)"}
+    assert ("Track(green)", "far") in {(d.behavior, d.reason) for d in visiting.learned.dropped}
     run = T.run_network(net, arena.VISITING, props=False)
     assert run.status == "success"
 
