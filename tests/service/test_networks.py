@@ -89,3 +89,35 @@ def test_label_of_another_kind_is_a_conflict_and_nothing_changes(client, auth, k
                                        "trace": delivery_trace()}, headers=auth)
     assert r.status_code == 409
     assert client.get("/activities/talk about the robots").json()["kind"] == "todolist"
+
+
+def visiting_trace():
+    """Fig. 6's visiting-targets demonstration as intervals (the arena's VISITING layout)."""
+    spans = {
+        "Track(light-orange)": [(0, 8.8, {"angle": 179.1, "distance": 0.95})],
+        "Track(yellow)": [(0, 8.8, {"angle": 0.9, "distance": 0.95})],
+        "Track(light-green)": [(11.5, 16.0, {"angle": 90.0, "distance": 1.14})],
+        "Track(orange)": [(27.3, 34.9, {"angle": 179.3, "distance": 0.66})],
+        "Track(pink)": [(28.0, 35.1, {"angle": 0.5, "distance": 0.74})],
+        "Track(green)": [(20, 26, {"angle": 60, "distance": 2.6})],  # a distractor, far
+    }
+    return trace_from_intervals(spans, dt=0.1, end=36, salient=[8, 13, 34])
+
+
+def test_post_run_executes_a_learned_network(client, auth):
+    from sim.worlds import arena
+    r = client.post("/networks", json={"label": "visit the targets", "trace": visiting_trace()},
+                    headers=auth)
+    assert r.status_code == 200, r.text
+    assert "Track(green)" not in {n["behavior"] for n in r.json()["nodes"]}
+    r = client.post("/run", json={"activity": "visit the targets", "world": arena.VISITING,
+                                  "max_time": 120})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["status"] == "success", body["transcript"][-3:]
+    signals = [e["node"] for e in body["transcript"] if e["event"] == "signal"]
+    assert set(signals) == {"Track(light-orange)", "Track(yellow)", "Track(light-green)",
+                            "Track(orange)", "Track(pink)"}
+    assert signals.index("Track(light-green)") < signals.index("Track(pink)")
+    times = [e["t"] for e in body["transcript"]]
+    assert times == sorted(times)
