@@ -32,6 +32,15 @@ _DECLARED = re.compile(r"PREFIX\s+([\w.-]*):", re.IGNORECASE)
 _UPDATE_WORDS = ("INSERT", "DELETE", "LOAD", "CLEAR", "CREATE", "DROP", "COPY", "MOVE", "ADD",
                  "WITH")
 _CACHE_SIZE = 256
+# strings and IRIs are kept whole, so a '#' inside them is not taken for a comment
+_LEXEMES = re.compile(
+    r'("""(?:[^"\\]|\\.|"(?!""))*"""'
+    r"|'''(?:[^'\\]|\\.|'(?!''))*'''"
+    r'|"(?:[^"\\\n]|\\.)*"'
+    r"|'(?:[^'\\\n]|\\.)*'"
+    r'|<[^<>"{}|^`\\\s]*>)'
+    r"|(#[^\n]*)")
+_ASK = re.compile(r"\AASK\s*(?:WHERE\s*)?(\{.*\})\s*\Z", re.IGNORECASE | re.DOTALL)
 # a trailing "ORDER BY ?a DESC(?b) LIMIT n OFFSET m" made only of plain variables
 _ORDER_TAIL = re.compile(
     r"ORDER\s+BY\s+((?:(?:ASC|DESC)\s*\(\s*[?$]\w+\s*\)|[?$]\w+)(?:\s+|(?=[A-Za-z]|$)))+"
@@ -65,6 +74,11 @@ def _raise_parse_error(query: str, update: bool) -> None:
         where = f"line {line}, column {col}: " if line is not None else ""
         msg = getattr(exc, "msg", None) or str(exc).splitlines()[0]
         raise SparqlError(f"malformed SPARQL at {where}{msg}".replace("at : ", ": ")) from None
+
+
+def strip_comments(query: str) -> str:
+    """The query with its ``#`` comments blanked (owlready2's lexer rejects them)."""
+    return _LEXEMES.sub(lambda m: m.group(1) if m.group(1) is not None else " ", query)
 
 
 def _with_prefixes(query: str) -> str:
@@ -115,7 +129,23 @@ class SparqlEngine:
             return self._update(query)
         if form == "SELECT":
             return self.select(query)[1]
+        if form == "ASK":
+            answer = self._native_ask(query)
+            if answer is not None:
+                return answer
         return self._rdflib_query(query, form)[1]
+
+    def _native_ask(self, query: str) -> bool | None:
+        """ASK as a one-row native SELECT (owlready2 has no ASK); None if it cannot."""
+        text = strip_comments(query)
+        head = _PROLOGUE.match(text).end()
+        m = _ASK.match(text[head:])
+        if m is None:
+            return None
+        select = f"{text[:head]} SELECT (1 AS ?taskkb_ask) WHERE {m.group(1)} LIMIT 1"
+        with self.kb._read():
+            result = self._native_select_raw(select)
+        return None if result is None else bool(result[1])
 
     def select(self, query: str) -> tuple[list[str], list[list]]:
         """A SELECT's variable names and rows."""
@@ -152,6 +182,7 @@ class SparqlEngine:
         literal, IRIs by their text); a trailing ORDER BY over plain variables is therefore
         applied here, after the native engine has answered the unordered query.
         """
+        query = strip_comments(query)
         tail = _ORDER_TAIL.search(query)
         if tail is not None:
             keys = [(m.group(1) or "ASC").upper() == "DESC" and (m.group(2), True)

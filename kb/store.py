@@ -61,18 +61,19 @@ class ActivityInfo:
     iri: str
 
 
-def _check_kb_file(path: Path) -> bool:
-    """Whether ``path`` holds an existing taskkb KB; raise :class:`KBFileError` if it is foreign.
+def _check_kb_file(path: Path) -> dict[str, str] | None:
+    """The ``taskkb_meta`` of the existing taskkb KB at ``path`` (None when there is none yet);
+    raise :class:`KBFileError` if the file is foreign or corrupt.
 
     Opened read-only, so a file that is not ours is never written to.
     """
     if not path.exists():
-        return False
+        return None
     if path.is_dir():
         raise KBFileError(f"{path}: is a directory, not a knowledge-base file")
     size = path.stat().st_size
     if size == 0:
-        return False
+        return None
     with open(path, "rb") as fh:
         head = fh.read(16)
     if head != b"SQLite format 3\x00":
@@ -87,19 +88,22 @@ def _check_kb_file(path: Path) -> bool:
             if "taskkb_meta" not in tables:
                 raise KBFileError(f"{path}: an owlready2 quadstore, but not a taskkb knowledge "
                                   "base (no taskkb_meta table)")
-            mark = con.execute("SELECT value FROM taskkb_meta WHERE key='format'").fetchone()
-            if not mark or mark[0] != FORMAT_MARK:
-                raise KBFileError(f"{path}: unknown taskkb KB format {mark and mark[0]!r}")
-            con.execute("PRAGMA quick_check").fetchone()
+            meta = dict(con.execute("SELECT key, value FROM taskkb_meta").fetchall())
+            if meta.get("format") != FORMAT_MARK:
+                raise KBFileError(f"{path}: unknown taskkb KB format {meta.get('format')!r}")
+            # no PRAGMA quick_check: it reads the whole file (0.5 s at 100k tasks); damage
+            # found later surfaces as KBFileError from the queries that meet it
         finally:
             con.close()
     except sqlite3.DatabaseError as exc:
         raise KBFileError(f"{path}: corrupt knowledge base ({exc})") from None
-    return True
+    return meta
 
 
-def _graph_hash(graph: Graph) -> str:
-    return hashlib.sha256(graph.serialize(format="nt", encoding="utf-8")).hexdigest()
+def _file_hash(path: Path) -> str:
+    """What decides whether a stored ontology is current: the source file's bytes (a parsed
+    graph's blank nodes get new ids on every parse, so its serialisation would never match)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 class KnowledgeBase:
@@ -140,16 +144,23 @@ class KnowledgeBase:
             tmpdir = tempfile.mkdtemp(prefix="taskkb-")
             path = Path(tmpdir) / "kb.sqlite3"
         path = Path(path).expanduser()
-        existing = _check_kb_file(path)
-        tbox = parse_ontology_file(TBOX_PATH)
+        meta = _check_kb_file(path)
+        existing = meta is not None
+        tbox_cache: list[Graph] = []
+
+        def tbox() -> Graph:  # parsed only when needed: a current KB skips it
+            if not tbox_cache:
+                tbox_cache.append(parse_ontology_file(TBOX_PATH))
+            return tbox_cache[0]
         extra = None
         if ontology is not None:
             ext_path = Path(ontology)
             extra = (ext_path, parse_ontology_file(ext_path))
         if not existing and not path.parent.exists():
             raise KBFileError(f"{path}: directory {path.parent} does not exist")
-        if extra is not None:
-            _check_consistent(tbox, *extra)
+        if extra is not None and (meta or {}).get(f"ontology:extra:{extra[0].name}") != \
+                _file_hash(extra[0]):  # a file already checked and loaded is not classified again
+            _check_consistent(tbox(), *extra)
         try:
             world = owlready2.World(filename=str(path), exclusive=False)
         except sqlite3.DatabaseError as exc:
@@ -168,10 +179,10 @@ class KnowledgeBase:
         try:
             with kb._write():
                 kb._ensure_meta()
-                kb._load_ontology(ONTOLOGY_IRI, "tbox", tbox)
+                kb._load_ontology(ONTOLOGY_IRI, "tbox", tbox, _file_hash(TBOX_PATH))
                 if extra is not None:
                     kb._load_ontology(ontology_iri(extra[1], extra[0]), f"extra:{extra[0].name}",
-                                      extra[1])
+                                      lambda: extra[1], _file_hash(extra[0]))
         except BaseException:
             kb.close()
             if not existing:  # do not leave a half-made new KB behind
@@ -246,9 +257,10 @@ class KnowledgeBase:
         self._world.graph.db.execute("INSERT OR REPLACE INTO taskkb_meta VALUES (?, ?)",
                                      (key, value))
 
-    def _load_ontology(self, iri: str, key: str, graph: Graph) -> None:
-        """Load ``graph`` as ontology ``iri`` unless the same content is already stored."""
-        digest = _graph_hash(graph)
+    def _load_ontology(self, iri: str, key: str, graph: Callable[[], Graph],
+                       digest: str) -> None:
+        """Load ``graph()`` as ontology ``iri`` unless the same file content is already
+        stored."""
         base = iri if iri.endswith(("#", "/")) else iri + "#"
         stored = base in set(self._world.graph.ontologies_iris())
         if stored and self._meta(f"ontology:{key}") == digest:
@@ -258,7 +270,7 @@ class KnowledgeBase:
         if stored:
             onto.destroy()
             onto = self._world.get_ontology(base)
-        nt = graph.serialize(format="nt", encoding="utf-8")
+        nt = graph().serialize(format="nt", encoding="utf-8")
         onto.load(fileobj=io.BytesIO(nt), format="ntriples", reload=True)
         self._set_meta(f"ontology:{key}", digest)
         self._invalidate()

@@ -124,3 +124,11 @@ def test_stored_structures_carry_a_timestamp(kb):
     (row,) = kb.sparql('SELECT ?d WHERE { ?t rdfs:label "sound the alert" ; tk:createdAt ?d }')
     import datetime
     assert isinstance(row[0], datetime.datetime)
+
+
+def test_comments_stay_on_the_fast_engine(kb):
+    q = ("# the cleaning activities\nSELECT ?c WHERE { ?c rdfs:subClassOf tk:Clean . "
+         "?c rdfs:label ?l FILTER(?l != \"a # in a string\") } # done")
+    assert sorted(r[0] for r in kb.sparql(q)) == [TK + "Sweep", TK + "Wipe"]
+    assert q in kb._sparql._prepared  # answered by owlready2's engine, not the fallback
+    assert kb.sparql("# c\nASK { ?c rdfs:subClassOf tk:Clean } # x") is True
