@@ -130,5 +130,7 @@ def test_comments_stay_on_the_fast_engine(kb):
     q = ("# the cleaning activities\nSELECT ?c WHERE { ?c rdfs:subClassOf tk:Clean . "
          "?c rdfs:label ?l FILTER(?l != \"a # in a string\") } # done")
     assert sorted(r[0] for r in kb.sparql(q)) == [TK + "Sweep", TK + "Wipe"]
-    assert q in kb._sparql._prepared  # answered by owlready2's engine, not the fallback
+    from kb.sparql import strip_comments
+    # answered by owlready2's engine, not the fallback
+    assert strip_comments(q) in kb._sparql._prepared
     assert kb.sparql("# c\nASK { ?c rdfs:subClassOf tk:Clean } # x") is True
