@@ -12,7 +12,8 @@ map still applies (the paper's markers on the sink and table give the same indep
 The returned :class:`ZoneLayer` hangs on the world (``world.zone_layer``) and extends its two
 halves of a tick, per instance:
 
-* ``sense()`` also fills ``sensors.extra["zones"]`` -- the perceived ZONE STATE, read from the
+* ``sense()`` adds each zone's outline to the robot's map (``sensors.obstacles``, so Goto
+  plans around the furniture) and fills ``sensors.extra["zones"]`` -- the perceived ZONE STATE, read from the
   simulation state (not from pixels): an object belongs to the zone whose top it rests on
   (inside the top's outline, at most ``ON_TOP`` above it); the object in the gripper belongs
   to none -- and ``sensors.extra["zone_geometry"]`` (pose, half extents and height of every
@@ -223,8 +224,18 @@ class ZoneLayer:
         return None
 
     # ------------------------------------------------------------------ the tick hooks
+    def outline(self, zone: str) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """The four edges of a zone's top, in the world: map obstacles for path planning."""
+        g = self.geometry[zone]
+        hx, hy = g.half
+        c = [g.to_world(v)[:2] for v in ((-hx, -hy, 0), (hx, -hy, 0), (hx, hy, 0), (-hx, hy, 0))]
+        return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+
     def sense(self):
         sensors = self._sense()
+        # the furniture is on the robot's map, so Goto plans around it (it is not a wall)
+        sensors.obstacles = list(sensors.obstacles) + [
+            seg for zone in self.geometry for seg in self.outline(zone)]
         sensors.extra["zones"] = self.perceive(sensors.holding)
         sensors.extra["zone_geometry"] = dict(self.geometry)
         sensors.extra["object_types"] = dict(self.types)

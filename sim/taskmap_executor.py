@@ -81,6 +81,7 @@ class TaskMapActivity(Activity):
         self.command: Command | None = None
         self.docked_at: tuple[float, float] | None = None
         self.monitor: Monitor | None = None
+        self.blocked: str | None = None  # a zone the robot could not drive to
 
     def update(self, sensors: Sensors, command: Command) -> Status:
         self.sensors, self.command = sensors, command
@@ -150,6 +151,11 @@ class TaskMapActivity(Activity):
                 yield from self._pick(step)
             else:
                 yield from self._place(step)
+            if self.blocked is not None:
+                self.command.emit("task_end", label=self.label, status="fail",
+                                  reason=f"cannot drive to zone {self.blocked!r}: the way is "
+                                         "blocked")
+                return Status.FAILURE
             decision = m.report(self._zones(known), self.sensors.holding)
             for ev in m.events[seen_events:]:
                 self.command.emit(**ev)
@@ -176,7 +182,10 @@ class TaskMapActivity(Activity):
             self.command.emit("pick_end", object=step.object, zone=step.zone, status="fail",
                               reason=f"{step.object} is not in {step.zone}")
             return
-        yield from self._approach(geo, here.pos[0], here.pos[1])
+        if not (yield from self._approach(geo, here.pos[0], here.pos[1])):
+            self.command.emit("pick_end", object=step.object, zone=step.zone, status="fail",
+                              reason=f"cannot drive to the {step.zone}")
+            return
         height = shape_of(here.type)[1]
         above = geo.to_world((here.pos[0], here.pos[1], height + ABOVE))
         yield from self._arm_to(above)
@@ -196,7 +205,11 @@ class TaskMapActivity(Activity):
                               reason=f"the gripper does not hold {step.object}")
             return
         geo = self.geometry[step.zone]
-        yield from self._approach(geo, step.pos[0], step.pos[1], carrying=step.object)
+        reached = yield from self._approach(geo, step.pos[0], step.pos[1], carrying=step.object)
+        if self.blocked is not None and not reached:
+            self.command.emit("place_end", object=step.object, zone=step.zone, status="fail",
+                              reason=f"cannot drive to the {step.zone}")
+            return
         if self.sensors.holding != step.object:
             self.command.emit("place_end", object=step.object, zone=step.zone, status="fail",
                               reason=f"{step.object} slipped out of the gripper")
@@ -249,9 +262,11 @@ class TaskMapActivity(Activity):
         yield
 
     def _approach(self, geo: ZoneGeometry, lx: float, ly: float, carrying: str | None = None):
-        """Drive in front of ``geo`` and dock: Goto a staging point on the zone's -x axis,
-        line up on it, turn to face the zone and creep straight in until the bumper is under
-        the edge. ``(lx, ly)`` (zone frame) is where the arm will work: the line shifts
+        """Drive in front of ``geo`` and dock (True), or stop (False) when Goto fails -- the
+        zone's name is then in ``self.blocked`` -- or the carried object is lost on the way.
+
+        Goto a staging point on the zone's -x axis, line up on it, turn to face the zone and
+        creep straight in until the bumper is under the edge. ``(lx, ly)`` (zone frame) is where the arm will work: the line shifts
         sideways towards it as far as the legs allow, and the robot stops short of the edge
         when the point is so near that the arm would have to fold too tightly."""
         hx, hy = geo.half
@@ -259,15 +274,19 @@ class TaskMapActivity(Activity):
         stop_x = min(-(hx + DOCK), lx - FORWARD)
         dock = geo.to_world((stop_x, ly, 0.0))[:2]
         if self.docked_at is not None and math.dist(self.docked_at, dock) < 0.05:
-            return
+            return True
         yield from self._back_out()
         staging = geo.to_world((-(hx + STAGING), ly, 0.0))[:2]
         goto = Goto("go to", {"location": [round(staging[0], 3), round(staging[1], 3)]})
         while True:
             if carrying is not None and self.sensors.holding != carrying:
                 self.command.drive(0.0, 0.0, self.label)
-                return
+                return False
             status, _ = goto(self.sensors, self.command)
+            if status == Status.FAILURE:  # the way is blocked: no point docking
+                self.command.drive(0.0, 0.0, self.label)
+                self.blocked = geo.name
+                return False
             if status != Status.RUNNING:
                 break
             yield
@@ -303,6 +322,7 @@ class TaskMapActivity(Activity):
         self.command.drive(0.0, 0.0, self.label)
         self.docked_at = dock
         yield
+        return True
 
     def _face(self, yaw: float):
         for _ in range(60):

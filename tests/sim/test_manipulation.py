@@ -216,3 +216,16 @@ def test_one_zone_obstruction_is_set_aside_as_in_fig4(kb):
     assert r.events("set_aside")[0]["object"] == "junk"
     final = r.events("task_end")[0]["final"]["table"]["objects"]
     assert [o["id"] for o in final] == ["cup"] and near(final[0]["pos"], (-0.05, 0.1))
+
+
+def test_a_zone_the_robot_cannot_drive_to_fails_at_once(table_kb):
+    """The table moved right in front of the sink, leaving no room to dock there: Goto gets
+    stuck, and the run fails naming the zone instead of retrying until the time is up."""
+    sc = scenario_from({"world": "kitchen", "robot": {"at": [0.0, -0.5]}, "zones": {
+        "table": {"pose": [0.0, 1.0, 0.0], "objects": []},
+        "sink": {"pose": [0.0, 3.0, 1.570796], "objects": [
+            obj("bowl", "bowl", -0.1, -0.1), obj("glass", "glass", -0.1, 0.1)]}}})
+    r = run(table_kb, "set the table", world=sc, max_time=300)
+    assert r.status == "fail"
+    assert "'sink'" in r.events("task_end")[0]["reason"]
+    assert r.sim_time < 60
