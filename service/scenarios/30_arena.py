@@ -1,0 +1,113 @@
+"""Demo scenario: behavior networks in the seed-002 arena (figs. 4-6).
+
+A simulated human leads the robot through the object-delivery task (fig. 4(a)): to the source,
+hands it the box, through the gate, to the destination, takes the box back, returns to the
+source, and raises the saliency marker at each of those moments. The robot's behaviors watched
+it all; their TRACE goes through the one learning algorithm (the network of fig. 5 is printed
+and drawn with its link types), is stored, and then runs on its own with the trajectory saved
+as a picture. Last, one robot-to-robot transmission of the visiting-targets task (fig. 6).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+TITLE = "Behavior networks: learning by watching a teacher in the arena (seed 002, figs. 4-6)"
+
+LINK_STYLE = {"permanent": ("#c0392b", ""), "enabling": ("#2471a3", "6,4"),
+              "ordering": ("#555555", "2,4")}
+
+
+def network_svg(network, path: Path) -> Path:
+    """The network as an SVG picture: nodes top to bottom in demonstration order (Init on
+    top, as in fig. 5), links as arcs coloured by type (red permanent, blue dashed enabling,
+    grey dotted ordering)."""
+    nodes = [n for n in network.nodes if n.behavior != "Init"]
+    ids = ["Init"] + [n.id for n in nodes]
+    y = {i: 40 + 60 * k for k, i in enumerate(ids)}
+    x0, width = 260, 200
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="720" height="{80 + 60 * len(ids)}"'
+             ' font-family="sans-serif" font-size="13">',
+             '<rect width="100%" height="100%" fill="white"/>']
+    side = 1
+    for lk in network.links:
+        if lk.target == "Init":
+            continue
+        color, dash = LINK_STYLE[lk.type]
+        a, b = y[lk.source], y[lk.target]
+        side = -side
+        bulge = (40 + 18 * abs(ids.index(lk.target) - ids.index(lk.source))) * side
+        xa = x0 + (width if side > 0 else 0)
+        parts.append(f'<path d="M {xa} {a} C {xa + bulge} {a}, {xa + bulge} {b}, {xa} {b}" '
+                     f'fill="none" stroke="{color}" stroke-width="1.6"'
+                     + (f' stroke-dasharray="{dash}"' if dash else "") + "/>")
+    for i in ids:
+        node = next((n for n in network.nodes if n.id == i), None)
+        label = i if node is None or not node.params else (
+            f"{i}  {node.params.get('angle', 0):.0f}\u00b0 {node.params.get('distance', 0):.2f} m")
+        parts.append(f'<rect x="{x0}" y="{y[i] - 14}" width="{width}" height="28" rx="6" '
+                     'fill="#f4f6f7" stroke="#333"/>')
+        parts.append(f'<text x="{x0 + width / 2}" y="{y[i] + 4}" text-anchor="middle">'
+                     f'{label.replace("&", "&amp;")}</text>')
+    ly = 50 + 60 * len(ids)
+    for k, (kind, (color, dash)) in enumerate(LINK_STYLE.items()):
+        parts.append(f'<line x1="{40 + 200 * k}" y1="{ly}" x2="{80 + 200 * k}" y2="{ly}" '
+                     f'stroke="{color}" stroke-width="2"'
+                     + (f' stroke-dasharray="{dash}"' if dash else "") + "/>")
+        parts.append(f'<text x="{88 + 200 * k}" y="{ly + 4}">{kind}</text>')
+    parts.append("</svg>")
+    path.write_text("\n".join(parts))
+    return path
+
+
+def run(kb, say, output: Path) -> None:
+    from sim import teacher as T
+    from sim.worlds import arena
+
+    say("### A human teaches 'deliver the box' (fig. 4(a))")
+    demo = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box",
+                           picture=output / "arena_demonstration.png")
+    frames = demo.trace["frames"]
+    say(f"The robot followed its teacher for {demo.sim_time:.0f} sim s ({len(frames)} frames, "
+        f"{sum(f['salient'] for f in frames)} with the marker up).")
+    net = demo.network
+    kb.save(net)
+    say("Learned network (fig. 5), nodes in demonstration order:")
+    for n in net.nodes:
+        params = ", ".join(f"{k} {v}" for k, v in n.params.items())
+        say(f"- {n.id}: effects true {n.interval[0]:.1f}-{n.interval[1]:.1f} s"
+            + (f" ({params})" if params else ""))
+    for kind in ("permanent", "enabling", "ordering"):
+        pairs = [f"{lk.source} -> {lk.target}" for lk in net.links
+                 if lk.type == kind and lk.target != "Init"]
+        say(f"- {kind} links: {'; '.join(pairs) or 'none'}")
+    say(f"- Init has all {len(net.nodes) - 1} behaviors as predecessors")
+    say("Dropped by the off-line part: " + "; ".join(
+        f"{d.behavior} {d.interval[0]:.1f}-{d.interval[1]:.1f} s ({d.reason})"
+        for d in demo.learned.dropped))
+    svg = network_svg(net, output / "deliver_the_box_network.svg")
+    say(f"Picture of the network with its link types: {svg.name}; of the demonstration: "
+        "arena_demonstration.png")
+    say("")
+    say("### The robot runs the learned network on its own")
+    run = T.run_network(net, arena.SCENARIO, picture=output / "arena_delivery.png")
+    for e in run.transcript:
+        if e["event"] in ("signal", "task_end"):
+            what = e.get("node") or e.get("status")
+            say(f"    t={e['t']:6.1f}  {e['event']:8s} {what}")
+    speed = run.sim_time / run.wall_time if run.wall_time else 0.0
+    say(f"Status {run.status} after {run.sim_time:.1f} sim s ({speed:.0f}x real time); "
+        f"the trajectory: arena_delivery.png")
+    say("")
+    say("### A robot teaches another robot 'visit the targets' (fig. 6)")
+    human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                            T.visiting_script(), "visit the targets", props=False)
+    say(f"Human-taught steps: {T.steps(human.network)}")
+    ep = T.robot_teaches(human.network, arena.VISITING, "visit the targets", seed=1,
+                         noise=(2.0, 0.03), picture=output / "arena_robot_teacher.png")
+    say(f"Teacher robot: {ep.status}; it signalled {', '.join(n for _, n in ep.signals)}")
+    same = T.same_task(ep.network, human.network)
+    say(f"Learner robot's steps: {T.steps(ep.network)} -> "
+        f"{'the same task' if same else 'a different task'} (arena_robot_teacher.png)")
+    say("The task transfer rate over many seeded chains is measured by "
+        "benchmarks/bench_networks.py (docs/networks.md).")
