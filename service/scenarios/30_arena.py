@@ -25,7 +25,7 @@ def network_svg(network, path: Path) -> Path:
     nodes = [n for n in network.nodes if n.behavior != "Init"]
     ids = ["Init"] + [n.id for n in nodes]
     y = {i: 40 + 60 * k for k, i in enumerate(ids)}
-    x0, width = 260, 200
+    x0, width = 220, 280
     parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="720" height="{80 + 60 * len(ids)}"'
              ' font-family="sans-serif" font-size="13">',
              '<rect width="100%" height="100%" fill="white"/>']
