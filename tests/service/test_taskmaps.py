@@ -241,3 +241,43 @@ def test_run_with_bad_zones_is_422(client, auth):
     r = client.post("/run", json={"activity": "set the table", "world": world})
     assert r.status_code == 422
     assert "pos" in r.json()["detail"]
+
+
+def test_fuzzed_bodies_never_get_a_5xx(client, auth):
+    """Seeded mutations of a good demonstration and of a plan request: every answer is 2xx or
+    4xx with a detail, never a 5xx."""
+    import json
+    import random
+    rng = random.Random(4)
+    atoms = [None, True, 0, -1, 1.5, 1e308, "", "x", "table", [], {}, [0, 0, 0], [0, 0],
+             ["a", 0, 0]]
+    keys = ["id", "type", "pos", "objects", "pose", "table", "sink", "label", "snapshots",
+            "initial", ""]
+
+    def rand(depth=0):
+        r = rng.random()
+        if depth > 3 or r < 0.3:
+            return rng.choice(atoms)
+        if r < 0.6:
+            return [rand(depth + 1) for _ in range(rng.randint(0, 3))]
+        return {rng.choice(keys): rand(depth + 1) for _ in range(rng.randint(0, 4))}
+
+    def mutate(value):
+        value = json.loads(json.dumps(value))
+        node = value
+        while isinstance(node, (dict, list)) and node:
+            key = rng.choice(list(node)) if isinstance(node, dict) else rng.randrange(len(node))
+            if rng.random() < 0.3 or not isinstance(node[key], (dict, list)) or not node[key]:
+                node[key] = rand()
+                break
+            node = node[key]
+        return value
+
+    good = {"label": "fuzzed", "snapshots": SNAPSHOTS}
+    assert client.post("/taskmaps", json=good, headers=auth).status_code == 200
+    for i in range(150):
+        r = client.post("/taskmaps", json=mutate(good) if i % 2 else rand(), headers=auth)
+        assert r.status_code < 500 and (r.status_code < 400 or r.json()["detail"])
+        body = {"initial": mutate(SNAPSHOTS[0])} if i % 2 else rand()
+        r = client.post("/taskmaps/fuzzed/plan", json=body)
+        assert r.status_code < 500 and (r.status_code < 400 or r.json()["detail"])
