@@ -1,7 +1,7 @@
 """Pictures of a run: a top-down map with the robot's path, and a rendered view of the scene.
 
 :func:`path_picture` draws the scenario from above (walls, labelled locations, people where
-they stood) and the robot's path coloured from blue (start) to red (end), with a ring where
+they stood and the routes they walked) and the robot's path coloured from blue (start) to red (end), with a ring where
 each interrupt fired -- the kind of picture seed 000 figs. 10 and 16 show. It is rasterised
 here with numpy (no plotting library); :func:`write_png` writes any RGB image with zlib.
 :func:`scene_image` renders the pybullet scene with the TinyRenderer (works headless).
@@ -30,6 +30,7 @@ _FONT = {
     "4": "101101111001001", "5": "111100110001110", "6": "011100111101111",
     "7": "111001010010010", "8": "111101111101111", "9": "111101111001110",
     " ": "000000000000000", "-": "000000111000000", ".": "000000000000010",
+    ",": "000000000010100", "'": "010010000000000", "/": "001001010100100",
     ":": "000010000010000", "(": "010100100100010", ")": "010001001001010",
 }
 PEOPLE = [(230, 77, 51), (51, 102, 230), (51, 179, 77), (204, 153, 25)]
@@ -118,6 +119,11 @@ def path_image(result, title: str | None = None) -> np.ndarray:
         cv.line(a, b, (110, 100, 90), 3)
     for i, person in enumerate(sc.people):
         x, y = sc.position(person.at)
+        route = [(x, y)] + [sc.position(place) for _, place in person.walk]
+        for a, b in zip(route, route[1:]):
+            cv.line(a, b, PEOPLE[i % len(PEOPLE)], 0)
+        for _, place in person.walk:
+            cv.ring(*cv.px(*sc.position(place)), 5, PEOPLE[i % len(PEOPLE)], 1)
         cx, cy = cv.px(x, y)
         cv.dot(cx, cy, 9, PEOPLE[i % len(PEOPLE)])
         until = "END" if person.until is None else f"{person.until:g}"

@@ -3,7 +3,8 @@ and Give the lab tour (fig. 15) on the simulated Husky+Kuka in the built-in lab,
 
 The training transcripts of figs. 6, 7, 11, 12 and 13 are spoken to a dialog session
 (``reasoning.dialog``) with the teacher's position for "come here"; what the session saves
-goes to the KB. Should the dialog not be able to teach them, the hand-written structures of
+goes to the KB. Fig. 7 is trained in dialog-and-observation mode on the simulated robot, which
+follows Kevin as he walks to the door, the QRIOs and the AIBOs (fig. 8; ``sim/training.py``). Should the dialog not be able to teach them, the hand-written structures of
 ``kb/examples.py`` / ``sim/worlds/lab.py`` are stored instead, and the report says so. People
 are scheduled as in the paper (the same schedules as ``tests/sim/test_lab.py``). Pictures of
 both runs' paths and the final scene go into ``output``.
@@ -12,6 +13,7 @@ both runs' paths and the final scene go into ``output``.
 from __future__ import annotations
 
 from sim.picture import path_picture, write_png
+from sim.training import train_following
 from sim import runner
 from sim.worlds import lab
 
@@ -28,17 +30,22 @@ TOUR_PEOPLE = [
     {"name": "Kevin", "at": [10.3, 2.3], "from": 50, "talk": 8},
 ]
 
-#: (utterance, where the teacher stands) -- figs. 6, 7, 11, 12, 13
-TRAINING = [
-    ("When I say sound the alert", None), ("If you see Kevin", None), ("say hi Kevin", None),
-    ("Otherwise", None), ("say intruder alert", None), ("Thank you", None),
-    ("Let me show you what to do when I say patrol the lab", None),
-    ("While Kevin is not here", None), ("Drive around the lab", None), ("Yes", None),
-    ("Come here", "door"), ("Come here", "QRIOs"), ("Come here", "AIBOs"),
-    ("Is that understood?", None), ("Yes", None), ("Where was I?", None),
-    ("Meanwhile if you see someone", None), ("sound the alert", None), ("Yes", None),
-    ("Thank you", None),
-] + [
+#: (utterance, where the teacher stands) -- fig. 6, dialog only
+FIG6 = [("When I say sound the alert", None), ("If you see Kevin", None),
+        ("say hi Kevin", None), ("Otherwise", None), ("say intruder alert", None),
+        ("Thank you", None)]
+#: fig. 7 in dialog-and-observation mode, at the transcript's times (s); Kevin walks to the
+#: door, the QRIOs and the AIBOs (fig. 8) while the robot follows him
+FIG7 = [(0, "Let me show you what to do when I say patrol the lab"),
+        (6, "While Kevin is not here"), (9, "Drive around the lab"), (12, "Yes"),
+        (41, "Come here"), (63, "Come here"), (81, "Come here"),
+        (84, "Is that understood?"), (88, "Yes"), (91, "Where was I?"),
+        (95, "Meanwhile if you see someone"), (98, "sound the alert"), (101, "Yes")]
+KEVIN_WALK = {"name": "Kevin", "at": [4.6, 5.0], "walk": [
+    {"t": 14, "at": [4.6, 5.0]}, {"t": 38, "at": [1.4, 1.0]}, {"t": 43, "at": [1.4, 1.0]},
+    {"t": 60, "at": [9.5, 2.9]}, {"t": 65, "at": [9.5, 2.9]}, {"t": 78, "at": [5.0, 9.7]}]}
+#: figs. 11 (and the AIBO tour "trained similarly"), 12, 13
+TOURS = [
     line for robots, expert in (("QRIO", "Kevin"), ("AIBO", "Paul")) for line in (
         (f"Let me show you what to do when I say give the {robots} tour", None),
         ("Come here", f"{robots}s"), (f"Say these are the {robots}s", None),
@@ -73,33 +80,54 @@ def _taught_as_in_the_paper(kb) -> list[str]:
     return problems
 
 
-def teach(kb, say) -> str:
+def _dialog(kb, lines) -> None:
+    from reasoning.dialog import Session
+    session = Session(kb, locations=lab.SCENARIO["locations"])
+    for text, at in lines:
+        turn = session.hear(text, teacher_at=at)
+        for s in turn.saves:
+            kb.save(s)
+        for label in turn.deletes:
+            if kb.exists(label):
+                kb.delete(label)
+
+
+def teach(kb, say, output=None) -> str:
     """Teach the lab tasks by dialog; return how they were stored.
 
     The lab labels are forgotten first, so the dialog meets "drive around the lab" as a new
-    task (training on the fly, fig. 7) even when the KB already holds the seed copies.
+    task (training on the fly, fig. 7) even when the KB already holds the seed copies. Fig. 7
+    is trained on the robot: it follows Kevin around the lab (TaskTrain with Follow).
     """
     wanted = [s.label for s in lab.lab_tasks()]
     for label in wanted:
         if kb.exists(label):
             kb.delete(label)
     try:
-        from reasoning.dialog import Session
-        session = Session(kb, locations=lab.SCENARIO["locations"])
-        for text, at in TRAINING:
-            turn = session.hear(text, teacher_at=at)
-            for s in turn.saves:
-                kb.save(s)
-            for label in turn.deletes:
-                if kb.exists(label):
-                    kb.delete(label)
+        _dialog(kb, FIG6)
+        walk = train_following(kb, FIG7, {"world": "lab", "people": [KEVIN_WALK]}, "Kevin",
+                               max_time=110)
+        say(f"Fig. 7 trained on the robot following Kevin ({walk.sim_time:.0f} sim s):")
+        say("```")
+        for e in walk.events("hear"):
+            say(f"{e['t']:6.1f}  \"{e['text']}\"   [Kevin at {e['teacher_at']}]")
+            for reply in e["replies"]:
+                if reply != "Ok.":
+                    say(f"        <{reply}>")
+        say("```")
+        if output is not None:
+            pic = path_picture(walk, output / "lab-patrol-training.png",
+                               "PATROL THE LAB: TRAINING, FOLLOWING KEVIN (FIG. 8)")
+            say(f"Training walk: {pic.name}")
+        _dialog(kb, TOURS)
         missing = [w for w in wanted if not kb.exists(w)]
         if missing:
             raise RuntimeError(f"the dialog did not store {', '.join(missing)}")
         problems = _taught_as_in_the_paper(kb)
         if problems:
             raise RuntimeError("; ".join(problems))
-        say(f"Taught by dialog ({len(TRAINING)} utterances): {', '.join(wanted)}.")
+        say(f"Taught by dialog ({len(FIG6) + len(FIG7) + len(TOURS)} utterances): "
+            f"{', '.join(wanted)}.")
         return "dialog"
     except Exception as exc:  # the dialog is another capability: fall back, and say so
         for s in lab.lab_tasks():
@@ -128,7 +156,7 @@ def _print(say, result) -> None:
 
 
 def run(kb, say, output) -> None:
-    teach(kb, say)
+    teach(kb, say, output)
     for label, people, robot, name in (
             ("patrol the lab", PATROL_PEOPLE, "lab center", "patrol"),
             ("give the lab tour", TOUR_PEOPLE, "door", "tour")):

@@ -21,7 +21,14 @@ def test_lab_demo_teaches_by_dialog_and_runs_both_experiments(tmp_path):
         demo.run(kb, lines.append, tmp_path)
         assert kb.load("patrol the lab").contingencies[0].activity == "sound the alert"
     text = "\n".join(lines)
-    assert lines[0].startswith("Taught by dialog"), lines[0]
+    # fig. 7 trained while the robot followed Kevin: the on-the-fly offer, the readback of
+    # the three "come here"s grounded where Kevin stood, and the resume question
+    assert "<I don't understand. Did you want to teach me Drive around the lab?>" in text
+    assert ("<Yes. You said go to the door. Go to the QRIOs. Go to the AIBOs. Is this "
+            "correct?>") in text
+    assert "<Ok. When I'm finished with that shall I resume patrol the lab?>" in text
+    # every taught structure was checked against the paper before the runs
+    assert any(line.startswith("Taught by dialog") for line in lines), lines[:3]
     assert "### patrol the lab: success" in text and "### give the lab tour: success" in text
     patrol = text.split("### give the lab tour")[0]
     order = [w for w in ("<hi Kevin>", "<intruder alert>", "<hi Kevin>")]
@@ -33,8 +40,8 @@ def test_lab_demo_teaches_by_dialog_and_runs_both_experiments(tmp_path):
                  ("retry talk about the robots", "<Kevin, could you please"),
                  ("<Kevin, could you please", "<thank you for visiting>")):
         assert tour.index(a) < tour.index(b)
-    for name in ("lab-patrol-path.png", "lab-patrol-scene.png", "lab-tour-path.png",
-                 "lab-tour-scene.png"):
+    for name in ("lab-patrol-training.png", "lab-patrol-path.png", "lab-patrol-scene.png",
+                 "lab-tour-path.png", "lab-tour-scene.png"):
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n"
         w, h = struct.unpack(">II", data[16:24])
