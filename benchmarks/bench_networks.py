@@ -1,0 +1,173 @@
+"""Behavior networks (seed 002): learning cost, activation-step cost, delivery speed, and the
+task transfer rate of robot-to-robot teaching.
+
+    python benchmarks/bench_networks.py                 # everything, TTR over 10 trials
+    python benchmarks/bench_networks.py --trials 20 --quick
+    python benchmarks/bench_networks.py --append docs/performance.md
+
+Targets (issue 5): learning from a 10-minute trace at 10 Hz with 30 behaviors in < 1 s; one
+activation-spreading step over a 100-node network in < 1 ms; the delivery task headless >= 10x
+faster than real time. The TTR experiment repeats robot-to-robot transmissions of the
+visiting-targets task (fig. 6) with seeded sensor noise until one fails and reports the mean
+and the 98% confidence interval of the geometric distribution next to the paper's 2.5
+[1.4, 8]. Progress goes to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import random
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from reasoning.activation import NetworkRun, spread  # noqa: E402
+from reasoning.behavior_network import learn_network, trace_from_intervals  # noqa: E402
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def synthetic_trace(minutes: float, hz: float, behaviors: int, seed: int = 0) -> dict:
+    """A long demonstration: each behavior's effects hold over a few random intervals."""
+    rng = random.Random(seed)
+    end = minutes * 60
+    spans = {}
+    for b in range(behaviors):
+        t, out = rng.uniform(0, 30), []
+        while t < end:
+            length = rng.uniform(1, 25)
+            out.append((t, min(end, t + length), {"angle": rng.uniform(0, 180),
+                                                  "distance": rng.uniform(0.3, 2.5)}))
+            t += length + rng.uniform(5, 90)
+        spans[f"Track(t{b})"] = out
+    marks = [rng.uniform(0, end) for _ in range(int(minutes * 6))]
+    return trace_from_intervals(spans, 1.0 / hz, end, salient=marks)
+
+
+def bench_learning(rows: list) -> None:
+    for minutes, behaviors in ((1, 10), (10, 30), (30, 30)):
+        trace = synthetic_trace(minutes, 10, behaviors)
+        frames = len(trace["frames"])
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            learned = learn_network(trace, "bench")
+            times.append(time.perf_counter() - t0)
+        best = min(times)
+        rows.append((f"learn_network: {minutes} min at 10 Hz, {behaviors} behaviors "
+                     f"({frames} frames -> {len(learned.network.nodes)} nodes)",
+                     f"{best * 1000:.0f} ms", "< 1 s" if minutes == 10 else ""))
+        log(f"learning {minutes} min x {behaviors}: {best:.3f} s")
+
+
+def chain_network(n: int):
+    """A learned-looking network of ``n`` behaviors: overlapping neighbours, all-pairs links."""
+    spans = {f"Track(t{i})": [(10 * i, 10 * i + 14)] for i in range(n)}
+    return learn_network(trace_from_intervals(spans, 1.0, 10 * n + 20), "chain",
+                         min_duration=1).network
+
+
+def bench_activation(rows: list) -> None:
+    net = chain_network(100)
+    run = NetworkRun(net)
+    ids = [nd.id for nd in net.nodes if nd.id != "Init"]
+    rng = random.Random(1)
+    states = [{i: rng.random() < 0.3 for i in ids} for _ in range(200)]
+    t0 = time.perf_counter()
+    for met in states:
+        run.step(met)
+    step = (time.perf_counter() - t0) / len(states)
+    ix = run.index
+    met_set = frozenset(i for i, v in states[0].items() if v)
+    t0 = time.perf_counter()
+    for _ in range(200):
+        spread(ix, met_set, frozenset(ids[:30]), frozenset())
+    only = (time.perf_counter() - t0) / 200
+    rows.append((f"activation: one step over {len(ids)} nodes, {len(net.links)} links "
+                 "(spreading + rule)", f"{step * 1e3:.3f} ms", "< 1 ms"))
+    rows.append(("activation: spreading alone, same network", f"{only * 1e3:.3f} ms", ""))
+    log(f"activation step {step * 1e3:.3f} ms, spreading {only * 1e3:.3f} ms")
+
+
+def bench_delivery(rows: list) -> None:
+    from sim import teacher as T
+    from sim.worlds import arena
+    demo = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box")
+    rows.append(("delivery demonstration (human teacher, learner watching)",
+                 f"{demo.sim_time:.0f} sim s in {demo.wall_time:.1f} s = "
+                 f"{demo.sim_time / demo.wall_time:.0f}x real time", ""))
+    run = T.run_network(demo.network, arena.SCENARIO)
+    rows.append((f"delivery run by the learned network ({run.status})",
+                 f"{run.sim_time:.0f} sim s in {run.wall_time:.1f} s = "
+                 f"{run.sim_time / run.wall_time:.0f}x real time", ">= 10x"))
+    log(f"delivery {run.status} {run.sim_time:.1f} sim s, {run.wall_time:.2f} s wall")
+
+
+def bench_ttr(rows: list, trials: int, noises: list[tuple[float, float]],
+              max_links: int) -> list[str]:
+    from sim import teacher as T
+    from sim.worlds import arena
+    human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                            T.visiting_script(), "visit the targets", props=False)
+    lines = []
+    for noise in noises:
+        ttrs, reasons, wall = [], {}, time.perf_counter()
+        for seed in range(trials):
+            chain = T.transfer_chain(human.network, arena.VISITING, seed, noise, max_links)
+            ttrs.append(chain.ttr)
+            key = chain.reason.split(" ")[0] + (" " + chain.reason.split(" ")[1]
+                                                if chain.reason.startswith("teacher") else "")
+            reasons[key] = reasons.get(key, 0) + 1
+            log(f"noise {noise}: trial {seed + 1}/{trials} TTR {chain.ttr} ({chain.reason})")
+        mean, lo, hi = T.geometric_ci(ttrs, 0.98)
+        censored = sum(1 for t in ttrs if t > max_links)
+        rows.append((f"TTR, sensor noise {noise[0]:g} deg / {noise[1] * 100:g} cm, "
+                     f"{trials} chains", f"mean {mean:.2f}, 98% CI [{lo:.2f}, {hi:.2f}]",
+                     "paper: 2.5 [1.4, 8]"))
+        lines.append(f"- noise {noise[0]:g} deg / {noise[1] * 100:g} cm: TTRs {ttrs} "
+                     f"(min {min(ttrs)}, max {max(ttrs)}, median {statistics.median(ttrs)}); "
+                     f"mean {mean:.2f}, 98% CI [{lo:.2f}, {hi:.2f}]; ended by "
+                     + ", ".join(f"{k} x{v}" for k, v in sorted(reasons.items()))
+                     + (f"; {censored} chains reached the cap of {max_links} transmissions"
+                        if censored else "")
+                     + f" ({time.perf_counter() - wall:.0f} s)")
+    return lines
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--max-links", type=int, default=10)
+    ap.add_argument("--quick", action="store_true", help="one noise level for the TTR")
+    ap.add_argument("--no-sim", action="store_true", help="only the pure algorithms")
+    ap.add_argument("--append", type=Path, help="append the figures to this markdown file")
+    args = ap.parse_args()
+    rows: list = []
+    bench_learning(rows)
+    bench_activation(rows)
+    ttr_lines: list[str] = []
+    if not args.no_sim:
+        bench_delivery(rows)
+        noises = [(2.0, 0.03)] if args.quick else [(0.0, 0.0), (2.0, 0.03), (5.0, 0.08)]
+        ttr_lines = bench_ttr(rows, args.trials, noises, args.max_links)
+    out = ["| measurement | result | target |", "| --- | --- | --- |"]
+    out += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    text = "\n".join(out + ([""] + ttr_lines if ttr_lines else []))
+    print(text)
+    if args.append:
+        header = (f"\n## Behavior networks (seed 002) -- benchmarks/bench_networks.py\n\n"
+                  f"{time.strftime('%Y-%m-%d')}, {platform.processor() or platform.machine()}, "
+                  f"Python {platform.python_version()}; `python benchmarks/bench_networks.py "
+                  f"--trials {args.trials}`.\n\n")
+        with open(args.append, "a") as fh:
+            fh.write(header + text + "\n")
+
+
+if __name__ == "__main__":
+    main()
