@@ -76,6 +76,37 @@ def _raise_parse_error(query: str, update: bool) -> None:
         raise SparqlError(f"malformed SPARQL at {where}{msg}".replace("at : ", ": ")) from None
 
 
+# every string literal (with its language tag or datatype, if any) and every IRI, in order
+_LITERALS = re.compile(
+    r'"{3}(?:[^"\\]|\\.|"(?!""))*"{3}'
+    r"|'{3}(?:[^'\\]|\\.|'(?!''))*'{3}"
+    r'|"((?:[^"\\\n]|\\.)*)"((?:@[A-Za-z0-9-]+|\^\^\S+)?)'
+    r"|'(?:[^'\\\n]|\\.)*'(?:@[A-Za-z0-9-]+|\^\^\S+)?"
+    r'|<[^<>"{}|^`\\\s]*>')
+
+
+def _templatize(query: str) -> tuple[str, list[str]]:
+    """Plain string literals before any FILTER replaced by owlready2 parameters (``??1`` ...).
+
+    owlready2 translates every new query text (~300 us); with the literals taken out, a stream
+    of lookups that differ only in a label shares one translation. Literals with escapes, a
+    language tag or a datatype stay in the text, and so does everything from the first FILTER,
+    BIND or VALUES on, where owlready2 treats parameters differently.
+    """
+    cut = re.search(r"\b(FILTER|BIND|VALUES)\b", query, re.IGNORECASE)
+    head, tail = (query[:cut.start()], query[cut.start():]) if cut else (query, "")
+    params: list[str] = []
+
+    def repl(m: re.Match) -> str:
+        text, suffix = m.group(1), m.group(2)
+        if text is None or suffix or "\\" in text:
+            return m.group(0)
+        params.append(text)
+        return f"??{len(params)}"
+
+    return _LITERALS.sub(repl, head) + tail, params
+
+
 def strip_comments(query: str) -> str:
     """The query with its ``#`` comments blanked (owlready2's lexer rejects them)."""
     return _LEXEMES.sub(lambda m: m.group(1) if m.group(1) is not None else " ", query)
@@ -203,11 +234,21 @@ class SparqlEngine:
         return self._native_select_raw(query)
 
     def _native_select_raw(self, query: str) -> tuple[list[str], list[list]] | None:
-        try:
-            prepared = self._prepare(query)
-            raw = list(prepared.execute_raw())
-        except Exception:
-            return None
+        template, params = _templatize(query)
+        prepared = None
+        if params:
+            # a label lookup with a new literal each time reuses one prepared query
+            try:
+                prepared = self._prepare(template)
+                raw = list(prepared.execute_raw(params))
+            except Exception:
+                prepared = None
+        if prepared is None:
+            try:
+                prepared = self._prepare(query)
+                raw = list(prepared.execute_raw())
+            except Exception:
+                return None
         w = self.kb.world
         types = prepared.column_types
         rows = []

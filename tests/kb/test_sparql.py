@@ -134,3 +134,15 @@ def test_comments_stay_on_the_fast_engine(kb):
     # answered by owlready2's engine, not the fallback
     assert strip_comments(q) in kb._sparql._prepared
     assert kb.sparql("# c\nASK { ?c rdfs:subClassOf tk:Clean } # x") is True
+
+
+def test_lookups_differing_only_in_a_literal_share_one_translation(kb):
+    for make in (examples.sound_the_alert, examples.patrol_the_lab):
+        kb.save(make())
+    a = kb.sparql('SELECT ?t WHERE { ?t rdfs:label "sound the alert" }')
+    b = kb.sparql('SELECT ?t WHERE { ?t rdfs:label "patrol the lab" }')
+    assert a == [["http://taskkb.org/kb/activity/sound-the-alert"]]
+    assert b == [["http://taskkb.org/kb/activity/patrol-the-lab"]]
+    assert 'SELECT ?t WHERE { ?t rdfs:label ??1 }' in kb._sparql._prepared
+    # a tagged literal stays in the text and still matches
+    assert kb.sparql('SELECT ?c WHERE { ?c rdfs:label "wipe"@en }') == [[TK + "Wipe"]]
