@@ -410,8 +410,8 @@ class Monitor:
                                 "object": step.object, "zone": step.zone, "try": self.tries + 1})
             return "retry"
         if self.replans >= self.max_replans:
-            self.reason = (f"{step.primitive} {step.object} in {step.zone} failed "
-                           f"{self.tries + 1} times and {self.replans} replans did not help")
+            self.reason = (f"{step.primitive} {step.object} in {step.zone} still fails after "
+                           f"{self.replans} replans")
             return "fail"
         self.replans += 1
         try:
