@@ -244,3 +244,39 @@ def test_taught_patrol_runs_like_the_handwritten_one_fig9(taught_and_written):
     assert _events(a) == _events(b)
     says = [e["text"] for e in a.transcript if e["event"] == "say"]
     assert says[:2] == ["hi Kevin", "intruder alert"]
+
+
+#: an unseen task combining the constructs: an if (with exit) inside a while, "before" joining
+#: the if's False branch to the rest of the loop body, "After that" leaving the loop
+CHECK_THE_LAB = [
+    ("When I say check the lab", None, "Ok, let's begin."),
+    ("While you do not see Paul", None, OK),
+    ("go to the QRIOs", None, OK),
+    ("If you see Kevin", None, OK),
+    ("say hello Kevin", None, OK),
+    ("Exit task", None, OK),
+    ("before", None, OK),
+    ("go to the AIBOs", None, OK),
+    ("After that", None, OK),
+    ("say hello Paul", None, OK),
+    ("Thank you", None, "Task training is complete. Thank you."),
+]
+
+
+@pytest.mark.parametrize("people, status, says, places", [
+    # Kevin waits at the QRIOs: the if's True branch exits the task with success
+    ([{"name": "Kevin", "at": [10.3, 2.3], "from": 0}], "success", ["hello Kevin"], ["QRIOs"]),
+    # Paul stands in view of the lab center from the start: the loop is never entered
+    ([{"name": "Paul", "at": [6.5, 5.0], "from": 0}], "success", ["hello Paul"], []),
+    # nobody: the loop drives QRIOs -> AIBOs -> QRIOs ... until the time runs out
+    ([], "timeout", [], ["QRIOs", "AIBOs", "QRIOs", "AIBOs"]),
+])
+def test_unseen_task_taught_by_dialog_runs_on_the_robot(kb, people, status, says, places):
+    from sim.runner import run
+    t = Teacher(kb)
+    t.transcript(CHECK_THE_LAB)
+    result = run(kb, "check the lab", {"world": "lab", "people": people}, max_time=90)
+    assert result.status == status
+    assert [e["text"] for e in result.transcript if e["event"] == "say"] == says
+    gotos = [e["location"] for e in result.transcript if e["event"] == "goto"]
+    assert gotos[:len(places)] == places and (places or not gotos)
