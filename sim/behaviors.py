@@ -261,9 +261,9 @@ class StateChecker(Activity):
                  condition: Condition | None = None) -> None:
         super().__init__(label)
         if condition is None:
-            c = (params or {}).get("condition", {})
-            condition = c if isinstance(c, Condition) else Condition(
-                c.get("predicate", "sees"), c.get("subject", "someone"), c.get("negated", False))
+            c = (params or {}).get("condition", {"predicate": "sees", "subject": "someone"})
+            condition = c if isinstance(c, Condition) else Condition.from_dict(
+                c, "params.condition")  # ValidationError naming the field
         self.condition = condition
 
     def update(self, sensors: Sensors, command: Command) -> Status:

@@ -32,8 +32,8 @@ Where the paper is silent (``docs/executor.md`` has the full list):
   the item's failure link; otherwise the task fails;
 * an activity that fails with no failure link fails the task (so the failure reaches a
   todolist, which retries it);
-* a label unknown at run time makes that item fail (an ``error`` event names it); it is not
-  an exception;
+* a label unknown at run time, or parameters its activity rejects, make that item fail (an
+  ``error`` event says why); it is not an exception;
 * ``resume=False``: the task ends when the contingency activity ends -- FAILURE if it
   failed, else SUCCESS;
 * a todolist succeeds when every item succeeded, and fails as soon as no item is left to try
@@ -43,7 +43,7 @@ Where the paper is silent (``docs/executor.md`` has the full list):
 from __future__ import annotations
 
 from kb.structures import Condition, Task, TaskItem, Todolist
-from ontology.errors import NotFoundError
+from ontology.errors import TaskKBError
 from sim.activity import Activity, Command, Sensors
 from sim.behaviors import StateChecker
 from sim.executors import Resolver, register
@@ -92,7 +92,7 @@ class TaskActivity(Activity):
     def _start_child(self, item: TaskItem, command: Command) -> Activity | None:
         try:
             return self.resolve(item.activity, item.params)
-        except NotFoundError as exc:
+        except TaskKBError as exc:  # unknown label, bad params: the item fails
             command.emit("error", label=self.label, item=item.id, activity=item.activity,
                          detail=str(exc))
             return None
@@ -130,7 +130,7 @@ class TaskActivity(Activity):
             try:
                 self.interrupt = self.resolve(cont.activity, cont.params)
                 self.interrupt_index = fire
-            except NotFoundError as exc:
+            except TaskKBError as exc:  # unknown label, bad params: the item fails
                 command.emit("error", label=self.label, activity=cont.activity,
                              detail=str(exc))
                 return None
@@ -269,7 +269,7 @@ class TodolistActivity(Activity):
                              attempt=self.tries[i])
             try:
                 self.child, self.child_index = self.resolve(item.activity, item.params), i
-            except NotFoundError as exc:
+            except TaskKBError as exc:  # unknown label, bad params: the item fails
                 command.emit("error", label=self.label, activity=item.activity,
                              detail=str(exc))
                 self.next = i + 1

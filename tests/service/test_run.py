@@ -112,3 +112,11 @@ def test_a_task_taught_over_http_runs_on_the_robot(client, auth):
             "world": "lab", "people": [{"name": person, "at": "QRIOs"}]}})
         says = [e["text"] for e in r.json()["transcript"] if e["event"] == "say"]
         assert r.json()["status"] == "success" and says == [words]
+
+
+def test_bad_behavior_params_are_a_422_not_a_crash(stored):
+    r = stored.post("/run", json={"activity": "check", "params": {"condition": "x"}})
+    assert r.status_code == 422 and "params.condition" in r.json()["detail"]
+    r = stored.post("/run", json={"activity": "check", "params": {
+        "condition": {"predicate": "sees", "subject": "someone"}}})
+    assert r.status_code == 200 and r.json()["status"] == "fail"  # nobody in the lab

@@ -73,6 +73,14 @@ def test_unknown_label_at_run_time_fails_the_item(kb):
     assert r.status == "success" and said(r) == ["I do not know how to dance"]
 
 
+def test_bad_params_at_run_time_fail_the_item(kb):
+    t = Task("odd check", [TaskItem("1", activity="check", params={"condition": "sunny"},
+                                    on_failure="2"), say("2", "I cannot check that")])
+    r = run(kb, t, world(), max_time=20)
+    assert r.events("error")[0]["detail"].startswith("params.condition")
+    assert r.status == "success" and said(r) == ["I cannot check that"]
+
+
 def test_if_branches_on_the_state_checker(kb):
     t = Task("greet", [TaskItem("1", "if", condition=Condition("sees", "Kevin"),
                                 on_success="2", on_failure="3"),
