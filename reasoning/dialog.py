@@ -151,11 +151,11 @@ class Session:
         if len(text) > MAX_UTTERANCE:
             raise ValidationError(f"text: longer than {MAX_UTTERANCE} characters "
                                   f"({len(text)})")
-        where = self._ground_teacher(teacher_at) if teacher_at is not None else None
+        if teacher_at is not None:
+            # where the teacher stands is a fact, kept even if the words are refused
+            self.teacher_at = self._ground_teacher(teacher_at)
         snapshot = self._snapshot()
         self._saves, self._deletes, self._run = [], [], None
-        if where is not None:
-            self.teacher_at = where
         try:
             replies = self._utterance(text)
         except _Refuse as why:

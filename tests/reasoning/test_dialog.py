@@ -443,3 +443,23 @@ def test_conditions_from_the_paper(t, kb):
     task = kb.load("watch")
     assert task.item("1").condition == Condition("present", "Kevin", False, "Kevin is around")
     assert task.item("3").condition == Condition("sees", "Paul", True, "you do not see Paul")
+
+
+def test_todolist_readback_no_restarts(t, kb):
+    t.new_session()
+    t.say("Let's make a to-do list called errands")
+    t.say("say one")
+    assert t.reply("Is that understood?") == "Yes. You said say one. Is this correct?"
+    assert t.reply("No") == "Ok, let's start again. Please teach me errands from the beginning."
+    assert not kb.exists("errands")
+    t.say("say two")
+    t.say("Thank you")
+    assert [i.params for i in kb.load("errands").items] == [{"text": "two"}]
+
+
+def test_the_teacher_position_is_remembered(t, kb):
+    t.new_session()
+    t.say("Let me show you what to do when I say errand")
+    assert t.reply("Otherwise", [9.0, 3.0]).startswith("I cannot do that")  # refused ...
+    assert t.reply("Come here") == OK  # ... but the robot saw where the teacher went
+    assert kb.load("errand").items[0].params == {"location": "QRIOs"}
