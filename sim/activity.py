@@ -83,7 +83,11 @@ class Sensors:
     def location(self, name: Any) -> tuple[float, float] | None:
         """A map location by label ("the door", "Door", "door") or ``[x, y]``; None if unknown."""
         if isinstance(name, (list, tuple)) and len(name) == 2:
-            return float(name[0]), float(name[1])
+            try:
+                x, y = float(name[0]), float(name[1])
+            except (TypeError, ValueError):
+                return None
+            return (x, y) if math.isfinite(x) and math.isfinite(y) else None
         if not isinstance(name, str):
             return None
         key = location_key(name)

@@ -120,3 +120,6 @@ def test_bad_behavior_params_are_a_422_not_a_crash(stored):
     r = stored.post("/run", json={"activity": "check", "params": {
         "condition": {"predicate": "sees", "subject": "someone"}}})
     assert r.status_code == 200 and r.json()["status"] == "fail"  # nobody in the lab
+    for params in ({"x": "left", "y": 1}, {"location": {"a": 1}}, {"location": [1, None]}, {}):
+        r = stored.post("/run", json={"activity": "go to", "params": params, "max_time": 5})
+        assert r.status_code == 200 and r.json()["status"] == "fail", params
