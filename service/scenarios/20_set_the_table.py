@@ -98,3 +98,23 @@ def run(kb, say, output: Path) -> None:
                 snapshot_png(w, picture, "table")
             say(f"![the table after run {n}]({picture.name})")
         say("")
+
+    say("### Clearing the table (section V's second benchmark)")
+    set_table = {"world": "kitchen", "zones": {
+        "table": {"pose": TABLE, "objects": [_obj("bowl", "bowl", *BOWL_T),
+                                             _obj("glass", "glass", *GLASS_T)]},
+        "sink": {"pose": SINK, "objects": []}}}
+    with World(scenario_from(set_table)) as world:
+        clear_map, _ = watch_demonstration(world, "clear the table", [
+            [("bowl", "sink", (-0.13, -0.05))], [("glass", "sink", (-0.05, 0.12))]])
+    kb.save(clear_map)
+    say(f"Task map 'clear the table': {_steps([s.to_dict() for s in clear_map.steps])}")
+    half = {"world": "kitchen", "zones": {
+        "table": {"pose": TABLE, "objects": [_obj("bowl", "bowl", 0.0, 0.15)]},
+        "sink": {"pose": SINK, "objects": [_obj("glass", "glass", -0.05, 0.12)]}}}
+    half_map = plan(clear_map, scenario_from(half).zones).to_dict()["steps"]
+    say(f"Execution map from a half-cleared table: {_steps(half_map)}")
+    result = run_activity(kb, "clear the table", world=set_table, max_time=400)
+    say(f"Run from the set table: {result.status} after {result.sim_time:.1f} sim s, "
+        f"{len(result.events('pick'))} picks and {len(result.events('place'))} places.")
+    say("")

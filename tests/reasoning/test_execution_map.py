@@ -295,3 +295,21 @@ def test_free_spot_fast_path_matches_the_reference(seed):
     fast = free_spot(state, "z", keep, clearance=0.08, extent=(0.35, 0.25))
     slow = _free_spot_reference(state, "z", keep, 0.08, (0.35, 0.25))
     assert (fast[:2] if fast else None) == slow
+
+
+def test_clearing_the_table_learned_and_planned():
+    """Section V's other benchmark: clearing the table back into the sink, learned from one
+    demonstration and planned from a set table and from a half-cleared one."""
+    sink_b, sink_g = (-0.13, 0.0, 0.0), (-0.05, 0.1, 0.0)
+    set_table = {"table": Z([O("bowl", "bowl", BOWL_T), O("glass", "glass", GLASS_T)]),
+                 "sink": Z([])}
+    tm = learn_task_map("clear the table", [
+        set_table,
+        {"table": Z([O("glass", "glass", GLASS_T)]), "sink": Z([O("bowl", "bowl", sink_b)])},
+        {"table": Z([]), "sink": Z([O("bowl", "bowl", sink_b), O("glass", "glass", sink_g)])}])
+    assert brief(tm.steps) == [("pick", "bowl", "table"), ("place", "bowl", "sink"),
+                               ("pick", "glass", "table"), ("place", "glass", "sink")]
+    assert brief(plan(tm, copy.deepcopy(set_table)).steps) == brief(tm.steps)
+    half = {"table": Z([O("b", "bowl", (0.0, 0.1, 0.0))]),
+            "sink": Z([O("g", "glass", sink_g)])}
+    assert brief(plan(tm, half).steps) == [("pick", "b", "table"), ("place", "b", "sink")]
