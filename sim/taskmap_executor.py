@@ -70,8 +70,8 @@ class TaskMapActivity(Activity):
         super().__init__(task_map.label)
         self.task_map = task_map
         params = params or {}
-        self.max_retries = int(params.get("max_retries", 2))
-        self.max_replans = int(params.get("max_replans", 3))
+        self.max_retries = _count(params.get("max_retries"), 2)
+        self.max_replans = _count(params.get("max_replans"), 3)
         self.execution: list[Step] = []
 
     # ------------------------------------------------------------------ lifecycle
@@ -357,6 +357,13 @@ class TaskMapActivity(Activity):
         for _ in range(12):
             self.command.arm_joints = list(robot_mod.ARM_HOME)
             yield
+
+
+def _count(value, default: int) -> int:
+    """A non-negative count from a caller's parameter; the default when it is not one."""
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 20:
+        return value
+    return default
 
 
 class _Empty:
