@@ -124,11 +124,19 @@ def _num(v: Any, where: str, minimum: float | None = None) -> float:
     return float(v)
 
 
+#: how far from the origin a scenario may place anything (m)
+EXTENT = 1000.0
+
+
 def _point(v: Any, where: str) -> Point:
     if not isinstance(v, (list, tuple)) or len(v) != 2:
         raise ValidationError(f"{where}: expected [x, y], got {_kind(v)}"
                               + (f" of {len(v)}" if isinstance(v, (list, tuple)) else ""))
-    return _num(v[0], f"{where}[0]"), _num(v[1], f"{where}[1]")
+    x, y = _num(v[0], f"{where}[0]"), _num(v[1], f"{where}[1]")
+    if abs(x) > EXTENT or abs(y) > EXTENT:
+        raise ValidationError(f"{where}: [{x:g}, {y:g}] is more than {EXTENT:g} m from the "
+                              "origin")
+    return x, y
 
 
 def _at(v: Any, where: str) -> str | Point:

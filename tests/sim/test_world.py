@@ -44,6 +44,7 @@ def test_scenario_extends_a_builtin_world():
     ({"targets": [{"name": "t"}]}, "world.targets[0].at: missing"),
     ({"zones": {"table": {"objects": [{"id": "x"}]}}}, "world.zones.table.objects[0].type"),
     ({"flying": True}, "world.flying: unknown field"),
+    ({"locations": {"far": [1e9, 0]}}, "world.locations.far: [1e+09, 0] is more than 1000 m"),
     ({"people": [{"name": "K", "at": [0, 0], "walk": [{"t": 1}]}]}, "world.people[0].walk[0]"),
     ({"people": [{"name": "K", "at": [0, 0], "walk": [{"t": 5, "at": [1, 1]},
                                                      {"t": 2, "at": [2, 2]}]}]},
