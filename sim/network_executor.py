@@ -29,7 +29,7 @@ from __future__ import annotations
 from kb.structures import BehaviorNetwork
 from reasoning.activation import INIT, NetworkRun
 from sim.activity import Activity, Command, Sensors
-from sim.executors import register
+from sim.executors import register, register_behavior
 from sim.goal_behaviors import ARM_HOME, GoalBehavior, Perceiver, Track, make
 from sim.status import Status
 
@@ -131,8 +131,54 @@ class NetworkActivity(Activity):
         self.active = []
 
 
+class BehaviorActivity(Activity):
+    """One goal behavior as a primitive a dialog task or todolist can call ("track", "pick up",
+    "drop", "push"): ``params`` give ``target`` (``object``/``door`` also
+    accepted) and, for Track, ``angle`` and ``distance``. SUCCESS when its effects hold, FAILURE
+    after ``NODE_TIMEOUT`` sim seconds."""
+
+    resource = "base"
+
+    def __init__(self, btype: str, label: str, params: dict | None = None) -> None:
+        super().__init__(label)
+        params = dict(params or {})
+        target = params.pop("target", None) or params.pop("object", None) or \
+            params.pop("door", None)
+        self.behavior_id = f"{btype}({target})" if target else btype
+        self.goal_params = {k: v for k, v in params.items() if k in ("angle", "distance")}
+        if btype == "Track" and not self.goal_params:
+            self.goal_params = {"angle": 90.0, "distance": 1.2}
+        self.name = btype.lower()
+
+    def initialise(self) -> None:
+        self.behavior = make(self.behavior_id, self.goal_params)
+        targets = [self.behavior.target] if isinstance(self.behavior, Track) else []
+        self.perceiver = Perceiver(targets)
+        self.started: float | None = None
+
+    def update(self, sensors: Sensors, command: Command) -> Status:
+        obs = self.perceiver.observe(sensors)
+        if self.started is None:
+            self.started = sensors.t
+            self.behavior.start(obs)
+            command.emit(self.name, node=self.behavior_id, target=self.behavior.target)
+        if self.behavior.effects(obs):
+            command.drive(0.0, 0.0, self.label)
+            command.emit(f"{self.name}_end", node=self.behavior_id, status="success")
+            return Status.SUCCESS
+        if sensors.t - self.started > NODE_TIMEOUT:
+            command.emit(f"{self.name}_end", node=self.behavior_id, status="fail")
+            return Status.FAILURE
+        self.behavior.act(obs, command)
+        return Status.RUNNING
+
+
 def _factory(structure: BehaviorNetwork, params: dict, resolve) -> NetworkActivity:
     return NetworkActivity(structure, params)
 
 
 register("network", _factory)
+# OpenDoor is left unregistered: no world has a door to open (tests/sim/test_executor.py uses
+# "open the door" as the TBox behavior this robot cannot execute)
+for _type in ("Track", "PickUp", "Drop", "Push"):
+    register_behavior(_type, lambda label, params, _t=_type: BehaviorActivity(_t, label, params))

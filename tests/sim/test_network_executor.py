@@ -124,3 +124,12 @@ def test_network_that_cannot_progress_fails_with_a_reason():
         t += 1.0
     assert status == Status.FAILURE
     assert "time-out" in cmd.events[-1]["reason"]
+
+
+def test_goal_behaviors_are_primitives_by_their_tbox_labels(kb):
+    act = Resolver(kb)("track", {"target": "g", "angle": 90, "distance": 1.2})
+    assert act.behavior_id == "Track(g)"
+    status, cmd = act(Sensors(t=0.0, pose=(0.0, 0, 0.0), objects={"g": (1.2, 0, 0.3)}),
+                      Command())
+    assert status == Status.SUCCESS and cmd.events[-1]["event"] == "track_end"
+    assert Resolver(kb)("pick up", {"object": "box"}).behavior_id == "PickUp(box)"
