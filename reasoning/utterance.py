@@ -22,7 +22,7 @@ Readings chosen where the paper is silent (all listed in ``docs/dialog.md``):
   is here". "someone / somebody / anyone / anybody" are the one subject "someone"; a one-word
   name is capitalised ("kevin" -> "Kevin").
 * Parameters: "go to X" -> ``{"location": X}`` without its article and grounded to the map's
-  label when a map is given; "say X" -> ``{"text": X}`` (quotes dropped); "ask P to X" ->
+  label when a map is given ("go to 3.5, 2" -> ``[3.5, 2.0]``, Goto(x, y) of section VI); "say X" -> ``{"text": X}`` (quotes dropped); "ask P to X" ->
   ``{"person": P, "text": X}`` ("ask P X" when there is no "to"); "follow P" ->
   ``{"person": P}``; the manipulation behaviors take ``{"object": X}``, "track X"
   ``{"target": X}``, any other behavior ``{"argument": X}``. Stored activities (tasks,
@@ -409,6 +409,7 @@ def _activity(s: str, lexicon: Lexicon, locations: dict | None) -> Utterance | N
 
 
 _ARTICLE = re.compile(r"^(?:the|a|an)\s+", re.I)
+_XY = re.compile(r"^\(?\s*(-?\d+(?:\.\d+)?)\s*[, ]\s*(-?\d+(?:\.\d+)?)\s*\)?$")
 
 
 def behavior_params(behavior: str, rest: str, locations: dict | None = None
@@ -422,6 +423,9 @@ def behavior_params(behavior: str, rest: str, locations: dict | None = None
     if b == "go to":
         if not rest:
             return {}, "where shall I go? Say go to and a place"
+        xy = _XY.match(rest)
+        if xy:  # Goto(x, y) (section VI): coordinates in metres
+            return {"location": [float(xy.group(1)), float(xy.group(2))]}, None
         place = ground_label(rest, locations)
         if place is None:
             known = ", ".join(sorted(locations, key=str.casefold)) if locations else ""

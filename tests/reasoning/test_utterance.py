@@ -82,6 +82,8 @@ def test_a_condition_the_robot_cannot_check(rep):
     ("go to the door", "go to", {"location": "door"}),
     ("Go to the qrios", "go to", {"location": "QRIOs"}),
     ("go to lab center", "go to", {"location": "lab center"}),
+    ("go to 3.5, 2", "go to", {"location": [3.5, 2.0]}),
+    ("go to (-1 4)", "go to", {"location": [-1.0, 4.0]}),
     ("ask Kevin to talk about the QRIOs", "ask", {"person": "Kevin",
                                                   "text": "talk about the QRIOs"}),
     ("ask paul where the keys are", "ask", {"person": "Paul", "text": "where the keys are"}),
