@@ -4,8 +4,12 @@
 BUILT_IN_NAME or SCENARIO}`` picks the semantic map that grounds "come here" and "go to";
 default the built-in ``lab``). ``POST /dialog/{ID}`` ``{"text": UTTERANCE, "teacher_at": LABEL
 or [x, y] (optional)}`` -> ``{"replies", "mode", "training"}`` plus ``saved`` (labels stored by
-this utterance), ``forgotten`` and, in execution mode, ``run`` (the activity asked for, to hand
-to ``POST /run``). ``DELETE /dialog/{ID}`` ends a session early.
+this utterance), ``forgotten`` and, in execution mode, ``run`` (the activity asked for, as
+``POST /run`` takes it). With ``"execute": true`` (and optionally ``"max_time"``) in the body,
+an activity asked for in execution mode is also run at once in the session's world
+(:func:`sim.runner.run`, simulated time) and its ``{"status", "sim_time", "transcript"}``
+comes back as ``result`` -- "By saying 'Patrol the lab', the task is invoked" (section VII-A).
+``DELETE /dialog/{ID}`` ends a session early.
 
 The dialog itself is :class:`reasoning.dialog.Session`; this module keeps sessions in memory
 (at most :data:`MAX_SESSIONS`, the least recently used one dropped first; a session idle for
@@ -31,7 +35,7 @@ router = APIRouter(tags=["dialog"])
 
 MAX_SESSIONS = 256
 SESSION_TTL = 3600.0
-FIELDS = ("text", "teacher_at")
+FIELDS = ("text", "teacher_at", "execute", "max_time")
 
 
 def world_locations(world: Any = "lab") -> dict | None:
@@ -56,6 +60,7 @@ class SessionStore:
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.cap, self.ttl, self.clock = cap, ttl, clock
         self._sessions: OrderedDict[str, tuple[Session, float]] = OrderedDict()
+        self.worlds: dict[str, Any] = {}
         self.lock = threading.Lock()
 
     def __len__(self) -> int:
@@ -65,14 +70,17 @@ class SessionStore:
         now = self.clock()
         for sid in [s for s, (_, seen) in self._sessions.items() if now - seen > self.ttl]:
             del self._sessions[sid]
+            self.worlds.pop(sid, None)
 
-    def open(self, session: Session) -> str:
+    def open(self, session: Session, world: Any = "lab") -> str:
         with self.lock:
             self._expire()
             while len(self._sessions) >= self.cap:
-                self._sessions.popitem(last=False)
+                old, _ = self._sessions.popitem(last=False)
+                self.worlds.pop(old, None)
             sid = secrets.token_urlsafe(12)
             self._sessions[sid] = (session, self.clock())
+            self.worlds[sid] = world
             return sid
 
     def get(self, sid: str) -> Session:
@@ -89,6 +97,7 @@ class SessionStore:
         with self.lock:
             if self._sessions.pop(sid, None) is None:
                 raise NotFoundError(f"no dialog session {sid!r}")
+            self.worlds.pop(sid, None)
 
 
 def sessions(request: Request) -> SessionStore:
@@ -109,8 +118,9 @@ def open_dialog(request: Request, kb: KB, body: Any = Body(default=None,
     unknown = [k for k in body if k != "world"]
     if unknown:
         raise ValidationError(f"{unknown[0]}: unknown field (fields: world)")
-    locations = world_locations(body.get("world", "lab"))
-    sid = sessions(request).open(Session(kb, locations))
+    world = body.get("world", "lab")
+    locations = world_locations(world)
+    sid = sessions(request).open(Session(kb, locations), world)
     return {"session": sid}
 
 
@@ -137,12 +147,27 @@ def hear(session_id: str, request: Request, kb: KB,
         raise ValidationError("text: must not be empty")
     if len(text) > MAX_UTTERANCE:
         raise ValidationError(f"text: longer than {MAX_UTTERANCE} characters ({len(text)})")
-    with sessions(request).lock:
+    execute = body.get("execute", False)
+    if not isinstance(execute, bool):
+        raise ValidationError(f"execute: expected true or false, got {execute!r:.40}")
+    max_time = body.get("max_time")
+    if max_time is not None:
+        from sim.runner import check_max_time
+        check_max_time(max_time)
+    store = sessions(request)
+    with store.lock:
         turn = session.hear(text, body.get("teacher_at"))
         apply_turn(kb, turn)
-    return {"replies": turn.replies, "mode": turn.mode, "training": turn.training,
-            "saved": [s.label for s in turn.saves], "forgotten": list(turn.deletes),
-            "run": turn.run}
+        world = store.worlds.get(session_id, "lab")
+    answer = {"replies": turn.replies, "mode": turn.mode, "training": turn.training,
+              "saved": [s.label for s in turn.saves], "forgotten": list(turn.deletes),
+              "run": turn.run}
+    if execute and turn.run is not None:
+        from sim.runner import run
+        result = run(kb, turn.run["activity"], world, max_time, params=turn.run["params"])
+        answer["result"] = {"status": result.status, "sim_time": round(result.sim_time, 2),
+                            "transcript": result.transcript}
+    return answer
 
 
 @router.delete("/dialog/{session_id}", status_code=204, dependencies=[Writer],

@@ -246,3 +246,29 @@ def test_random_utterances_over_http_never_5xx(client, auth):
         path = "/activities/" + quote(a["label"], safe="")
         assert client.get(path).status_code == 200
         assert client.get(path + "/description").status_code == 200
+
+
+def test_saying_a_taught_task_runs_it_when_asked(client, auth):
+    """Section VII-A: "By saying 'Patrol the lab', the task is invoked" -- here Give the QRIO
+    tour, taught over HTTP, then said in execution mode with execute: true."""
+    from tests.reasoning.test_dialog_transcripts import FIG11
+    r = client.post("/dialog", json={"world": {"world": "lab", "robot": {"at": "door"},
+                                               "people": [{"name": "Kevin", "at": [10.3, 2.3],
+                                                           "from": 0, "talk": 3}]}},
+                    headers=auth)
+    sid = r.json()["session"]
+    for text, at, expected in FIG11:
+        assert utter(client, auth, sid, text, at)["replies"] == [expected]
+    utter(client, auth, sid, "Thank you")
+    r = client.post(f"/dialog/{sid}", json={"text": "Give the QRIO tour", "execute": True,
+                                            "max_time": 120}, headers=auth)
+    body = r.json()
+    assert r.status_code == 200 and body["replies"] == ["Ok, I will give the QRIO tour."]
+    assert body["result"]["status"] == "success"
+    events = [(e["event"], e.get("location") or e.get("text")) for e in
+              body["result"]["transcript"] if e["event"] in ("goto", "say", "ask")]
+    assert events[0] == ("goto", "QRIOs") and ("say", "that concludes the QRIOs tour") in events
+    r = client.post(f"/dialog/{sid}", json={"text": "hi", "execute": "yes"}, headers=auth)
+    assert r.status_code == 422 and "execute" in r.json()["detail"]
+    r = client.post(f"/dialog/{sid}", json={"text": "hi", "max_time": -1}, headers=auth)
+    assert r.status_code == 422 and "max_time" in r.json()["detail"]
