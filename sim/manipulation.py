@@ -112,6 +112,13 @@ class ZoneGeometry:
         return (abs(lx) <= self.half[0] + 0.01 and abs(ly) <= self.half[1] + 0.01
                 and -0.05 <= lz <= ON_TOP)
 
+    def outline(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """The four edges of the top in the world: map obstacles for path planning."""
+        hx, hy = self.half
+        c = [self.to_world(v)[:2] for v in ((-hx, -hy, 0), (hx, -hy, 0), (hx, hy, 0),
+                                            (-hx, hy, 0))]
+        return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+
     def to_dict(self) -> dict:
         return {"pose": [self.x, self.y, self.yaw], "half": list(self.half),
                 "height": self.height}
@@ -225,11 +232,7 @@ class ZoneLayer:
 
     # ------------------------------------------------------------------ the tick hooks
     def outline(self, zone: str) -> list[tuple[tuple[float, float], tuple[float, float]]]:
-        """The four edges of a zone's top, in the world: map obstacles for path planning."""
-        g = self.geometry[zone]
-        hx, hy = g.half
-        c = [g.to_world(v)[:2] for v in ((-hx, -hy, 0), (hx, -hy, 0), (hx, hy, 0), (-hx, hy, 0))]
-        return [(c[i], c[(i + 1) % 4]) for i in range(4)]
+        return self.geometry[zone].outline()
 
     def sense(self):
         sensors = self._sense()

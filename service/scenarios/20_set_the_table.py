@@ -45,9 +45,21 @@ def _steps(steps) -> str:
     return ", ".join(f"{s['primitive'].capitalize()}({s['object']}@{s['zone']})" for s in steps)
 
 
+def _with_furniture(result):
+    """The run with the zones' outlines drawn as obstacles, for the top-down picture."""
+    from dataclasses import replace
+
+    from sim.manipulation import geometry_from
+    sc = result.scenario
+    outlines = [seg for i, (zone, state) in enumerate(sc.zones.items())
+                for seg in geometry_from(zone, state, i).outline()]
+    return replace(result, scenario=replace(sc, obstacles=list(sc.obstacles) + outlines))
+
+
 def run(kb, say, output: Path) -> None:
     from reasoning.execution_map import plan
     from sim.manipulation import snapshot_png, watch_demonstration
+    from sim.picture import path_picture
     from sim.runner import run as run_activity
     from sim.scenario import scenario_from
     from sim.world import World
@@ -97,6 +109,9 @@ def run(kb, say, output: Path) -> None:
             with World(final) as w:
                 snapshot_png(w, picture, "table")
             say(f"![the table after run {n}]({picture.name})")
+        route = path_picture(_with_furniture(result), output / f"set_the_table_{n}_path.png",
+                             f"set the table, run {n}")
+        say(f"![the robot's path in run {n}]({route.name})")
         say("")
 
     say("### Clearing the table (section V's second benchmark)")
