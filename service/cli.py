@@ -154,12 +154,17 @@ def _print_rows(names: list[str], rows: list[list], fmt: str) -> None:
 
 @app.command()
 @one_line_errors
-def teach(kb: Optional[Path] = KbOption):
+def teach(kb: Optional[Path] = KbOption,
+          execute: bool = typer.Option(True, "--run/--no-run",
+                                       help="run an activity you ask for (outside training) "
+                                            "on the simulated robot in the lab"),
+          max_time: float = typer.Option(300.0, "--max-time", help="sim seconds per run")):
     """An interactive teaching dialog in the terminal (seed 000): one utterance a line.
 
     A line "@PLACE" or "@X Y" says where you (the teacher) stand now, for "come here"; it
     may also end an utterance ("Come here @door"). "bye" or end of input ends the dialog.
-    What you teach is stored in the KB as you teach it.
+    What you teach is stored in the KB as you teach it; outside training, an activity you
+    name is run on the simulated robot in the built-in lab (nobody else there).
     """
     from reasoning.dialog import Session
     from service.routes.dialog import apply_turn, world_locations
@@ -203,6 +208,21 @@ def teach(kb: Optional[Path] = KbOption):
             apply_turn(store, turn)
             for reply in turn.replies:
                 typer.echo(f"robot: {reply}")
+            if execute and turn.run is not None:
+                from sim.runner import run
+                try:
+                    result = run(store, turn.run["activity"], "lab", max_time,
+                                 params=turn.run["params"])
+                except TaskKBError as exc:
+                    typer.echo(f"robot: I cannot do that: {exc}")
+                    continue
+                for e in result.transcript:
+                    if e["event"] == "goto":
+                        typer.echo(f"  {e['t']:6.1f} s  goto {e['location']}")
+                    elif e["event"] in ("say", "ask"):
+                        typer.echo(f"  {e['t']:6.1f} s  <{e['text']}>")
+                typer.echo(f"robot: {turn.run['activity']}: {result.status} after "
+                           f"{result.sim_time:.1f} sim seconds.")
     typer.echo("robot: Goodbye.")
 
 

@@ -196,7 +196,7 @@ def test_taskkb_teach_in_the_terminal(kb_path):
     lines = "\n".join(["When I say wave", "say hello", "Otherwise", "What did you say?",
                        "Is that understood?", "Yes", "Let me show you what to do when I say "
                        "fetch", "Come here @door", "@9 3", "come here", "Thank you",
-                       "Describe fetch", "bye", "never read"]) + "\n"
+                       "Describe fetch", "fetch", "bye", "never read"]) + "\n"
     r = subprocess.run([sys.executable, "-m", "service.cli", "teach", "--kb", str(kb_path)],
                        input=lines, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
@@ -214,8 +214,14 @@ def test_taskkb_teach_in_the_terminal(kb_path):
         "robot: Ok.",
         "robot: Task training is complete. Thank you.",
         "robot: You said go to the door. Go to the QRIOs.",
+        "robot: Ok, I will fetch.",
+        out[-2],
         "robot: Goodbye.",
     ]
+    # said outside training, the taught task ran on the simulated robot
+    assert out[-2].startswith("robot: fetch: success after")
+    gotos = [ln.split()[-1] for ln in r.stdout.splitlines() if " s  goto " in ln]
+    assert gotos == ["door", "QRIOs"]
     with KnowledgeBase.open(kb_path) as kb:
         assert [i.params for i in kb.load("fetch").items] == [{"location": "door"},
                                                               {"location": "QRIOs"}]
