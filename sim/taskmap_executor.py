@@ -51,13 +51,14 @@ GRIP = 0.06
 ARM_TOL = 0.02  # m
 ARM_TICKS = 20  # ticks (2 s) an arm motion may take to settle at its target
 ARM_SPEED = 0.3  # m/s of the gripper along a straight line
-REACH = 0.05  # m: the free area of a zone ends this far beyond its centre in x (arm reach)
+REACH = 0.05  # m beyond the zone's centre (x) up to which the arm works from the -x edge
 
 
 def reachable_area(geo: ZoneGeometry) -> tuple[float, float, float, float]:
-    """The part of a zone's top the arm reaches from the docked pose (zone frame)."""
+    """The part of a zone's top the arm reaches, docked at one edge or the other (zone
+    frame): all of it but a margin along the edges."""
     hx, hy = geo.half
-    return (-hx + 0.04, min(hx - 0.04, REACH), -hy + 0.1, hy - 0.1)
+    return (-hx + 0.04, hx - 0.04, -hy + 0.1, hy - 0.1)
 
 
 class TaskMapActivity(Activity):
@@ -262,21 +263,27 @@ class TaskMapActivity(Activity):
         yield
 
     def _approach(self, geo: ZoneGeometry, lx: float, ly: float, carrying: str | None = None):
-        """Drive in front of ``geo`` and dock (True), or stop (False) when Goto fails -- the
-        zone's name is then in ``self.blocked`` -- or the carried object is lost on the way.
+        """Drive to ``geo`` and dock (True), or stop (False) when Goto fails -- the zone's
+        name is then in ``self.blocked`` -- or when the carried object is lost on the way.
 
-        Goto a staging point on the zone's -x axis, line up on it, turn to face the zone and
-        creep straight in until the bumper is under the edge. ``(lx, ly)`` (zone frame) is where the arm will work: the line shifts
-        sideways towards it as far as the legs allow, and the robot stops short of the edge
-        when the point is so near that the arm would have to fold too tightly."""
+        ``(lx, ly)`` (zone frame) is where the arm will work. The robot works from the zone's
+        -x edge, or from its +x edge when the point lies beyond the arm's reach from there
+        (``REACH``): Goto a staging point ``STAGING`` out from that edge, line up on it, turn
+        to face the zone and creep straight in until the bumper is under the edge. The line
+        shifts sideways towards the point as far as the legs allow, and the robot stops short
+        of the edge when the point is so near that the arm would fold too tightly.
+        """
         hx, hy = geo.half
+        side = 1.0 if lx > REACH else -1.0  # the edge the robot works from
+        face = _wrap(geo.yaw + (math.pi if side > 0 else 0.0))
         ly = max(-DOCK_SIDE, min(DOCK_SIDE, ly))
-        stop_x = min(-(hx + DOCK), lx - FORWARD)
+        stop_x = (max(hx + DOCK, lx + FORWARD) if side > 0
+                  else min(-(hx + DOCK), lx - FORWARD))
         dock = geo.to_world((stop_x, ly, 0.0))[:2]
         if self.docked_at is not None and math.dist(self.docked_at, dock) < 0.05:
             return True
         yield from self._back_out()
-        staging = geo.to_world((-(hx + STAGING), ly, 0.0))[:2]
+        staging = geo.to_world((side * (hx + STAGING), ly, 0.0))[:2]
         goto = Goto("go to", {"location": [round(staging[0], 3), round(staging[1], 3)]})
         while True:
             if carrying is not None and self.sensors.holding != carrying:
@@ -303,22 +310,23 @@ class TaskMapActivity(Activity):
             else:
                 self.command.drive(min(0.3, 0.08 + 0.6 * d), 2.0 * err, self.label)
             yield
-        yield from self._face(geo.yaw)
+        yield from self._face(face)
         best, best_t = math.inf, self.sensors.t
         for _ in range(150):  # creep in along the zone's x axis
-            lx, lyr, _ = geo.to_zone((*self.sensors.pose[:2], geo.height))
-            gap = stop_x - lx
+            rx, ry, _ = geo.to_zone((*self.sensors.pose[:2], geo.height))
+            gap = (rx - stop_x) if side > 0 else (stop_x - rx)
             if gap <= 0.005:
                 break
             if gap < best - 0.01:
                 best, best_t = gap, self.sensors.t
             elif self.sensors.t - best_t > 3.0:  # blocked: stop where it is
                 break
-            head = _wrap(geo.yaw - self.sensors.pose[2])
-            w = max(-0.5, min(0.5, 2.0 * head - 2.0 * (lyr - ly)))
+            head = _wrap(face - self.sensors.pose[2])
+            # facing -x the robot's left is the zone's -y: the lateral correction flips
+            w = max(-0.5, min(0.5, 2.0 * head + 2.0 * side * (ry - ly)))
             self.command.drive(min(0.3, 0.05 + 1.0 * gap), w, self.label)
             yield
-        yield from self._face(geo.yaw)
+        yield from self._face(face)
         self.command.drive(0.0, 0.0, self.label)
         self.docked_at = dock
         yield

@@ -229,3 +229,21 @@ def test_a_zone_the_robot_cannot_drive_to_fails_at_once(table_kb):
     assert r.status == "fail"
     assert "'sink'" in r.events("task_end")[0]["reason"]
     assert r.sim_time < 60
+
+
+def test_objects_beyond_the_arms_reach_are_worked_from_the_far_edge(kb):
+    """A cup on the far half of the sink and a target on the far half of the table: the robot
+    docks at the zones' +x edges for them (the near edge serves the bowl)."""
+    from reasoning.task_map import learn_task_map
+    cup, bowl = ObjectState("cup", "cup", (0.18, 0.2, 0)), ObjectState("bowl", "bowl",
+                                                                        (-0.1, -0.2, 0))
+    kb.save(learn_task_map("far", [
+        {"table": ZoneState([]), "sink": ZoneState([cup, bowl])},
+        {"table": ZoneState([ObjectState("cup", "cup", (0.2, -0.25, 0)),
+                             ObjectState("bowl", "bowl", (-0.2, 0.3, 0))]),
+         "sink": ZoneState([])}]))
+    r = run(kb, "far", max_time=300, world=kitchen(
+        sink=[obj("cup", "cup", 0.18, 0.2), obj("bowl", "bowl", -0.1, -0.2)]))
+    assert r.status == "success", r.transcript[-1]
+    table = final_table(r)
+    assert near(table["cup"], (0.2, -0.25)) and near(table["bowl"], (-0.2, 0.3))
