@@ -3,8 +3,8 @@
 Two zones of interest, the sink and the table, each a piece of furniture with its own frame
 (the paper's markers): object positions are in that frame (eq. 2), so moving a zone (give
 ``"zones": {"table": {"pose": [x, y, yaw], ...}}``) moves its furniture and its objects and a
-learned task map still applies. The robot works a zone from the side its frame's -x axis
-points to. The start state is the paper's first perform test: the bowl and the glass on the
+learned task map still applies. The robot works a zone from its -x edge, or from its +x edge
+for what lies beyond the arm's reach from there. The start state is the paper's first perform test: the bowl and the glass on the
 sink at the printed positions (section V-A), the table empty. The room is 6 m x 6 m.
 """
 
