@@ -8,8 +8,8 @@
 monitor decides whether to go on, ``retry`` the step or ``replan`` the rest.
 
 A Pick drives to the zone (the :class:`~sim.behaviors.Goto` behavior to a staging point in
-front of it, then a short docking leg that stops with the bumper under the zone's edge, facing
-along the zone's +x axis), moves the end effector above the object with inverse kinematics,
+front of one of its edges, then a short docking leg that stops with the bumper under that
+edge, facing the zone), moves the end effector above the object with inverse kinematics,
 lowers it, closes the gripper, lifts and folds the arm. A Place drives to the target zone the
 same way and lowers the object onto its zone-frame position, correcting for where in the
 gripper the object sits. Before the next drive the robot backs out of the zone. A Pick whose
