@@ -238,8 +238,8 @@ def test_taught_patrol_runs_like_the_handwritten_one_fig9(taught_and_written):
     from tests.sim.test_lab import PATROL_PEOPLE
     taught, written = taught_and_written
     world = {"world": "lab", "people": PATROL_PEOPLE}
-    a = run(taught, "patrol the lab", world, max_time=300)
-    b = run(written, "patrol the lab", world, max_time=300)
+    a = run(taught, "patrol the lab", world, max_time=170)  # both interrupts are before 140 s
+    b = run(written, "patrol the lab", world, max_time=170)
     assert a.status == b.status
     assert _events(a) == _events(b)
     says = [e["text"] for e in a.transcript if e["event"] == "say"]
