@@ -61,6 +61,8 @@ from reasoning.utterance import (Utterance, classify, ground_label, is_no, is_no
 
 #: longest utterance a session accepts (characters)
 MAX_UTTERANCE = 1000
+#: longest name a training accepts (the store's limit on labels)
+MAX_LABEL = 200
 #: how close an unrecognised utterance must be to a label for "Did you mean ...?"
 DID_YOU_MEAN = 0.8
 
@@ -344,6 +346,9 @@ class Session:
         from reasoning.repertoire import normalize
         if not normalize(label):
             raise _Refuse(f"Sorry, {label!r} is not a name I can learn.")
+        if len(label) > MAX_LABEL:
+            raise _Refuse(f"Sorry, that name is too long for me (more than {MAX_LABEL} "
+                          "characters). Please choose a shorter one.")
         hit = self._repertoire().exact(label)
         if hit is not None and hit.kind == "behavior":
             raise _Refuse(f"{hit.label} is one of my behaviors. Please choose another name.")

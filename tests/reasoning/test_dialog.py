@@ -463,3 +463,13 @@ def test_the_teacher_position_is_remembered(t, kb):
     assert t.reply("Otherwise", [9.0, 3.0]).startswith("I cannot do that")  # refused ...
     assert t.reply("Come here") == OK  # ... but the robot saw where the teacher went
     assert kb.load("errand").items[0].params == {"location": "QRIOs"}
+
+
+def test_overlong_names_are_refused(t, kb):
+    assert t.reply("When I say " + "very " * 60 + "long").startswith("Sorry, that name is too long")
+    assert t.turn.mode == "execution"
+    t.new_session()
+    t.say("When I say short")
+    assert t.reply("do " + "many " * 60 + "things").startswith("I don't understand")
+    assert t.reply("Yes").startswith("Sorry, that name is too long")
+    assert t.turn.training == "short"
