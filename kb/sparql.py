@@ -8,13 +8,22 @@ falls back to rdflib. Native queries are prepared once per query text (re-transl
 ~280 us) and kept in an LRU cache.
 
 Error positions come from rdflib's parser, run on the text exactly as the user wrote it.
+
+:func:`execute` is the same routing for the SPARQL 1.1 Protocol endpoint: results as rdflib
+terms (datatypes and language tags kept, which the plain values of :meth:`SparqlEngine.run`
+drop) and a per-query time limit enforced from inside the query (:class:`SparqlTimeout`).
 """
 
 from __future__ import annotations
 
 import re
+import sys
+import time
 from collections import OrderedDict
-from typing import TYPE_CHECKING, Any
+from contextlib import contextmanager, nullcontext
+from dataclasses import dataclass, field
+from decimal import Decimal
+from typing import TYPE_CHECKING, Any, Iterator
 
 from rdflib import BNode, Literal, URIRef
 from rdflib.plugins.sparql import parser as sparql_parser
@@ -22,6 +31,8 @@ from rdflib.plugins.sparql import parser as sparql_parser
 from kb.codec import IRI
 from ontology.errors import SparqlError
 from ontology.vocab import PREFIXES
+
+_XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
 
 if TYPE_CHECKING:
     from kb.store import KnowledgeBase
@@ -147,6 +158,12 @@ def _term(value: Any) -> Any:
     return value
 
 
+def _plain(term: Any) -> Any:
+    """A term as the value :func:`_order_key` ranks (what the value rows would hold)."""
+    value = _term(term)
+    return float(value) if isinstance(value, Decimal) else value
+
+
 class SparqlEngine:
     """Routes each query to the engine that can answer it; owned by a :class:`KnowledgeBase`."""
 
@@ -206,8 +223,11 @@ class SparqlEngine:
             self._prepared.popitem(last=False)
         return prepared
 
-    def _native_select(self, query: str) -> tuple[list[str], list[list]] | None:
+    def _native_select(self, query: str, terms: bool = False
+                       ) -> tuple[list[str], list[list]] | None:
         """Rows from owlready2's engine, or None when it cannot handle this query.
+
+        ``terms``: cells as rdflib terms (datatypes and language tags kept) instead of values.
 
         owlready2 orders IRIs by internal id, not as SPARQL 1.1 says (unbound < blank < IRI <
         literal, IRIs by their text); a trailing ORDER BY over plain variables is therefore
@@ -218,22 +238,24 @@ class SparqlEngine:
         if tail is not None:
             keys = [(m.group(1) or "ASC").upper() == "DESC" and (m.group(2), True)
                     or (m.group(2), False) for m in _ORDER_KEY.finditer(tail.group(1))]
-            result = self._native_select_raw(query[:tail.start()])
+            result = self._native_select_raw(query[:tail.start()], terms)
             if result is None:
                 return None
             names, rows = result
             if all(k in names for k, _ in keys):
                 for key, desc in reversed(keys):
                     i = names.index(key)
-                    rows.sort(key=lambda r: _order_key(r[i]), reverse=desc)
+                    rows.sort(key=lambda r: _order_key(_plain(r[i]) if terms else r[i]),
+                              reverse=desc)
                 limit = re.search(r"LIMIT\s+(\d+)", tail.group(2), re.IGNORECASE)
                 offset = re.search(r"OFFSET\s+(\d+)", tail.group(2), re.IGNORECASE)
                 start = int(offset.group(1)) if offset else 0
                 stop = start + int(limit.group(1)) if limit else None
                 return names, rows[start:stop]
-        return self._native_select_raw(query)
+        return self._native_select_raw(query, terms)
 
-    def _native_select_raw(self, query: str) -> tuple[list[str], list[list]] | None:
+    def _native_select_raw(self, query: str, terms: bool = False
+                           ) -> tuple[list[str], list[list]] | None:
         template, params = _templatize(query)
         prepared = None
         if params:
@@ -254,6 +276,9 @@ class SparqlEngine:
         rows = []
         for r in raw:
             row, i = [], 0
+            if terms:
+                rows.append(self._term_row(r, types))
+                continue
             while i < len(r):
                 if types[i] in ("objs", "onto"):
                     row.append(self._resource(r[i]) if types[i] == "objs" else r[i])
@@ -270,6 +295,44 @@ class SparqlEngine:
                     i += 2
             rows.append(row)
         return [c.lstrip("?$") for c in prepared.column_names], rows
+
+    def _term_row(self, r: tuple, types: list[str]) -> list:
+        """One raw owlready2 row as rdflib terms (URIRef, BNode, Literal with its datatype or
+        language tag; None where unbound); ``xsd:string`` literals come back plain."""
+        row, i = [], 0
+        while i < len(r):
+            if types[i] in ("objs", "onto"):
+                if types[i] == "onto":
+                    onto = self.kb.world.graph.c_2_onto.get(r[i]) if r[i] is not None else None
+                    row.append(None if onto is None else URIRef(onto.base_iri.rstrip("#/")))
+                else:
+                    row.append(self._resource_term(r[i]))
+                i += 1
+                continue
+            value, datatype = r[i], r[i + 1]
+            if value is None:
+                row.append(None)
+            elif datatype == "o":
+                row.append(self._resource_term(value))
+            elif isinstance(datatype, str) and datatype.startswith("@"):
+                row.append(Literal(value, lang=datatype[1:]))
+            elif datatype in (None, "", 0):
+                row.append(Literal(value))
+            else:
+                dt = self.kb.world._unabbreviate(datatype)
+                row.append(Literal(value) if dt == _XSD_STRING else
+                           Literal(value, datatype=URIRef(dt)))
+            i += 2
+        return row
+
+    def _resource_term(self, storid: Any) -> Any:
+        if storid is None:
+            return None
+        if isinstance(storid, int):
+            if storid < 0:
+                return BNode(f"b{-storid}")
+            return URIRef(self.kb.world._unabbreviate(storid))
+        return URIRef(storid)
 
     def _resource(self, storid: Any) -> Any:
         if storid is None:
@@ -327,3 +390,151 @@ class SparqlEngine:
             self.kb._invalidate()
             self._prepared.clear()
         return None
+
+
+# -------------------------------------------------------------------- terms and a time limit
+# For the SPARQL 1.1 Protocol endpoint (service/routes/sparql.py): results as rdflib terms, so
+# the JSON/XML/CSV serialisations keep datatypes and language tags, and a per-query time limit.
+
+class SparqlTimeout(SparqlError):
+    """A query or update ran past its time limit and was stopped; an update changed nothing."""
+
+    status_code = 503
+
+
+@dataclass
+class SparqlResult:
+    """The answer of :func:`execute`: ``form`` is SELECT, ASK, CONSTRUCT, DESCRIBE or UPDATE.
+
+    SELECT fills ``vars`` and ``rows`` (lists of rdflib terms, None where unbound), ASK fills
+    ``boolean``, CONSTRUCT/DESCRIBE fill ``graph`` (an rdflib Graph with the KB's prefixes).
+    """
+
+    form: str
+    vars: list[str] = field(default_factory=list)
+    rows: list[list] = field(default_factory=list)
+    boolean: bool | None = None
+    graph: Any = None
+
+
+class _Clock:
+    """The deadline of one bounded query, checked by SQLite and by the Python tracer."""
+
+    def __init__(self, timeout: float) -> None:
+        self.timeout = timeout
+        self.deadline = time.monotonic() + timeout
+        self.expired = False
+
+    def sqlite_check(self) -> int:  # SQLite's progress handler: non-zero aborts the statement
+        if time.monotonic() > self.deadline:
+            self.expired = True
+            return 1
+        return 0
+
+    def trace(self, frame, event, arg):  # sys.settrace, 'call' events only
+        if event == "call" and time.monotonic() > self.deadline:
+            self.expired = True
+            raise SparqlTimeout(self.message())
+        return None
+
+    @contextmanager
+    def tracing(self) -> Iterator[None]:
+        """The Python guard, around rdflib's evaluator only (tracing costs ~1 us a call, so
+        native queries, which spend their time in SQLite, run without it)."""
+        previous = sys.gettrace()
+        sys.settrace(self.trace)
+        try:
+            yield
+        finally:
+            sys.settrace(previous)
+
+    def message(self) -> str:
+        return (f"the query ran longer than the time limit of {self.timeout:g} s and was "
+                "stopped; nothing was changed (narrow it, e.g. with LIMIT or more bound terms)")
+
+
+@contextmanager
+def _bounded(kb: KnowledgeBase, timeout: float | None) -> Iterator[_Clock | None]:
+    """Run the body under the KB lock with a deadline that interrupts it from the inside.
+
+    Two guards, because a query runs in two places: SQLite (owlready2's native engine, and
+    every triple pattern rdflib asks the store for) gets a progress handler that aborts the
+    running statement after the deadline; Python (rdflib's evaluator) gets a trace function
+    (:meth:`_Clock.tracing`) that raises :class:`SparqlTimeout` at the next function call.
+    Both are installed only
+    while this thread holds the KB lock, so no other query is on the connection meanwhile,
+    and both are removed before the lock is released. The lock is released when the query
+    stops, so a runaway query holds up other KB requests at most ``timeout`` seconds.
+    """
+    if timeout is None:
+        yield None
+        return
+    clock = _Clock(timeout)
+    with kb._read():
+        db = kb.world.graph.db
+        db.set_progress_handler(clock.sqlite_check, 1000)
+        try:
+            yield clock
+        finally:
+            db.set_progress_handler(None, 0)
+
+
+def execute(kb: KnowledgeBase, query: str, timeout: float | None = None) -> SparqlResult:
+    """Run any SPARQL 1.1 query or update with results as rdflib terms, within ``timeout`` s.
+
+    Routing is the same as :meth:`KnowledgeBase.sparql` (SELECT and ASK native first, the rest
+    through rdflib). A query past its limit raises :class:`SparqlTimeout`; an update past it is
+    rolled back. Malformed text raises :class:`SparqlError` naming line and column.
+    """
+    engine: SparqlEngine = kb._sparql
+    form = engine._form(query)
+    with _bounded(kb, timeout) as clock:
+        try:
+            return _execute(engine, query, form, clock)
+        except SparqlTimeout:
+            raise
+        except Exception:
+            if clock is not None and (clock.expired or time.monotonic() > clock.deadline):
+                raise SparqlTimeout(clock.message()) from None
+            raise
+
+
+def _execute(engine: SparqlEngine, query: str, form: str, clock: _Clock | None) -> SparqlResult:
+    traced = clock.tracing if clock is not None else nullcontext
+    if form == "UPDATE":
+        with traced():
+            engine._update(query)
+        return SparqlResult(form)
+    if form == "SELECT":
+        with engine.kb._read():
+            native = engine._native_select(query, terms=True)
+        if native is not None:
+            return SparqlResult(form, native[0], native[1])
+        with traced():
+            return _rdflib_select_terms(engine, query)
+    if form == "ASK":
+        answer = engine._native_ask(query)
+        if answer is None:
+            with traced():
+                answer = engine._rdflib_query(query, form)[1]
+        return SparqlResult(form, boolean=bool(answer))
+    with traced():
+        return SparqlResult(form, graph=engine._rdflib_query(query, form)[1])
+
+
+def _rdflib_select_terms(engine: SparqlEngine, query: str) -> SparqlResult:
+    try:
+        sparql_parser.parseQuery(query)
+    except Exception:
+        _raise_parse_error(query, update=False)
+        raise
+    with engine.kb._read():
+        try:
+            result = engine.kb.rdflib_graph().query(query, initNs=PREFIXES)
+            names = [str(v) for v in result.vars]
+            rows = [list(row) for row in result]  # rdflib evaluates lazily: consume here
+        except SparqlTimeout:
+            raise
+        except Exception as exc:
+            raise SparqlError(f"SPARQL evaluation failed: {exc}") from None
+    return SparqlResult("SELECT", names, rows)
