@@ -112,8 +112,8 @@ def main() -> None:
     out = ROOT / "benchmarks" / "results" / "dialog.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=1) + "\n")
-    print(f"| stored activities | open a session (ms) | hear median / p95 / max (ms) | hear + kb.save median / p95 "
-          f"(ms) | one more utterance at 10 / 100 / 500 items (ms) |")
+    print("| stored activities | open a session (ms) | hear median / p95 / max (ms) | "
+          "hear + kb.save median / p95 (ms) | one more utterance at 10 / 100 / 500 items (ms) |")
     print("| --- | --- | --- | --- | --- |")
     for r in rows:
         d = r["deep"]

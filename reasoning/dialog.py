@@ -52,12 +52,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from kb.structures import Condition, Structure, Task, Todolist, normalize_label
+from kb.structures import Condition, Structure, Todolist, normalize_label
 from ontology.errors import NotFoundError, ValidationError
 from reasoning import describe as desc
 from reasoning.task_builder import FlowError, TaskBuilder, TodolistBuilder
-from reasoning.utterance import (Utterance, classify, ground_label, is_no, is_nothing, is_yes,
-                                 key, nearest_label, parse_number, split_commands, tidy)
+from reasoning.utterance import (Utterance, classify, ground_label, is_nothing, nearest_label,
+                                 parse_number, split_commands, task_label, tidy)
 
 #: longest utterance a session accepts (characters)
 MAX_UTTERANCE = 1000
@@ -494,8 +494,6 @@ class Session:
             return None
         if u.command == "yes":
             parent = self.stack[-1]
-            from reasoning.task_builder import TaskBuilder as _TB  # noqa: F401
-            from reasoning.utterance import task_label
             label = task_label(offer["words"])
             child = self._new_frame(label, "task", observe=parent.observe and
                                     parent.kind == "task", said=offer["words"])

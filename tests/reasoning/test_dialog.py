@@ -14,8 +14,7 @@ from kb import examples
 from kb.structures import Condition
 from ontology.errors import ValidationError
 from reasoning.dialog import Session
-from tests.reasoning.test_dialog_transcripts import (AIBO, FIG6, FIG11, LAB, Teacher,
-                                                     without_text)
+from tests.reasoning.test_dialog_transcripts import AIBO, FIG6, FIG11, LAB, Teacher
 
 OK = "Ok."
 
