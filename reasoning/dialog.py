@@ -503,8 +503,24 @@ class Session:
             return ["Ok. Please say it another way."]
         return None  # something else: the offer is dropped, the utterance handled as usual
 
+    def _pending_question(self, frame: _Frame) -> str:
+        st = frame.state
+        if st == "resume":
+            return (f"When I'm finished with {desc.activity_phrase(*frame.reaction)}, shall I "
+                    f"resume {frame.label}?")
+        if st == "tries":
+            return TRIES_Q
+        if st == "otherwise":
+            return self._question(frame)
+        if st == "contingency":
+            return f"What shall I do when {desc.condition_phrase(frame.event)}?"
+        return "Is this correct?"
+
     def _answer_question(self, frame: _Frame, u: Utterance) -> list[str] | None:
         st = frame.state
+        if u.kind == "special" and u.command == "where" and st != "confirm":
+            return [f"{self._where(frame).rsplit(' What shall I do', 1)[0]} "
+                    f"{self._pending_question(frame)}"]
         if st == "resume":
             if u.command in ("yes", "no"):
                 activity, params = frame.reaction

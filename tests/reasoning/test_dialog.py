@@ -472,3 +472,17 @@ def test_overlong_names_are_refused(t, kb):
     assert t.reply("do " + "many " * 60 + "things").startswith("I don't understand")
     assert t.reply("Yes").startswith("Sorry, that name is too long")
     assert t.turn.training == "short"
+
+
+def test_where_was_i_while_a_question_is_open(t):
+    t.transcript(FIG6)
+    t.new_session()
+    t.say("When I say patrol")
+    t.say("go to the door")
+    t.say("Meanwhile if you see someone")
+    assert t.reply("Where was I?") == ("You previously said go to the door. What shall I do "
+                                       "when you see someone?")
+    t.say("sound the alert")
+    assert t.reply("Where was I?") == ("You previously said go to the door. When I'm finished "
+                                       "with sound the alert, shall I resume patrol?")
+    assert t.reply("Yes") == OK
