@@ -79,15 +79,30 @@ def serve(kb: Optional[Path] = KbOption, host: str = typer.Option("127.0.0.1", "
           token: Optional[str] = typer.Option(None, "--token", help="bearer token for writes "
                                               "(default: $TASKKB_TOKEN, else one generated "
                                               "and stored beside the KB)"),
-          ontology: Optional[Path] = OntologyOption):
-    """Run the HTTP service."""
+          ontology: Optional[Path] = OntologyOption,
+          sparql_timeout: Optional[float] = typer.Option(
+              None, "--sparql-timeout", help="seconds a SPARQL query may run (default: "
+              "$TASKKB_SPARQL_TIMEOUT, else 10)")):
+    """Run the HTTP service (binds to 127.0.0.1 unless --host says otherwise)."""
     import uvicorn
 
     from service.app import create_app
+    if not 0 <= port <= 65535:
+        _fail(f"--port: {port} is not a TCP port (0-65535)")
+    if sparql_timeout is not None and not sparql_timeout > 0:
+        _fail(f"--sparql-timeout: {sparql_timeout:g} is not a positive number of seconds")
     path = _kb_path(kb)
+    if not path.parent.is_dir():
+        _fail(f"--kb: directory {path.parent} does not exist")
     token = token or env_token() or _stored_token(path)
+    if not token:  # an emptied token file must not switch the write guard off
+        _fail(f"the token file {path.name}.token beside the KB is empty; delete it to have "
+              "a new token generated, or pass --token")
     application = create_app(path, token=token, ontology=ontology or env_ontology())
-    typer.echo(f"taskkb serving {path} on http://{host}:{port}", err=True)
+    if sparql_timeout is not None:
+        application.state.sparql_timeout = sparql_timeout
+    typer.echo(f"taskkb serving {path} on http://{host}:{port} (writes need the bearer "
+               "token; SPARQL at /sparql, API documentation at /docs)", err=True)
     uvicorn.run(application, host=host, port=port, log_level="warning")
 
 

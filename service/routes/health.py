@@ -2,9 +2,11 @@
 
 from fastapi import APIRouter
 
+from service.openapi import Health
+
 router = APIRouter(tags=["service"])
 
 
-@router.get("/health", summary="Liveness check")
+@router.get("/health", summary="Liveness check", responses={200: {"model": Health}})
 def health() -> dict:
     return {"status": "ok"}

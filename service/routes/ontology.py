@@ -6,11 +6,15 @@ from fastapi import APIRouter, Query
 
 from reasoning import similarity, taxonomy
 from service.deps import KB
+from service.openapi import ClassOut, SimilarityOut, errors
 
 router = APIRouter(tags=["ontology"])
 
 
-@router.get("/ontology/classes/{name}", summary="A class with its place in the taxonomy")
+@router.get("/ontology/classes/{name}", summary="A class with its place in the taxonomy",
+            responses={200: {"model": ClassOut},
+                       **errors(404, 422, e404="no class of that name (the detail suggests "
+                                               "near names)")})
 def get_class(name: str, kb: KB) -> dict:
     """Parents, children, siblings and depth (edges below its root, seed 003 eq. 1)."""
     info = kb.class_info(name)
@@ -21,7 +25,10 @@ def get_class(name: str, kb: KB) -> dict:
             "root": tax.root_of(info.name)}
 
 
-@router.get("/similarity", summary="Wu-Palmer similarity of two classes (seed 003 eq. 1)")
+@router.get("/similarity", summary="Wu-Palmer similarity of two classes (seed 003 eq. 1)",
+            responses={200: {"model": SimilarityOut},
+                       **errors(404, 422, e404="a or b names no class",
+                                e422="a or b missing")})
 def get_similarity(kb: KB, a: str = Query(..., description="a class name, e.g. Sweep"),
                    b: str = Query(..., description="a class name, e.g. Wipe")) -> dict:
     return similarity(kb, a, b).to_dict()

@@ -6,11 +6,14 @@ from fastapi import APIRouter, Query
 
 from reasoning.repertoire import lookup
 from service.deps import KB
+from service.openapi import RepertoireMatch, errors
 
 router = APIRouter(tags=["repertoire"])
 
 
-@router.get("/repertoire", summary="Find activities by natural-language label")
+@router.get("/repertoire", summary="Find activities by natural-language label",
+            responses={200: {"model": list[RepertoireMatch]},
+                       **errors(422, e422="q missing, or limit not in 1..50")})
 def get_repertoire(kb: KB, q: str = Query(..., description="e.g. 'patrol the lab'"),
                    limit: int = Query(5, ge=1, le=50)) -> list[dict]:
     """Best first: an exact (case/article-insensitive) match scores 1.0, near misses less."""

@@ -47,7 +47,7 @@ import json
 import os
 from urllib.parse import parse_qs
 
-from fastapi import APIRouter, HTTPException, Query, Request, Response
+from fastapi import APIRouter, HTTPException, Request, Response
 from rdflib import BNode, Graph, Literal, Namespace, URIRef, Variable
 from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.query import Result
@@ -117,7 +117,17 @@ _QUERY_RESPONSES = {
     415: {"description": "a body that is not one of the protocol's media types", **_ERROR},
     503: {"description": "the query ran past its time limit and was stopped", **_ERROR},
 }
-_POST_BODY = {"requestBody": {"required": True, "content": {
+# declared by hand (not as FastAPI parameters): the route reads them itself, so a protocol
+# mistake answers 400 as the SPARQL protocol says, and the document shows no 422
+_GET_PARAMS = [
+    {"name": "query", "in": "query", "required": False, "schema": {"type": "string"},
+     "description": "a SPARQL 1.1 query (SELECT, ASK, CONSTRUCT, DESCRIBE); the prefixes tk:, "
+                    "kb:, rdf:, rdfs:, owl:, xsd: need no declaration",
+     "example": "SELECT ?c WHERE { ?c rdfs:subClassOf tk:Clean }"},
+    {"name": "timeout", "in": "query", "required": False, "schema": {"type": "number"},
+     "description": "seconds; lowers the server's time limit for this query (never raises it)"},
+]
+_POST_BODY = {"parameters": [_GET_PARAMS[1]], "requestBody": {"required": True, "content": {
     "application/x-www-form-urlencoded": {"schema": {"type": "object", "properties": {
         "query": {"type": "string"}, "update": {"type": "string"},
         "timeout": {"type": "number"}}},
@@ -132,15 +142,11 @@ _POST_BODY = {"requestBody": {"required": True, "content": {
 
 # ------------------------------------------------------------------------------- routes
 @router.get("/sparql", summary="SPARQL 1.1 query (or, without `query`, the service description)",
-            responses={**{k: v for k, v in _QUERY_RESPONSES.items() if k not in (204, 401, 415)}},
-            response_class=Response)
-async def sparql_get(request: Request, kb: KB,
-                     query: str | None = Query(None, description="a SPARQL 1.1 query",
-                                               examples=["SELECT ?c WHERE { ?c rdfs:subClassOf "
-                                                         "tk:Clean }"]),
-                     timeout: str | None = Query(None, description="seconds; lowers the "
-                                                 "server's time limit for this query")
-                     ) -> Response:
+            description="Without `query`: the SPARQL 1.1 Service Description of this endpoint "
+                        "(Turtle, or RDF/XML, N-Triples, JSON-LD by `Accept`).",
+            responses={k: v for k, v in _QUERY_RESPONSES.items() if k not in (204, 401, 413, 415)},
+            response_class=Response, openapi_extra={"parameters": _GET_PARAMS})
+async def sparql_get(request: Request, kb: KB) -> Response:
     params = request.query_params
     _check_params(params)
     if "update" in params:
