@@ -112,15 +112,24 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
             say("```")
         ask = kb.sparql("ASK { ?t a tk:Todolist ; tk:maxNumTries 2 }")
         say(f"ASK: is there a todolist with two tries per item? {str(ask).lower()}")
-        say("")
-        export = output / "kb.ttl"
-        export.write_bytes(kb.export("turtle"))
-        say(f"## Export: the whole KB as Turtle: {export} ({export.stat().st_size} bytes)")
+        # the scenarios teach these structures themselves: start them from a KB without them
+        for name, make in examples.ALL.items():
+            structure = make()
+            kb.delete(structure.label, kind="graph" if structure.kind == "graph" else None)
+        say("(the hand-written structures are removed again: the scenarios below teach their "
+            "own)")
         say("")
         for scenario in scenario_modules():
             say(f"## {scenario.TITLE}")
             scenario.run(kb, say, output)
             say("")
+        say("## Everything the robot learned, in one knowledge base")
+        for a in kb.structures():
+            say(f"- {a.kind} '{a.label}'")
+        export = output / "kb.ttl"
+        export.write_bytes(kb.export("turtle"))
+        say(f"Export: the whole KB as Turtle: {export} ({export.stat().st_size} bytes)")
+        say("")
     say(f"Finished in {time.perf_counter() - t0:.1f} s.")
     report = output / "report.md"
     report.write_text("\n".join(lines) + "\n")
