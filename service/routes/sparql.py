@@ -45,6 +45,7 @@ import csv
 import io
 import json
 import os
+import re
 from urllib.parse import parse_qs
 
 from fastapi import APIRouter, HTTPException, Request, Response
@@ -366,14 +367,19 @@ def _csv(result: SparqlResult) -> bytes:
     return buf.getvalue().encode()
 
 
+# lexical forms Turtle writes bare: integers, decimals, doubles, booleans
+_BARE = {XSD.integer: re.compile(r"[+-]?\d+\Z"), XSD.decimal: re.compile(r"[+-]?\d*\.\d+\Z"),
+         XSD.double: re.compile(r"[+-]?(\d+\.\d*|\.?\d+)[eE][+-]?\d+\Z"),
+         XSD.boolean: re.compile(r"(true|false)\Z")}
+
+
 def _tsv_term(term) -> str:
+    """A term in Turtle syntax (SPARQL 1.1 TSV); a tab inside a literal is escaped."""
     if term is None:
         return ""
-    if isinstance(term, Literal) and term.datatype in (XSD.integer, XSD.decimal, XSD.double,
-                                                       XSD.boolean) and not term.language:
-        text = term.n3()  # numbers and booleans abbreviated, as Turtle writes them
-        if "^^" not in text:
-            return text
+    if isinstance(term, Literal) and term.datatype in _BARE \
+            and _BARE[term.datatype].match(str(term)):
+        return str(term)
     return term.n3().replace("\t", "\\t")
 
 
