@@ -16,6 +16,7 @@ drop) and a per-query time limit enforced from inside the query (:class:`SparqlT
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 import time
@@ -25,6 +26,8 @@ from dataclasses import dataclass, field
 from decimal import Decimal
 from typing import TYPE_CHECKING, Any, Iterator
 
+import owlready2
+import rdflib
 from rdflib import BNode, Literal, URIRef
 from rdflib.plugins.sparql import parser as sparql_parser
 
@@ -417,6 +420,20 @@ class SparqlResult:
     graph: Any = None
 
 
+class _Abort(BaseException):
+    """Raised inside a query by the tracer; :func:`execute` turns it into SparqlTimeout.
+
+    Not an ``Exception``: rdflib and owlready2 catch ``Exception`` in places and would carry
+    on (and a trace function that raises is switched off), so the abort must get through.
+    """
+
+
+# the tracer stops only frames of the query engines, never an unrelated callback (a weakref
+# finaliser, a logging handler) that happens to run in this thread meanwhile
+_ENGINE_DIRS = tuple(os.path.dirname(os.path.abspath(f)) + os.sep
+                     for f in (rdflib.__file__, owlready2.__file__, __file__))
+
+
 class _Clock:
     """The deadline of one bounded query, checked by SQLite and by the Python tracer."""
 
@@ -432,9 +449,10 @@ class _Clock:
         return 0
 
     def trace(self, frame, event, arg):  # sys.settrace, 'call' events only
-        if event == "call" and time.monotonic() > self.deadline:
+        if event == "call" and time.monotonic() > self.deadline \
+                and frame.f_code.co_filename.startswith(_ENGINE_DIRS):
             self.expired = True
-            raise SparqlTimeout(self.message())
+            raise _Abort()
         return None
 
     @contextmanager
@@ -460,7 +478,7 @@ def _bounded(kb: KnowledgeBase, timeout: float | None) -> Iterator[_Clock | None
     Two guards, because a query runs in two places: SQLite (owlready2's native engine, and
     every triple pattern rdflib asks the store for) gets a progress handler that aborts the
     running statement after the deadline; Python (rdflib's evaluator) gets a trace function
-    (:meth:`_Clock.tracing`) that raises :class:`SparqlTimeout` at the next function call.
+    (:meth:`_Clock.tracing`) that raises :class:`_Abort` at the next call of engine code.
     Both are installed only
     while this thread holds the KB lock, so no other query is on the connection meanwhile,
     and both are removed before the lock is released. The lock is released when the query
@@ -491,8 +509,8 @@ def execute(kb: KnowledgeBase, query: str, timeout: float | None = None) -> Spar
     with _bounded(kb, timeout) as clock:
         try:
             return _execute(engine, query, form, clock)
-        except SparqlTimeout:
-            raise
+        except _Abort:
+            raise SparqlTimeout(clock.message()) from None
         except Exception:
             if clock is not None and (clock.expired or time.monotonic() > clock.deadline):
                 raise SparqlTimeout(clock.message()) from None
@@ -533,8 +551,6 @@ def _rdflib_select_terms(engine: SparqlEngine, query: str) -> SparqlResult:
             result = engine.kb.rdflib_graph().query(query, initNs=PREFIXES)
             names = [str(v) for v in result.vars]
             rows = [list(row) for row in result]  # rdflib evaluates lazily: consume here
-        except SparqlTimeout:
-            raise
         except Exception as exc:
             raise SparqlError(f"SPARQL evaluation failed: {exc}") from None
     return SparqlResult("SELECT", names, rows)
