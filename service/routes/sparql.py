@@ -20,6 +20,8 @@ Readings chosen (docs/service.md has the user's view):
   parser's line and column (``ontology.errors.SparqlError``), a protocol mistake (no query, two
   queries, an update sent as a query, dataset parameters) is 400 too, a body other than the
   three protocol media types 415, a body over :data:`MAX_BODY` bytes 413;
+* ``SERVICE``, ``FROM``/``FROM NAMED`` and ``LOAD`` are refused with 400: rdflib's evaluator
+  would fetch those IRIs (any URL, or a ``file://`` path on the server) on a client's behalf;
 * ``default-graph-uri``/``named-graph-uri`` (and ``using-...``) are refused with 400: the KB
   is one dataset whose default graph is the union of its ontologies, and answering as if the
   parameter had been applied would be wrong;
@@ -54,7 +56,7 @@ from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.query import Result
 from starlette.concurrency import run_in_threadpool
 
-from kb.sparql import SparqlResult, execute, query_form
+from kb.sparql import SparqlResult, execute, query_form, strip_comments
 from ontology.errors import SparqlError
 from ontology.vocab import PREFIXES
 from service.deps import KB, require_token
@@ -86,6 +88,14 @@ GRAPH_TYPES = [
     ("text/plain", "nt", "application/n-triples"),
     ("application/xml", "xml", "application/rdf+xml"),
 ]
+# strings and IRIs blanked before looking for keywords, so "FROM" in a label is not one
+_STRINGS_AND_IRIS = re.compile(
+    r'"""(?:[^"\\]|\\.|"(?!""))*"""'
+    r"|'''(?:[^'\\]|\\.|'(?!''))*'''"
+    r'|"(?:[^"\\\n]|\\.)*"'
+    r"|'(?:[^'\\\n]|\\.)*'"
+    r'|<[^<>"{}|^`\\\s]*>')
+_REMOTE = re.compile(r"(?<![?$\w:.-])(SERVICE|FROM(\s+NAMED)?|LOAD)\b", re.IGNORECASE)
 _DATASET_PARAMS = ("default-graph-uri", "named-graph-uri", "using-graph-uri",
                    "using-named-graph-uri")
 
@@ -196,6 +206,7 @@ async def _query(request: Request, kb, text: str, timeout: str | None) -> Respon
     if not text.strip():
         raise SparqlError("query: empty; send a SPARQL 1.1 query")
     form = query_form(text)
+    _refuse_remote(text)
     if form == "UPDATE":
         raise SparqlError("query: this is an update; send it with POST as update=... or an "
                           "application/sparql-update body")
@@ -210,11 +221,23 @@ async def _update(request: Request, kb, text: str, timeout: str | None) -> Respo
     if not text.strip():
         raise SparqlError("update: empty; send a SPARQL 1.1 update")
     form = query_form(text)
+    _refuse_remote(text)
     if form != "UPDATE":
         raise SparqlError(f"update: this is a {form} query; send it as query=... or an "
                           "application/sparql-query body")
     await run_in_threadpool(execute, kb, text, _time_limit(request, timeout))
     return Response(status_code=204)
+
+
+def _refuse_remote(text: str) -> None:
+    """400 for SERVICE, FROM [NAMED] and LOAD: rdflib would fetch those IRIs (any URL, a
+    file:// path) from the server, for whoever sent the query."""
+    bare = _STRINGS_AND_IRIS.sub(" ", strip_comments(text))
+    m = _REMOTE.search(bare)
+    if m is not None:
+        word = " ".join(m.group(0).upper().split())
+        raise SparqlError(f"{word}: not supported by this endpoint (it would make the server "
+                          "fetch another resource); the KB answers from its own data only")
 
 
 def _check_params(params) -> None:

@@ -319,6 +319,9 @@ def test_construct_and_describe_formats(client, accept, media, fmt):
 
 
 def test_query_by_form_post_and_direct_post(client):
+    r = client.post("/sparql", data={"query": 'SELECT ?from WHERE { ?from rdfs:label '
+                                              '"FROM the SERVICE, LOAD" }'})
+    assert r.status_code == 200  # keywords inside strings and variable names are no keywords
     r = client.post("/sparql", data={"query": SUBCLASSES})
     assert r.status_code == 200 and len(r.json()["results"]["bindings"]) == 2
     r = client.post("/sparql", content=SUBCLASSES,
@@ -367,6 +370,14 @@ def test_malformed_query_is_400_with_line_and_column(client, send):
     (lambda c: c.get("/sparql", params={"query": "ASK {}", "timeout": "soon"}), "timeout"),
     (lambda c: c.get("/sparql", params={"query": "ASK {}", "timeout": "-1"}), "timeout"),
     (lambda c: c.get("/sparql", params={"query": "HELLO"}), "line 1, column 1"),
+    # the server never fetches another resource for a client
+    (lambda c: c.get("/sparql", params={"query": "SELECT * WHERE { SERVICE "
+                                                  "<http://127.0.0.1:9/sparql> { ?s ?p ?o } }"}),
+     "SERVICE: not supported"),
+    (lambda c: c.get("/sparql", params={"query": "SELECT * FROM <file:///etc/passwd> "
+                                                  "WHERE { ?s ?p ?o }"}), "FROM: not supported"),
+    (lambda c: c.post("/sparql", data={"update": "LOAD <file:///etc/hostname>"},
+                      headers={"Authorization": f"Bearer {TOKEN}"}), "LOAD: not supported"),
     (lambda c: c.post("/sparql", content=b"ASK {\xff}",
                       headers={"Content-Type": "application/sparql-query"}), "UTF-8"),
 ])
