@@ -537,3 +537,37 @@ def test_openapi_errors_have_the_string_detail_shape(client):
                     assert "ErrorDetail" in text or '"detail"' in text, (method, path, code)
     similarity = doc["paths"]["/similarity"]["get"]["responses"]["200"]
     assert "SimilarityOut" in json.dumps(similarity)
+
+
+# ------------------------------------------------------------------ docs/service.md
+def test_docs_curl_examples_work(live):
+    """Every curl line of docs/service.md, run against the real server, succeeds (curl -f)."""
+    import re
+    import shutil
+    import subprocess
+    from pathlib import Path
+    if shutil.which("curl") is None:
+        pytest.skip("curl is not installed")
+    doc = (Path(__file__).parents[2] / "docs" / "service.md").read_text()
+    blocks = re.findall(r"```(\w+)\n(.*?)```", doc, re.DOTALL)
+    commands = [line for lang, body in blocks if lang == "sh" for line in body.splitlines()
+                if line.startswith("curl ")]
+    assert len(commands) >= 7
+    outputs = []
+    for command in commands:
+        r = subprocess.run(["bash", "-c", command.replace("http://127.0.0.1:8000", live.url)],
+                           capture_output=True, text=True, timeout=60,
+                           env={"PATH": "/usr/bin:/bin", "TOKEN": LIVE_TOKEN})
+        assert r.returncode == 0, (command, r.stderr)
+        outputs.append(r.stdout)
+    shown = json.loads(next(body for lang, body in blocks if lang == "json"))
+    got = json.loads(outputs[0])
+
+    def key(b):
+        return b["c"]["value"]
+    assert got["head"] == shown["head"]
+    assert sorted(got["results"]["bindings"], key=key) == \
+        sorted(shown["results"]["bindings"], key=key)
+    assert outputs[1].split() == ["c", str(TK.Sweep), str(TK.Wipe)]
+    assert json.loads(outputs[2]) == {"head": {}, "boolean": True}
+    assert "sd:Service" in outputs[-1]
