@@ -15,7 +15,9 @@ connections (one thread each, raw HTTP/1.1 on a socket so the client costs micro
 the server's milliseconds), after a short warm-up, and reports requests/s (completed / wall
 time) and latency percentiles. Every answer is checked (status 200 and a non-empty body), so a
 fast error does not count as speed. Concurrency 1 gives the latency a lone client sees; the
-higher one gives throughput.
+higher one gives throughput. Last, a runaway SELECT (a cross product of the store) is sent
+while ``/health`` is timed: it must be cut off at the server's limit (503) while the health
+checks keep answering.
 
 Targets (issue 6): ``/similarity`` and ``/repertoire`` >= 1,000 requests/s; a simple SPARQL
 SELECT p50 < 10 ms on a 100k-task KB. The Oxigraph-backend column of the issue waits for the
@@ -50,6 +52,8 @@ for p in (str(ROOT), str(HERE)):
         sys.path.insert(0, p)
 
 TOKEN = "bench-token"
+RUNAWAY_LIMIT = 2.0  # the server's --sparql-timeout in this benchmark
+RUNAWAY = "SELECT (COUNT(*) AS ?n) WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }"
 
 
 # ------------------------------------------------------------------ the KB and the server
@@ -89,7 +93,8 @@ class Server:
         env = {k: v for k, v in os.environ.items() if k != "TASKKB_TOKEN"}
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "service.cli", "serve", "--kb", str(kb_path), "--port",
-             str(self.port), "--token", TOKEN], stdout=self.log, stderr=subprocess.STDOUT,
+             str(self.port), "--token", TOKEN, "--sparql-timeout", str(RUNAWAY_LIMIT)],
+            stdout=self.log, stderr=subprocess.STDOUT,
             env=env, cwd=ROOT)
 
     def wait_ready(self, limit: float = 180) -> None:
@@ -220,6 +225,24 @@ def endpoints(tasks: int) -> dict:
     }
 
 
+def runaway(port: int) -> dict:
+    """A runaway SELECT (a triple cross product of the store) and /health while it runs."""
+    answer: dict = {}
+
+    def send() -> None:
+        conn = Connection(port)
+        t = time.perf_counter()
+        status, body = conn.get("/sparql?query=" + quote(RUNAWAY))
+        answer.update(status=status, took_s=time.perf_counter() - t, detail=body[:120].decode())
+        conn.close()
+
+    thread = threading.Thread(target=send)
+    thread.start()
+    health = load(port, lambda n: "/health", 1_000_000, RUNAWAY_LIMIT * 0.9, 1)
+    thread.join()
+    return {"limit_s": RUNAWAY_LIMIT, **answer, "health_during": health}
+
+
 # ------------------------------------------------------------------ report
 def machine() -> dict:
     try:
@@ -244,6 +267,13 @@ def markdown(res: dict) -> str:
             lines.append(f"| {name} | {r['concurrency']} | {r['requests']:,}{cut} | "
                          f"{r['rps']:,.0f} | {r['p50_ms']:.2f} | {r['p90_ms']:.2f} | "
                          f"{r['p99_ms']:.2f} |")
+    r = res.get("runaway")
+    if r:
+        h = r["health_during"]
+        lines += ["", f"A runaway SELECT (a cross product of the store, limit {r['limit_s']:g} s): "
+                  f"answered {r['status']} after {r['took_s']:.2f} s; meanwhile `GET /health` "
+                  f"answered {h['requests']:,} requests, p50 {h['p50_ms']:.2f} ms, "
+                  f"p99 {h['p99_ms']:.2f} ms, max {h['max_ms']:.1f} ms."]
     return "\n".join(lines)
 
 
@@ -285,11 +315,14 @@ def main(argv=None) -> int:
                     f"p99 {r['p99_ms']:6.2f} ms  ({r['requests']} requests)")
                 runs.append(r)
             results[name] = runs
+        stopped = runaway(server.port)
+        say(f"  runaway SELECT: {stopped['status']} after {stopped['took_s']:.2f} s; /health "
+            f"meanwhile p99 {stopped['health_during']['p99_ms']:.2f} ms")
     finally:
         if server is not None:
             server.stop()
         shutil.rmtree(work, ignore_errors=True)
-    res = {"machine": machine(), "kb": info, "endpoints": results,
+    res = {"machine": machine(), "kb": info, "endpoints": results, "runaway": stopped,
            "settings": {"count": args.count, "seconds": args.seconds, "concurrency": levels}}
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(res, indent=1))
