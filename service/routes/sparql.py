@@ -165,7 +165,7 @@ async def sparql_get(request: Request, kb: KB) -> Response:
                           "application/sparql-update body), not GET")
     queries = params.getlist("query")
     if not queries:
-        return _service_description(request, kb)
+        return await run_in_threadpool(_service_description, request, kb)  # counts triples
     return await _query(request, kb, _one(queries, "query"), params.get("timeout"))
 
 
@@ -205,27 +205,30 @@ async def sparql_post(request: Request, kb: KB) -> Response:
 async def _query(request: Request, kb, text: str, timeout: str | None) -> Response:
     if not text.strip():
         raise SparqlError("query: empty; send a SPARQL 1.1 query")
-    form = query_form(text)
+    form = await run_in_threadpool(query_form, text)  # a malformed one is parsed: off the loop
     _refuse_remote(text)
     if form == "UPDATE":
         raise SparqlError("query: this is an update; send it with POST as update=... or an "
                           "application/sparql-update body")
     offers = GRAPH_TYPES if form in ("CONSTRUCT", "DESCRIBE") else RESULT_TYPES
     fmt, media = negotiate(request.headers.get("accept", ""), offers, form)
-    result = await run_in_threadpool(execute, kb, text, _time_limit(request, timeout))
-    return Response(serialize(result, fmt), media_type=media)
+    limit = _time_limit(request, timeout)
+    # evaluation and serialisation in the thread pool: the event loop keeps serving others
+    body = await run_in_threadpool(lambda: serialize(execute(kb, text, limit), fmt))
+    return Response(body, media_type=media)
 
 
 async def _update(request: Request, kb, text: str, timeout: str | None) -> Response:
     require_token(request)
     if not text.strip():
         raise SparqlError("update: empty; send a SPARQL 1.1 update")
-    form = query_form(text)
+    form = await run_in_threadpool(query_form, text)  # a malformed one is parsed: off the loop
     _refuse_remote(text)
     if form != "UPDATE":
         raise SparqlError(f"update: this is a {form} query; send it as query=... or an "
                           "application/sparql-query body")
-    await run_in_threadpool(execute, kb, text, _time_limit(request, timeout))
+    limit = _time_limit(request, timeout)
+    await run_in_threadpool(execute, kb, text, limit)
     return Response(status_code=204)
 
 
