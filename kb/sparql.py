@@ -391,6 +391,7 @@ class SparqlEngine:
                     except Exception as exc:
                         raise SparqlError(f"SPARQL update failed: {exc}") from None
             self.kb._invalidate()
+            self.kb._pending_labels.append(("reset", "", ""))  # labels may have changed
             self._prepared.clear()
         return None
 

@@ -13,6 +13,7 @@ so a malformed file is reported with its name and line before anything is touche
 
 from __future__ import annotations
 
+import collections
 import functools
 import hashlib
 import io
@@ -121,6 +122,10 @@ class KnowledgeBase:
         self._lock = threading.RLock()
         self._tbox_version = 0
         self._data_version = 0
+        # label changes for the repertoire's incremental index: (version, op, label, kind)
+        self._label_version = 0
+        self._label_log: collections.deque = collections.deque(maxlen=10000)
+        self._pending_labels: list[tuple[str, str, str]] = []
         self._classes: dict[str, ClassInfo] | None = None
         self._class_by_iri: dict[str, ClassInfo] = {}
         self._abox = world.get_ontology(KB_NAMESPACE)
@@ -217,11 +222,16 @@ class KnowledgeBase:
                 yield
             except BaseException:
                 self._world.graph.db.rollback()
+                self._pending_labels.clear()
                 self._invalidate()
                 raise
             else:
                 self._world.graph.commit()
                 self._data_version += 1
+                for op, label, kind in self._pending_labels:
+                    self._label_version += 1
+                    self._label_log.append((self._label_version, op, label, kind))
+                self._pending_labels.clear()
 
     @contextmanager
     def _read(self) -> Iterator[None]:
@@ -237,6 +247,22 @@ class KnowledgeBase:
     def tbox_version(self) -> int:
         """Grows whenever the TBox may have changed (open, import, SPARQL update); caches key on it."""
         return self._tbox_version
+
+    @property
+    def label_version(self) -> int:
+        """Grows whenever an activity label is added or removed (see :meth:`label_changes`)."""
+        return self._label_version
+
+    def label_changes(self, since: int) -> list[tuple[str, str, str]] | None:
+        """``(op, label, kind)`` for every label change after version ``since`` (op ``add`` or
+        ``remove``), or None when they are not all known (too old, or an import or SPARQL
+        update changed the KB wholesale): the caller rebuilds then."""
+        if since == self._label_version:
+            return []
+        entries = [e for e in self._label_log if e[0] > since]
+        if not entries or entries[0][0] != since + 1 or any(e[1] == "reset" for e in entries):
+            return None
+        return [(op, label, kind) for _v, op, label, kind in entries]
 
     @property
     def data_version(self) -> int:
@@ -370,9 +396,19 @@ class KnowledgeBase:
             if existing is not None and existing != structure.kind:
                 raise ConflictError(f"label {structure.label!r} is already used by a stored "
                                     f"{existing}; delete it first or choose another label")
+            if existing is not None:
+                self._pending_labels.append(("remove", self._label_at(root), existing))
             self._delete_subjects(self._structure_subjects(root))
             self._insert(triples)
+            self._pending_labels.append(("add", structure.label, structure.kind))
             return root
+
+    def _label_at(self, root: str) -> str:
+        w = self._world
+        rid, lp = self._abbrev(root, False), self._abbrev(RDFS_LABEL)
+        for o, d in (w._get_data_triples_sp_od(rid, lp) if rid is not None else ()):
+            return str(w._to_python(o, d))
+        return ""
 
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
         """Store a task graph incrementally: rewrite only the named vertices and transition
@@ -444,7 +480,8 @@ class KnowledgeBase:
     def delete(self, label: str, kind: str | None = None) -> None:
         """Remove a stored structure and all its parts (NotFoundError if there is none)."""
         with self._write():
-            root, _ = self._find(label, kind)
+            root, found = self._find(label, kind)
+            self._pending_labels.append(("remove", self._label_at(root), found))
             self._delete_subjects(self._structure_subjects(root))
 
     def structures(self, kind: str | None = None) -> list[ActivityInfo]:
@@ -631,6 +668,7 @@ class KnowledgeBase:
         graph = parse_ontology_file(path)
         with self._write():
             added = import_graph(self, graph, progress)
+            self._pending_labels.append(("reset", "", ""))
             self._invalidate()
             return added
 

@@ -14,13 +14,15 @@ Matching is tolerant of case, articles and small wording differences:
   (0.6) come back best first -- the "did you mean" list.
 
 An inverted index over words and trigrams keeps a lookup sub-millisecond with 100,000 stored
-activities; it is rebuilt only when the KB's data or TBox change.
+activities; it is built once and then follows the KB's label changes entry by entry (a stored
+or deleted activity costs one index update, not a rebuild).
 """
 
 from __future__ import annotations
 
 import difflib
 import re
+import threading
 import weakref
 from collections import Counter, defaultdict
 from dataclasses import dataclass
@@ -60,19 +62,52 @@ class Repertoire:
 
     def __init__(self, entries: list[tuple[str, str]]) -> None:
         self.entries: dict[str, tuple[str, str]] = {}
-        for label, kind in entries:
-            key = normalize(label)
-            if key:
-                # stored activities win over behaviors of the same name (they were taught)
-                if key not in self.entries or self.entries[key][1] == BEHAVIOR:
-                    self.entries[key] = (label, kind)
+        #: every (label, kind) that has a key, so removing one can bring back another
+        self._all: dict[str, list[tuple[str, str]]] = defaultdict(list)
         self._by_word: dict[str, set[str]] = defaultdict(set)
         self._by_gram: dict[str, set[str]] = defaultdict(set)
-        for key in self.entries:
+        for label, kind in entries:
+            self.add(label, kind)
+
+    def _winner(self, key: str) -> tuple[str, str] | None:
+        # stored activities win over behaviors of the same name (they were taught)
+        cands = self._all.get(key) or []
+        taught = [c for c in cands if c[1] != BEHAVIOR]
+        return (taught or cands or [None])[-1]
+
+    def add(self, label: str, kind: str) -> None:
+        """Index one more entry (what a newly stored activity needs)."""
+        key = normalize(label)
+        if not key:
+            return
+        self._all[key].append((label, kind))
+        if key not in self.entries:
             for w in key.split():
                 self._by_word[w].add(key)
             for g in _trigrams(key):
                 self._by_gram[g].add(key)
+        self.entries[key] = self._winner(key)
+
+    def remove(self, label: str, kind: str) -> None:
+        """Forget one entry (a deleted activity)."""
+        key = normalize(label)
+        cands = self._all.get(key)
+        if not cands:
+            return
+        for i in range(len(cands) - 1, -1, -1):
+            if cands[i][1] == kind and normalize(cands[i][0]) == key:
+                del cands[i]
+                break
+        winner = self._winner(key)
+        if winner is not None:
+            self.entries[key] = winner
+            return
+        self.entries.pop(key, None)
+        self._all.pop(key, None)
+        for w in key.split():
+            self._by_word[w].discard(key)
+        for g in _trigrams(key):
+            self._by_gram[g].discard(key)
 
     def __len__(self) -> int:
         return len(self.entries)
@@ -161,19 +196,35 @@ def behavior_entries(kb) -> list[tuple[str, str]]:
     return out
 
 
+_LOCK = threading.Lock()
+
+
 def repertoire(kb) -> Repertoire:
-    """The repertoire of ``kb``, rebuilt only when its data or TBox changed."""
-    version = (kb.data_version, kb.tbox_version)
-    cached = _CACHE.get(kb)
-    if cached is not None and cached[0] == version:
-        return cached[1]
-    entries = behavior_entries(kb)
+    """The repertoire of ``kb``: built once, then kept up to date from the KB's label changes
+    (``kb.label_changes``); rebuilt when the TBox changed or the changes are not all known."""
     from kb.structures import PUBLIC_KIND
-    entries += [(a.label, PUBLIC_KIND.get(a.kind, a.kind)) for a in kb.structures()
-                if a.kind != "graph"]
-    rep = Repertoire(entries)
-    _CACHE[kb] = (version, rep)
-    return rep
+    with _LOCK:
+        version = (kb.label_version, kb.tbox_version)
+        cached = _CACHE.get(kb)
+        if cached is not None and cached[0] == version:
+            return cached[1]
+        if cached is not None and cached[0][1] == kb.tbox_version:
+            changes = kb.label_changes(cached[0][0])
+            if changes is not None:
+                rep = cached[1]
+                for op, label, kind in changes:
+                    if kind == "graph":
+                        continue  # task graphs are not activities
+                    kind = PUBLIC_KIND.get(kind, kind)
+                    (rep.add if op == "add" else rep.remove)(label, kind)
+                _CACHE[kb] = (version, rep)
+                return rep
+        entries = behavior_entries(kb)
+        entries += [(a.label, PUBLIC_KIND.get(a.kind, a.kind)) for a in kb.structures()
+                    if a.kind != "graph"]
+        rep = Repertoire(entries)
+        _CACHE[kb] = (version, rep)
+        return rep
 
 
 def lookup(kb, text: str, limit: int = 5) -> list[Match]:

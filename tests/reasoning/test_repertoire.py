@@ -70,3 +70,29 @@ def test_empty_query_is_a_client_error(kb):
     with pytest.raises(ValidationError, match="q:"):
         lookup(kb, "  the ")
     assert normalize("Go to the Door!") == "go to door"
+
+
+def test_index_follows_changes_without_rebuilding(kb):
+
+    rep = repertoire(kb)
+    kb.save(examples.sound_the_alert())
+    kb.save(examples.talk_about_the_robots())
+    assert repertoire(kb) is rep  # updated in place
+    assert lookup(kb, "sound the alert")[0].kind == "task"
+    renamed = examples.sound_the_alert()
+    renamed.label = "Sound The Alert"
+    kb.save(renamed)  # same key, new spelling
+    assert lookup(kb, "sound the alert")[0].label == "Sound The Alert"
+    kb.delete("sound the alert")
+    assert not lookup(kb, "sound the alert") or lookup(kb, "sound the alert")[0].score < 1
+    # a stored activity named like a behavior shadows it until deleted
+    shadow = examples.sound_the_alert()
+    shadow.label = "say"
+    kb.save(shadow)
+    assert lookup(kb, "say")[0].kind == "task"
+    kb.delete("say")
+    assert lookup(kb, "say")[0].kind == "behavior"
+    kb.sparql('INSERT DATA { kb:x rdfs:label "x" }')  # a wholesale change: rebuilt
+    assert repertoire(kb) is not rep
+    assert lookup(kb, "talk about the robots")[0].kind == "todolist"
+
