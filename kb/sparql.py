@@ -431,6 +431,7 @@ class _Abort(BaseException):
 
 # the tracer stops only frames of the query engines, never an unrelated callback (a weakref
 # finaliser, a logging handler) that happens to run in this thread meanwhile
+_FINALIZERS = ("__del__", "_remove")  # finalisers and weakref callbacks, run by the GC
 _ENGINE_DIRS = tuple(os.path.dirname(os.path.abspath(f)) + os.sep
                      for f in (rdflib.__file__, owlready2.__file__, __file__))
 
@@ -451,7 +452,8 @@ class _Clock:
 
     def trace(self, frame, event, arg):  # sys.settrace, 'call' events only
         if event == "call" and time.monotonic() > self.deadline \
-                and frame.f_code.co_filename.startswith(_ENGINE_DIRS):
+                and frame.f_code.co_filename.startswith(_ENGINE_DIRS) \
+                and frame.f_code.co_name not in _FINALIZERS:
             self.expired = True
             raise _Abort()
         return None
