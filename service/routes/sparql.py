@@ -29,14 +29,14 @@ Readings chosen (docs/service.md has the user's view):
   ``taskkb serve --sparql-timeout``, else ``$TASKKB_SPARQL_TIMEOUT``); a ``timeout`` parameter
   (seconds) may lower it for one request, never raise it. A query past it is stopped from
   inside (``kb.sparql.execute``: SQLite progress handler plus a Python trace hook), an update
-  past it is rolled back, and the answer is 503 with a ``detail`` saying so (as Apache Jena
-  Fuseki answers a cancelled query) -- 503 because the request may well be right and succeed
-  on a less loaded server, 4xx would blame the client;
+  past it is rolled back, and the answer is 503 with a ``detail`` saying so -- 503 because
+  the request may well be right and succeed on a less loaded server, 4xx would blame the
+  client;
 * evaluation runs in the thread pool (``run_in_threadpool``), so the event loop keeps
   answering other requests while a query runs; requests that need the KB wait for its lock,
   at most the time limit;
 * ASK as CSV/TSV (the specs define none) is a one-column table ``_askResult`` with ``true`` or
-  ``false``, as Fuseki writes it.
+  ``false`` (the form Apache Jena writes).
 
 The prefixes ``tk:``, ``kb:``, ``rdf:``, ``rdfs:``, ``owl:``, ``xsd:`` need no declaration.
 """
