@@ -433,6 +433,7 @@ def _service_description(request: Request, kb) -> Response:
     for name in ("SPARQL_Results_JSON", "SPARQL_Results_XML", "SPARQL_Results_CSV",
                  "SPARQL_Results_TSV", "Turtle", "RDF_XML", "N-Triples", "JSON-LD"):
         g.add((endpoint, SD.resultFormat, FORMATS[name]))
+    g.add((endpoint, SD.feature, SD.UnionDefaultGraph))  # the TBox, extensions and ABox
     g.add((endpoint, SD.defaultEntailmentRegime,
            URIRef("http://www.w3.org/ns/entailment/Simple")))
     dataset, default = BNode(), BNode()

@@ -465,6 +465,7 @@ def test_service_description(client, accept, fmt):
     formats = {str(f).rsplit("/", 1)[1] for f in g.objects(endpoint, SD.resultFormat)}
     assert {"SPARQL_Results_JSON", "SPARQL_Results_XML", "SPARQL_Results_CSV",
             "SPARQL_Results_TSV", "Turtle"} <= formats
+    assert (endpoint, SD.feature, SD.UnionDefaultGraph) in g
     dataset = g.value(endpoint, SD.defaultDataset)
     assert isinstance(dataset, BNode) and g.value(dataset, SD.defaultGraph) is not None
 
