@@ -110,6 +110,40 @@ def fields(required: dict, optional: dict | None = None):
     return build()
 
 
+def _paths(value, prefix=()):
+    yield prefix
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from _paths(v, prefix + (i,))
+
+
+def perturbed(valid_bodies):
+    """A valid body with one to three places deep inside replaced by junk or removed: the
+    validators are reached at every depth, not only at the first field."""
+    @st.composite
+    def build(draw):
+        body = json.loads(json.dumps(draw(st.sampled_from(valid_bodies))))
+        for _ in range(draw(st.integers(1, 3))):
+            paths = [p for p in _paths(body) if p]
+            if not paths:
+                break
+            path = draw(st.sampled_from(paths))
+            parent = body
+            for key in path[:-1]:
+                parent = parent[key]
+            if draw(st.booleans()):
+                parent[path[-1]] = draw(JUNK)
+            elif isinstance(parent, dict):
+                del parent[path[-1]]
+            else:
+                parent.pop(path[-1])
+        return body
+    return build()
+
+
 ACTIVITY_CLASSES = ["Reach", "Take", "Release", "PutSomethingSomewhere", "Unwrap", "Wipe",
                     "Sweep", "Clean", "RemoveSomething", "Activity"]
 OBJECT_CLASSES = ["Orange", "Plate", "Cheese", "Wrap", "Trash", "Box", "Food", "PhysicalObject"]
@@ -126,6 +160,7 @@ OBSERVATION = fields(
 DEMONSTRATION = st.one_of(
     fields({"steps": maybe(st.lists(maybe(OBSERVATION), max_size=6))}),
     st.sampled_from([PICK_AND_PLACE, UNWRAP]).map(lambda s: {"steps": s}),
+    perturbed([{"steps": PICK_AND_PLACE}, {"steps": UNWRAP}]),
     JUNK)
 
 BEHAVIOR = st.sampled_from(["Track(green)", "Track(light-green)", "PickUp(box)", "Drop(box)",
@@ -157,6 +192,7 @@ NETWORK = st.one_of(
     fields({"label": maybe(WORD.filter(str.strip)), "trace": TRACE},
            {"epsilon": NUMBER, "min_duration": NUMBER, "max_distance": NUMBER}),
     st.integers(0, 3).map(lambda i: {"label": f"fuzzed {i}", "trace": trace(i)}),
+    perturbed([{"label": "fuzzed", "trace": trace(0)}, {"label": "fuzzed", "trace": trace(1)}]),
     JUNK)
 
 OBJECT = fields({"id": maybe(st.sampled_from(["bowl", "glass", "cup"]), WORD),
@@ -172,6 +208,7 @@ TASKMAP = st.one_of(
     fields({"label": maybe(WORD.filter(str.strip)),
             "snapshots": maybe(st.lists(maybe(ZONES), max_size=4))}),
     st.integers(0, 3).map(lambda i: {"label": f"fuzzed map {i}", "snapshots": snapshots(i)}),
+    perturbed([{"label": "fuzzed map", "snapshots": snapshots(0)}]),
     JUNK)
 
 POINT = st.lists(st.floats(-20, 20, allow_nan=False), min_size=2, max_size=2)
@@ -292,7 +329,7 @@ def test_fuzz_taskmap_snapshots(app_client, body):
 
 @FUZZ
 @given(initial=st.one_of(fields({"initial": maybe(ZONES)}), JUNK, st.integers(0, 2).map(
-    lambda i: {"initial": snapshots(i)[i]})))
+    lambda i: {"initial": snapshots(i)[i]}), perturbed([{"initial": snapshots(0)[0]}])))
 def test_fuzz_execution_map_initial_state(app_client, initial):
     send(app_client, "taskmap plans", "POST", "/taskmaps/set the table/plan", json=initial)
 
