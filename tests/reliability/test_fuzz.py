@@ -388,4 +388,8 @@ def test_fuzz_report(app_client):
         f"{k} {v}/{ACCEPTED.get(k, 0)}" for k, v in sorted(TRIED.items()))
           + f"; {sum(v for k, v in TRIED.items() if '503' not in k)} requests, no 5xx")
     kb = app_client.app.state.kb
-    assert kb.load("sound the alert") == examples.sound_the_alert()
+    stored = kb.structures()
+    for info in stored:  # whatever the accepted requests stored loads back whole
+        structure = kb.load(info.label, kind=info.kind)
+        assert type(structure).from_dict(structure.to_dict()) == structure
+    assert len(stored) >= len(examples.ALL)
