@@ -283,7 +283,9 @@ def learn_demonstrations(kb, name: str, demonstrations: list[Any]) -> TaskGraph:
     version), so a stream of demonstrations never re-reads the graph; the graph returned is the
     learner's own -- read it, do not change it (``TaskGraph.from_dict(g.to_dict())`` copies).
     """
+    from kb.structures import _label  # the shared label rule (letters, <= 200 characters)
     from reasoning.taxonomy import taxonomy
+    name = _label(name, "name")
     if not isinstance(demonstrations, list) or not demonstrations:
         raise ValidationError("demonstrations: expected a non-empty list")
     tax = taxonomy(kb)
