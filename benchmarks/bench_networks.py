@@ -109,6 +109,42 @@ def bench_delivery(rows: list) -> None:
     log(f"delivery {run.status} {run.sim_time:.1f} sim s, {run.wall_time:.2f} s wall")
 
 
+def bench_learning_rate(rows: list, trials: int) -> list[str]:
+    """Section 4.1, learning from humans: repeated demonstrations of the delivery task (the
+    teacher's path jittered by up to 15 cm, the learner's tracker noisy), each learned network
+    inspected (same task?) and run; then one learned network run repeatedly (the base case)."""
+    from sim import teacher as T
+    from sim.worlds import arena
+    noise = (2.0, 0.03)
+    ref = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box").network
+    learned_ok = performed_ok = 0
+    detail = []
+    for seed in range(trials):
+        demo = T.human_teaches(arena.SCENARIO, T.jittered(T.delivery_script(), seed, 0.15),
+                               "deliver the box", seed=seed, noise=noise)
+        same = T.same_task(demo.network, ref)
+        run = T.run_network(demo.network, arena.SCENARIO, seed=seed, noise=noise)
+        learned_ok += same
+        performed_ok += same and run.status == "success"
+        detail.append(f"{'ok' if same else 'wrong'}/{run.status}")
+        log(f"human demonstration {seed + 1}/{trials}: structure {'ok' if same else 'wrong'}, "
+            f"run {run.status}")
+    lo, hi = T.binomial_ci(performed_ok, trials, 0.95)
+    rows.append((f"learning from a human: {trials} demonstrations, structure right and run "
+                 f"right", f"{performed_ok}/{trials}, 95% CI [{lo:.3f}, {hi:.3f}]",
+                 "paper: 9/10, [0.5552, 0.9975]"))
+    base_ok = 0
+    for seed in range(trials):
+        run = T.run_network(ref, arena.SCENARIO, seed=100 + seed, noise=noise)
+        base_ok += run.status == "success"
+        log(f"base case {seed + 1}/{trials}: {run.status}")
+    blo, bhi = T.binomial_ci(base_ok, trials, 0.95)
+    rows.append((f"base case: one learned network run {trials} times", f"{base_ok}/{trials}, "
+                 f"95% CI [{blo:.3f}, {bhi:.3f}]", "paper: 9/10"))
+    return [f"- human demonstrations (structure/run): {', '.join(detail)}; "
+            f"{learned_ok}/{trials} structurally right"]
+
+
 def bench_ttr(rows: list, trials: int, noises: list[tuple[float, float]],
               max_links: int) -> list[str]:
     from sim import teacher as T
@@ -146,6 +182,7 @@ def main() -> None:
     ap.add_argument("--max-links", type=int, default=10)
     ap.add_argument("--quick", action="store_true", help="one noise level for the TTR")
     ap.add_argument("--no-sim", action="store_true", help="only the pure algorithms")
+    ap.add_argument("--no-ttr", action="store_true", help="skip the robot-to-robot chains")
     ap.add_argument("--append", type=Path, help="append the figures to this markdown file")
     args = ap.parse_args()
     rows: list = []
@@ -154,8 +191,10 @@ def main() -> None:
     ttr_lines: list[str] = []
     if not args.no_sim:
         bench_delivery(rows)
+        ttr_lines += bench_learning_rate(rows, args.trials)
         noises = [(2.0, 0.03)] if args.quick else [(0.0, 0.0), (2.0, 0.03), (5.0, 0.08)]
-        ttr_lines = bench_ttr(rows, args.trials, noises, args.max_links)
+        if not args.no_ttr:
+            ttr_lines += bench_ttr(rows, args.trials, noises, args.max_links)
     out = ["| measurement | result | target |", "| --- | --- | --- |"]
     out += [f"| {a} | {b} | {c} |" for a, b, c in rows]
     text = "\n".join(out + ([""] + ttr_lines if ttr_lines else []))

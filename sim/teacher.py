@@ -225,7 +225,7 @@ def delivery_script() -> tuple[tuple[float, float], list[Step]]:
     return (2.85, 1.1), [
         Step("walk", (4.45, 1.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
         # beside the stand, take the box off it and put it between the grippers
-        Step("walk", (3.95, 1.55)), Step("hand"), Step("wait", seconds=1.0),
+        Step("walk", (3.95, 0.62)), Step("hand"), Step("wait", seconds=1.0),
         Step("cue", seconds=1.0),
         # step in front of the robot (hiding the source), then lead on to the gate
         Step("walk", (3.75, 1.12)), Step("wait", seconds=1.5),
@@ -293,17 +293,34 @@ def _picture(world: World, picture, paths: dict) -> None:
         top_view_png(world, picture, list(paths.values()))
 
 
+def jittered(script, seed: int, amount: float):
+    """The same script with every walking goal moved by up to ``amount`` metres (seeded): a
+    person never walks the same path twice."""
+    import random
+    rng = random.Random(seed)
+    start, steps = script
+    out = []
+    for st in steps:
+        if st.action == "walk" and amount > 0:
+            st = Step(st.action, (st.at[0] + rng.uniform(-amount, amount),
+                                  st.at[1] + rng.uniform(-amount, amount)), st.seconds, st.obj)
+        out.append(st)
+    return start, out
+
+
 def human_teaches(scenario_dict: dict, script, label: str, props: bool = True,
                   seed: int = 0, max_time: float = 200.0, picture=None,
-                  progress: Callable[[float], None] | None = None) -> Episode:
-    """A human-led demonstration: the robot follows, watches, and learns a network."""
+                  progress: Callable[[float], None] | None = None,
+                  noise: tuple[float, float] = (0.0, 0.0)) -> Episode:
+    """A human-led demonstration: the robot follows, watches, and learns a network.
+    ``noise`` is the learner's tracker noise (deg, m)."""
     import time as _time
     wall = _time.perf_counter()
     start, steps = script
     with _world(scenario_dict, props, seed) as w:
         scenario = w.scenario
         objects = ("box",) if props else ()
-        learner = Learner(_targets(scenario), objects, seed)
+        learner = Learner(_targets(scenario), objects, seed, noise[0], noise[1])
         teacher = HumanTeacher(w, start, steps)
         posts = [t.at for t in scenario.targets]
         avoid = AvoidObstacles()
@@ -489,6 +506,30 @@ def transfer_chain(reference: BehaviorNetwork, scenario_dict: dict, seed: int,
             return Chain(k, episodes, "learned " + " > ".join(sequence(ep.network)))
         current = ep.network
     return Chain(max_links + 1, episodes, "no failure")
+
+
+def binomial_ci(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Exact (Clopper-Pearson) confidence limits for a success rate. For 9 of 10 at 95% this
+    gives [0.5550, 0.9975]; seed 002's Paulson-Camp-Pratt approximation gave [0.5552, 0.9975]."""
+    a = (1 - confidence) / 2
+
+    def tail_ge(k: int, q: float) -> float:  # P(Bin(n, q) >= k)
+        return sum(math.comb(n, i) * q ** i * (1 - q) ** (n - i) for i in range(k, n + 1))
+
+    def solve(f):
+        lo, hi = 0.0, 1.0
+        for _ in range(100):
+            mid = (lo + hi) / 2
+            if f(mid) > 0:
+                hi = mid
+            else:
+                lo = mid
+        return (lo + hi) / 2
+
+    low = 0.0 if successes == 0 else solve(lambda q: tail_ge(successes, q) - a)
+    # upper limit: P(Bin(n, q) <= successes) = a
+    high = 1.0 if successes == n else solve(lambda q: a - (1 - tail_ge(successes + 1, q)))
+    return low, high
 
 
 def geometric_ci(ttrs: list[int], confidence: float = 0.98) -> tuple[float, float, float]:

@@ -47,8 +47,8 @@ SCENARIO = {
 
 #: bodies the delivery task needs beyond the targets: (name, shape, centre, size, rgba, mass)
 PROPS = [
-    ("stand", "cylinder", (3.72, 1.5, 0.25), (0.06, 0.5), (0.5, 0.5, 0.5, 1), 0.0),
-    ("box", "box", (3.72, 1.5, 0.56), (0.06, 0.06, 0.06), (1.0, 0.5, 0.0, 1), 0.15),
+    ("stand", "cylinder", (3.72, 0.62, 0.25), (0.06, 0.5), (0.5, 0.5, 0.5, 1), 0.0),
+    ("box", "box", (3.72, 0.62, 0.56), (0.06, 0.06, 0.06), (1.0, 0.5, 0.0, 1), 0.15),
 ]
 
 VISITING = {

@@ -82,7 +82,7 @@ def test_world_changes_mid_run_box_knocked_out_and_put_back(delivery):
         import pybullet as p
         if not state["done"] and w.robot.held_name == "box" and w.robot.pose()[1] > 3.6:
             w.robot.release()
-            p.resetBasePositionAndOrientation(w.objects["box"], (3.72, 1.5, 0.56), (0, 0, 0, 1),
+            p.resetBasePositionAndOrientation(w.objects["box"], (3.72, 0.62, 0.56), (0, 0, 0, 1),
                                               physicsClientId=w.client)
             state["done"] = True
 
