@@ -572,3 +572,12 @@ def test_docs_curl_examples_work(live):
     assert outputs[1].split() == ["c", str(TK.Sweep), str(TK.Wipe)]
     assert json.loads(outputs[2]) == {"head": {}, "boolean": True}
     assert "sd:Service" in outputs[-1]
+
+
+def test_openapi_document_is_valid(client):
+    """One coherent document: valid OpenAPI, one operation id per operation."""
+    validator = pytest.importorskip("openapi_spec_validator")
+    doc = client.get("/openapi.json").json()
+    validator.validate(doc)
+    ids = [op["operationId"] for ops in doc["paths"].values() for op in ops.values()]
+    assert len(ids) == len(set(ids))
