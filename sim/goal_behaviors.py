@@ -25,7 +25,7 @@ Readings chosen (``docs/networks.md``):
 * Track's observed effect is "the target is tracked" (camera or laser); the learned
   parameters are the last observed angle and distance (section 3.2). As a goal, Track(angle,
   distance) is met when the tracked target is within ``ANGLE_TOL`` degrees and ``DIST_TOL``
-  metres of them. Its action steers to the point from which the target is seen at that angle
+  metres of them, and stays met within ``KEEP`` times those (hysteresis). Its action steers to the point from which the target is seen at that angle
   and distance, arriving along the direction of travel, so a gate is driven through smoothly.
 * Our robot is a Husky (about 1 m long against the Pioneer's 0.44 m), so the arena's
   distances are larger than fig. 5's 40-50 cm and a target ahead is kept about 1.2 m from

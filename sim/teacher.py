@@ -19,10 +19,14 @@ algorithm (:func:`reasoning.behavior_network.learn_network`).
   runs a network on its own; :func:`transfer_chain` repeats transmissions until one fails
   (the task transfer rate, TTR).
 
-Choices: the learner follows at ``FOLLOW_DISTANCE`` (1.35 m, centre to centre, which keeps our
-1 m-long robot clear of its teacher); the teacher's body hides targets behind it from the
-learner's camera and laser (that is how the destination stops being tracked when the teacher
-steps in to take the box). A robot's signal is seen by its learner in the same tick.
+Choices (``docs/networks.md``): the learner follows at ``FOLLOW_DISTANCE`` (1.35 m, centre to
+centre, which keeps our 1 m-long robot clear of its teacher), straight for its leader unless
+that line passes a post; the teacher's body hides targets behind it from the learner's camera
+and laser (that is how the destination stops being tracked when the teacher steps in to take
+the box). A robot learner retraces its robot teacher's path (:class:`TrailFollower`), treats
+the one-bit signal like a marker held ``SIGNAL_HOLD`` seconds, merges sightings up to
+``ROBOT_EPSILON`` apart, and watches ``AFTER`` seconds more while the finished teacher drives
+on. "The same task" compares the sequencing of behaviors (:func:`steps`).
 """
 
 from __future__ import annotations
