@@ -374,6 +374,53 @@ def test_fuzz_sparql_updates(app_client, update):
          headers={**AUTH, "Content-Type": "application/sparql-update"})
 
 
+INFER = st.one_of(
+    fields({"key": maybe(st.sampled_from(ACTIVITY_CLASSES) | CLASS),
+            "stop": maybe(st.sampled_from(ACTIVITY_CLASSES) | CLASS)},
+           {"start": maybe(st.sampled_from(ACTIVITY_CLASSES) | CLASS),
+            "properties": maybe(st.dictionaries(st.sampled_from(PROPERTIES) | WORD, JUNK,
+                                                max_size=2)),
+            "objects": maybe(st.lists(st.sampled_from(OBJECT_CLASSES) | CLASS, max_size=4))}),
+    perturbed([{"key": "PutSomethingSomewhere", "stop": "Release",
+                "objects": ["Orange", "Box", "Trash"]},
+               {"key": "Wipe", "stop": "Release", "start": "Take"}]),
+    JUNK)
+SAVE = st.one_of(
+    perturbed([{"label": "put the orange into the trash",
+                "activities": ["Reach", "Take", "PutSomethingSomewhere", "Release"],
+                "values": [{"activity": "PutSomethingSomewhere", "property": "HasDestination",
+                            "value": "Trash"}], "object": "Orange"}]),
+    fields({"label": maybe(WORD), "activities": maybe(st.lists(CLASS, max_size=5))},
+           {"values": maybe(st.lists(JUNK, max_size=2)), "learn": maybe(st.booleans()),
+            "object": maybe(CLASS)}),
+    JUNK)
+LABEL = st.sampled_from(["sound the alert", "patrol the lab", "set the table", "cooking",
+                         "nothing stored", "..."]) | WORD
+
+
+@FUZZ
+@given(body=INFER)
+def test_fuzz_task_inference_requests(app_client, body):
+    send(app_client, "graph inference", "POST", "/graphs/sandwich/infer", json=body)
+
+
+@FUZZ
+@given(body=SAVE)
+def test_fuzz_saving_inferred_tasks(app_client, body):
+    send(app_client, "inferred tasks", "POST", "/graphs/sandwich/tasks", json=body,
+         headers=AUTH)
+
+
+@FUZZ
+@given(label=LABEL)
+def test_fuzz_activity_labels(app_client, label):
+    path = f"/activities/{quote(label, safe='')}"
+    send(app_client, "activities", "GET", path)
+    send(app_client, "activities", "GET", path + "/description")
+    if label not in ("sound the alert", "patrol the lab", "set the table"):  # keep the seeds
+        send(app_client, "activities", "DELETE", path, headers=AUTH)
+
+
 @FUZZ
 @given(body=st.binary(max_size=200), path=st.sampled_from([
     "/networks", "/taskmaps", "/run", "/graphs/sandwich/demonstrations", "/dialog"]))
