@@ -80,7 +80,11 @@ def _check_kb_file(path: Path) -> dict[str, str] | None:
     if head != b"SQLite format 3\x00":
         raise KBFileError(f"{path}: not a taskkb knowledge base (not an SQLite file)")
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        # immutable: do not leave -wal/-shm files beside a file we refuse; only when there is
+        # no -wal of a crashed session whose content must be read
+        wal = path.with_name(path.name + "-wal").exists()
+        con = sqlite3.connect(f"file:{path}?mode=ro" + ("" if wal else "&immutable=1"),
+                              uri=True)
         try:
             tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type IN ('table', 'view')")}
             if not _OWLREADY_TABLES <= tables:

@@ -10,13 +10,17 @@ from __future__ import annotations
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-from fastapi import FastAPI
+from fastapi import FastAPI, Request
+from fastapi.responses import JSONResponse
 
 import importlib
 import pkgutil
 
 from kb import KnowledgeBase
 from service import errors, routes
+
+#: the largest request body accepted (bytes); the SPARQL endpoint has its own, smaller limit
+MAX_BODY = 4 * 1024 * 1024
 
 API_DESCRIPTION = """taskkb: teach robots tasks and keep what they learn in one OWL knowledge base.
 
@@ -40,6 +44,17 @@ def create_app(kb_path: str | Path | None = None, token: str | None = None,
     app.state.kb = kb
     app.state.token = token or None
     errors.install(app)
+
+    @app.middleware("http")
+    async def limit_body(request: Request, call_next):
+        # refuse an oversized body before reading it: parsing 40 MB of JSON would hold the
+        # server for seconds (found by the reliability suite)
+        length = request.headers.get("content-length")
+        if length is not None and length.isdigit() and int(length) > MAX_BODY:
+            return JSONResponse({"detail": f"request body of {int(length)} bytes is over the "
+                                           f"limit of {MAX_BODY} bytes"}, status_code=413)
+        return await call_next(request)
+
     for module in route_modules():
         app.include_router(module.router)
     return app

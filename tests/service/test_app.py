@@ -80,3 +80,10 @@ def test_bad_kb_file_fails_at_creation(tmp_path):
     bad.write_text("garbage")
     with pytest.raises(KBFileError, match="kb.sqlite3"):
         create_app(bad)
+
+
+def test_oversized_body_is_413_before_it_is_read(client, auth):
+    r = client.post("/networks", content=b"x" * (5 * 1024 * 1024),
+                    headers={**auth, "Content-Type": "application/json"})
+    assert r.status_code == 413 and "limit" in r.json()["detail"]
+    assert client.get("/health").json() == {"status": "ok"}
