@@ -169,7 +169,9 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
     from sim import worlds
 
     if isinstance(value, str):
-        return scenario_from(worlds.get(value, where), where)
+        scenario = scenario_from(worlds.get(value, where), where)
+        scenario.world = scenario.world or value  # a world given by name keeps its name
+        return scenario
     if not isinstance(value, dict):
         raise ValidationError(f"{where}: expected a built-in world name or a scenario object, "
                               f"got {_kind(value)}")

@@ -99,6 +99,9 @@ class World:
         if scenario.zones:  # zones of interest (seed 001): furniture, objects, zone perception
             from sim.manipulation import furnish
             furnish(self)
+        if scenario.world == "arena":  # the box on its stand (seed 002, fig. 4a)
+            from sim import arena
+            arena.furnish(self)
 
     # ------------------------------------------------------------------ building
     def _wall(self, a, b) -> int:
