@@ -13,11 +13,9 @@ from pathlib import Path
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse
 
-import importlib
-import pkgutil
-
 from kb import KnowledgeBase
 from service import errors, routes
+from service.discovery import modules_with
 
 #: the largest request body accepted (bytes); the SPARQL endpoint has its own, smaller limit
 MAX_BODY = 4 * 1024 * 1024
@@ -61,11 +59,6 @@ def create_app(kb_path: str | Path | None = None, token: str | None = None,
 
 
 def route_modules() -> list:
-    """Every ``service/routes/*.py`` with a ``router``, in name order: a capability adds its
-    endpoints by adding a module there."""
-    out = []
-    for info in sorted(pkgutil.iter_modules(routes.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"{routes.__name__}.{info.name}")
-        if hasattr(module, "router"):
-            out.append(module)
-    return out
+    """Every ``service/routes/*.py`` with a ``router``: a capability adds its endpoints by
+    adding a module there."""
+    return modules_with(routes, "router")

@@ -55,16 +55,9 @@ def _short(v) -> str:
 def scenario_modules() -> list:
     """Every ``service/scenarios/*.py`` (a module with ``TITLE`` and ``run(kb, say, output)``),
     in name order: each capability adds its seed scenario to the demo by adding a module."""
-    import importlib
-    import pkgutil
-
     from service import scenarios
-    out = []
-    for info in sorted(pkgutil.iter_modules(scenarios.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"{scenarios.__name__}.{info.name}")
-        if hasattr(module, "run"):
-            out.append(module)
-    return out
+    from service.discovery import modules_with
+    return modules_with(scenarios, "run")
 
 
 def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
