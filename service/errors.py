@@ -46,5 +46,5 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(Exception)
     async def unexpected(request: Request, exc: Exception) -> JSONResponse:
         log.exception("unexpected error on %s %s", request.method, request.url.path)
-        return JSONResponse({"detail": f"internal error ({type(exc).__name__}); the knowledge "
-                                       "base was not changed"}, status_code=500)
+        return JSONResponse({"detail": f"internal error ({type(exc).__name__}); a write that "
+                                       "was under way was rolled back"}, status_code=500)
