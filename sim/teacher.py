@@ -46,9 +46,7 @@ from sim.goal_behaviors import (ARM_HOME, TEACHER_RADIUS, Drop, GoalBehavior, Pe
                                 PickUp, Track, _wrap)
 from sim.network_executor import NetworkActivity
 from sim.scenario import scenario_from
-from sim.status import Status
 from sim.world import TICK, World
-from sim.worlds import arena
 
 FOLLOW_DISTANCE = 1.35
 WALK = 0.45  # m/s
