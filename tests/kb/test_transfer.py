@@ -4,7 +4,7 @@ import pytest
 
 from kb import KnowledgeBase, examples
 from ontology.errors import OntologyError
-from tests.conftest import FIXTURES, file_digest
+from tests.conftest import FIXTURES
 
 
 @pytest.mark.parametrize("fmt,suffix", [("turtle", ".ttl"), ("xml", ".owl")])
