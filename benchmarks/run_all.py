@@ -1,0 +1,59 @@
+"""Run every benchmark in one go, then draw the charts.
+
+    python benchmarks/run_all.py           # the full runs (the better part of an hour on 2 cores)
+    python benchmarks/run_all.py --quick   # small sizes: a few minutes
+
+Each benchmark runs as its own process (so one cannot distort another's memory figures),
+one after the other (so they do not compete for the CPU); its output goes to the terminal and
+its results to ``benchmarks/results/``. A benchmark that fails is reported and the others
+still run; the exit status is 1 if any failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+#: script -> (arguments of the full run, arguments of the quick run)
+BENCHMARKS = {
+    "bench_store.py": ([], ["--quick"]),
+    "bench_reasoning.py": ([], ["--quick"]),
+    "bench_dialog.py": ([], ["--sizes", "0,1000", "--repeat", "1"]),
+    "bench_execution_map.py": ([], ["--quick"]),
+    "bench_networks.py": ([], ["--quick"]),
+    "bench_sim.py": ([], ["--repeat", "1"]),
+    "bench_http.py": ([], ["--quick"]),
+}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes, a few minutes")
+    ap.add_argument("--only", help="comma-separated script names to run")
+    args = ap.parse_args(argv)
+    only = set(args.only.split(",")) if args.only else None
+    failed, timings = [], []
+    for script, (full, quick) in BENCHMARKS.items():
+        if only and script not in only and script.removesuffix(".py") not in only:
+            continue
+        cmd = [sys.executable, str(HERE / script), *(quick if args.quick else full)]
+        print(f"\n=== {script} {' '.join(cmd[2:])}", flush=True)
+        t = time.perf_counter()
+        code = subprocess.call(cmd)
+        timings.append((script, time.perf_counter() - t, code))
+        if code != 0:
+            failed.append(script)
+    subprocess.call([sys.executable, str(HERE / "plots.py")])
+    print("\n=== summary")
+    for script, seconds, code in timings:
+        print(f"{script:<26} {'ok' if code == 0 else f'FAILED ({code})':<12} {seconds:7.1f} s")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
