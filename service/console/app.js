@@ -269,6 +269,18 @@ function structureGraph(s) {
   return { nodes: [{ id: "x", label: s.label || "?", shape: "box" }], edges: [], legend: "" };
 }
 
+// break a label into at most `most` lines of about `width` characters, at spaces
+function wrap(text, width, most) {
+  const lines = [];
+  let line = "";
+  for (const word of text.split(/\s+/)) {
+    if (line && (line + " " + word).length > width) { lines.push(line); line = word; } else line = line ? line + " " + word : word;
+  }
+  if (line) lines.push(line);
+  if (lines.length > most) { lines.length = most; lines[most - 1] = lines[most - 1].slice(0, width - 1) + "…"; }
+  return lines;
+}
+
 // layered layout: a node's layer is its depth in a BFS from the roots; back edges curve
 function drawGraph(container, g) {
   const layer = {}, order = [];
@@ -286,7 +298,7 @@ function drawGraph(container, g) {
   }
   const layers = [];
   for (const id of order) (layers[layer[id]] = layers[layer[id]] || []).push(id);
-  const W = 190, H = 90, BW = 170, BH = 40;
+  const W = 200, H = 90, BW = 180, BH = 46;
   const pos = {};
   const width = Math.max(1, ...layers.map((l) => l.length)) * W + 40;
   layers.forEach((ids, li) => ids.forEach((id, i) => {
@@ -331,10 +343,10 @@ function drawGraph(container, g) {
   for (const n of g.nodes) {
     const p = pos[n.id]; if (!p) continue;
     const fill = n.shape === "end" ? "#eef1f4" : n.shape === "diamond" ? "#fff4e0" : "#e8f0f8";
-    mk("rect", { x: p[0] - BW / 2, y: p[1] - BH / 2, width: BW, height: BH, rx: n.shape === "end" ? 18 : 4, fill, stroke: "#667", class: "node" });
-    const label = n.label.length > 52 ? n.label.slice(0, 50) + "…" : n.label;
-    const lines = label.length > 26 ? [label.slice(0, 26), label.slice(26)] : [label];
-    lines.forEach((t, i) => mk("text", { x: p[0], y: p[1] + 4 + (i - (lines.length - 1) / 2) * 13, "text-anchor": "middle", "font-size": 11 }, t));
+    mk("rect", { x: p[0] - BW / 2, y: p[1] - BH / 2, width: BW, height: BH, rx: n.shape === "end" ? 18 : 4, fill, stroke: "#667", class: "node", "data-label": n.label });
+    svg.lastChild.append(Object.assign(document.createElementNS(SVGNS, "title"), { textContent: n.label }));
+    const lines = wrap(n.label, 27, 3);
+    lines.forEach((t, i) => mk("text", { x: p[0], y: p[1] + 4 + (i - (lines.length - 1) / 2) * 12, "text-anchor": "middle", "font-size": 11 }, t));
   }
   container.replaceChildren(svg);
 }

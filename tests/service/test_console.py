@@ -1,0 +1,344 @@
+"""The web console (issue 6 part 3): the page and its static files through the real app, and
+the page driven in a real headless Chromium against a real ``taskkb serve``.
+
+The browser test talks to Chromium over its DevTools protocol (a websocket, ``websocket-client``)
+and works the page as a user would: types the token and a query, presses buttons, clicks the
+lab map; then checks what the page shows and what the service stored. It is skipped when
+``/usr/bin/chromium`` is absent (Debian's ``chromium`` package).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+from kb import KnowledgeBase, examples
+from reasoning.task_graph import learn_demonstrations
+from tests.conftest import TOKEN
+from tests.reasoning.test_task_inference import PICK_AND_PLACE, UNWRAP
+
+CHROMIUM = Path("/usr/bin/chromium")
+CONSOLE = Path(__file__).resolve().parents[2] / "service" / "console"
+
+
+# ------------------------------------------------------------------ served files
+
+@pytest.mark.parametrize("path, ctype, marker", [
+    ("/", "text/html", '<script src="/console/app.js">'),
+    ("/console/index.html", "text/html", "<nav id=\"tabs\">"),
+    ("/console/app.js", "text/javascript", "async function api("),
+    ("/console/style.css", "text/css", "section.tab"),
+])
+def test_page_and_static_files_are_served(client, path, ctype, marker):
+    r = client.get(path)
+    assert r.status_code == 200
+    assert r.headers["content-type"].startswith(ctype)
+    assert marker in r.text
+
+
+def test_page_fetches_nothing_from_elsewhere(client):
+    for name in ("index.html", "app.js", "style.css"):
+        text = client.get(f"/console/{name}").text
+        assert "http://" not in text.replace("http://www.w3.org/2000/svg", "").replace(
+            "http://taskkb.org/ontology#", "")
+        assert "https://" not in text and "//cdn" not in text
+
+
+@pytest.mark.parametrize("path", [
+    "/console/../service/app.py", "/console/..%2Fapp.py", "/console/%2e%2e%2fapp.py",
+    "/console/..%2F..%2Fpyproject.toml", "/console/routes/console.py", "/console/nope.js",
+    "/console/%2Fetc%2Fpasswd", "/console/__init__.py", "/console/.", "/console/%2e%2e",
+])
+def test_path_traversal_is_refused(client, path):
+    r = client.get(path)
+    assert r.status_code == 404, (path, r.status_code)
+    assert "root:" not in r.text and "import" not in r.text
+    assert r.json()["detail"]
+
+
+def test_world_endpoint(client):
+    assert set(client.get("/console/api/worlds").json()) >= {"lab", "kitchen", "arena",
+                                                              "sorting"}
+    lab = client.get("/console/api/worlds/lab").json()
+    assert lab["world"] == "lab"
+    assert {"door", "QRIOs", "AIBOs", "lab center"} <= set(lab["locations"])
+    assert all(len(xy) == 2 for xy in lab["locations"].values())
+    assert lab["obstacles"] and {"from", "to"} == set(lab["obstacles"][0])
+    arena = client.get("/console/api/worlds/arena").json()
+    assert arena["targets"] and {"name", "color", "at"} <= set(arena["targets"][0])
+    r = client.get("/console/api/worlds/atlantis")
+    assert r.status_code == 404 and "atlantis" in r.json()["detail"]
+
+
+def test_world_endpoint_needs_no_token_and_changes_nothing(client):
+    before = client.get("/activities").json()
+    assert client.get("/console/api/worlds/kitchen").status_code == 200
+    assert client.get("/activities").json() == before
+
+
+# ------------------------------------------------------------------ the browser
+
+class DevTools:
+    """A minimal Chrome DevTools Protocol client over one page's websocket."""
+
+    def __init__(self, ws_url: str):
+        import websocket
+        self.ws = websocket.create_connection(ws_url, timeout=30, suppress_origin=True)
+        self.next_id = 0
+
+    def call(self, method: str, **params):
+        self.next_id += 1
+        self.ws.send(json.dumps({"id": self.next_id, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv())
+            if msg.get("id") == self.next_id:
+                if "error" in msg:
+                    raise AssertionError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+
+    def js(self, expression: str):
+        r = self.call("Runtime.evaluate", expression=expression, awaitPromise=True,
+                      returnByValue=True)
+        if "exceptionDetails" in r:
+            raise AssertionError(f"JS failed: {expression}: {r['exceptionDetails']}")
+        return r["result"].get("value")
+
+    def wait(self, expression: str, limit: float = 60.0):
+        """Poll ``expression`` until it is truthy (the page answers asynchronously)."""
+        deadline = time.monotonic() + limit
+        while True:
+            value = self.js(expression)
+            if value:
+                return value
+            if time.monotonic() > deadline:
+                shown = self.js("document.getElementById('error').textContent")
+                raise AssertionError(f"timed out waiting for {expression!r}; error box: "
+                                     f"{shown!r}")
+            time.sleep(0.05)
+
+    def type(self, element_id: str, text: str):
+        """Focus a field, clear it and type ``text`` as keyboard input."""
+        self.js(f"(() => {{ const e = document.getElementById({element_id!r}); e.focus(); "
+                f"e.value = ''; }})()")
+        self.call("Input.insertText", text=text)
+
+    def click(self, selector: str):
+        """A real mouse click at the centre of the element."""
+        x, y = self.js(f"(() => {{ const r = document.querySelector({selector!r})"
+                       f".getBoundingClientRect(); return [r.x + r.width / 2, "
+                       f"r.y + r.height / 2]; }})()")
+        self.click_at(x, y)
+
+    def click_at(self, x: float, y: float):
+        for kind in ("mousePressed", "mouseReleased"):
+            self.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left",
+                      clickCount=1)
+
+    def close(self):
+        self.ws.close()
+
+
+@pytest.fixture
+def browser(tmp_path):
+    """A headless Chromium started on a private profile, and a function that opens a URL."""
+    if not CHROMIUM.exists():
+        pytest.skip("the browser test needs Debian's chromium at /usr/bin/chromium "
+                    "(apt-get install chromium)")
+    pytest.importorskip("websocket", reason="the browser test needs websocket-client")
+    profile = tmp_path / "chromium-profile"
+    proc = subprocess.Popen([str(CHROMIUM), "--headless", "--no-sandbox", "--disable-gpu",
+                             "--remote-debugging-port=0", f"--user-data-dir={profile}",
+                             "--no-first-run", "--disable-background-networking",
+                             "--disable-component-update", "--disable-sync",
+                             "--window-size=1280,900", "about:blank"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    tools: list[DevTools] = []
+    try:
+        port_file = profile / "DevToolsActivePort"
+        deadline = time.monotonic() + 60
+        while not (port_file.exists() and port_file.read_text().strip()):
+            if proc.poll() is not None or time.monotonic() > deadline:
+                pytest.fail("chromium did not start its DevTools endpoint")
+            time.sleep(0.05)
+        port = int(port_file.read_text().split()[0])
+
+        def open_page(url: str) -> DevTools:
+            pages = [p for p in httpx.get(f"http://127.0.0.1:{port}/json/list").json()
+                     if p["type"] == "page"]
+            tool = DevTools(pages[0]["webSocketDebuggerUrl"])
+            tools.append(tool)
+            tool.call("Page.enable")
+            tool.call("Runtime.enable")
+            tool.call("Page.navigate", url=url)
+            tool.wait("document.readyState === 'complete' && "
+                      "document.getElementById('teach-world').options.length > 0")
+            return tool
+        yield open_page
+    finally:
+        for t in tools:
+            t.close()
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture
+def served(tmp_path):
+    """A real ``taskkb serve`` over a KB holding the seed cases and a sandwich task graph."""
+    from tests.service.test_serve import serving
+    kb_path = tmp_path / "console.sqlite3"
+    with KnowledgeBase.open(kb_path) as kb:
+        for make in (examples.patrol_the_lab, examples.drive_around_the_lab,
+                     examples.sound_the_alert, examples.deliver_the_box,
+                     examples.talk_about_the_robots, examples.set_the_table):
+            kb.save(make())
+        learn_demonstrations(kb, "sandwich", [PICK_AND_PLACE, UNWRAP, PICK_AND_PLACE])
+    with serving(kb_path, "--token", TOKEN) as server:
+        yield server
+
+
+def test_console_in_headless_chromium(served, browser, tmp_path):
+    page = browser(served.url + "/")
+    auth = {"Authorization": f"Bearer {TOKEN}"}
+
+    # the token, typed once, kept in sessionStorage
+    page.type("token", TOKEN)
+    page.js("document.getElementById('token').blur()")
+    assert page.js("sessionStorage.getItem('taskkb-token')") == TOKEN
+
+    # SPARQL: type a query, press the button, read the table
+    page.click("#tabs button[data-tab=sparql]")
+    page.type("sparql-query", 'SELECT ?label WHERE { ?t a tk:Task ; rdfs:label ?label } '
+                              'ORDER BY ?label')
+    page.click("#sparql-run")
+    page.wait("document.querySelectorAll('#sparql-results tr').length > 1")
+    cells = page.js("[...document.querySelectorAll('#sparql-results td')]"
+                    ".map(td => td.textContent)")
+    assert "patrol the lab" in cells and "drive around the lab" in cells
+    assert page.js("document.querySelector('#sparql-results th').textContent") == "label"
+
+    # a malformed query: the service's detail text shows, nothing else breaks
+    page.type("sparql-query", "SELECT ?x WHERE {")
+    page.click("#sparql-run")
+    error = page.wait("!document.getElementById('error').hidden && "
+                      "document.getElementById('error').textContent")
+    assert error.startswith("400")
+    detail = httpx.get(served.url + "/sparql", params={"query": "SELECT ?x WHERE {"}).json()
+    assert detail["detail"] in error
+
+    # Teach: chat, then click on the map near the QRIOs and say "come here"
+    page.click("#tabs button[data-tab=teach]")
+    page.type("chat-text", "Let me show you what to do when I say errand")
+    page.click("#chat-send")
+    page.wait("document.querySelectorAll('#chat .robot').length >= 1")
+    assert page.js("document.getElementById('chat-training').textContent") == "errand"
+    x, y = page.js("(() => { const c = document.getElementById('map'); "
+                   "const r = c.getBoundingClientRect(); "
+                   "const [px, py] = teach.view.toPx([9.2, 3.4]); "
+                   "return [r.left + px * r.width / c.width, r.top + py * r.height / c.height]; })()")
+    page.click_at(x, y)
+    at = page.js("teach.at")
+    assert abs(at[0] - 9.2) < 0.1 and abs(at[1] - 3.4) < 0.1
+    page.type("chat-text", "Come here")
+    page.click("#chat-send")
+    page.wait("document.querySelectorAll('#chat .robot').length >= 2")
+    replies = page.js("[...document.querySelectorAll('#chat .robot')].map(d => d.textContent)")
+    assert all(r.strip() for r in replies)
+    stored = httpx.get(served.url + "/activities/errand").json()
+    assert [i["params"] for i in stored["items"]] == [{"location": "QRIOs"}]
+    _screenshot(page, tmp_path / "console-teach.png")
+
+    # Browse: every stored activity listed; patrol the lab drawn with its loop and contingency
+    page.click("#tabs button[data-tab=browse]")
+    page.wait("document.querySelectorAll('#activity-list li').length >= 7")
+    listed = page.js("[...document.querySelectorAll('#activity-list li')].map(li => li.dataset.label)")
+    assert {"patrol the lab", "deliver the box", "errand", "sandwich",
+            "talk about the robots", "set the table"} <= set(listed)
+    page.click("#activity-list li[data-label='patrol the lab']")
+    page.wait("document.querySelectorAll('#graph svg rect.node').length > 0")
+    nodes = page.js("[...document.querySelectorAll('#graph svg rect.node')]"
+                    ".map(r => r.dataset.label)")
+    texts = page.js("[...document.querySelectorAll('#graph svg text')].map(t => t.textContent)")
+    assert any(n.startswith("drive around the lab") for n in nodes)
+    assert any(n.startswith("while: Kevin is not here") for n in nodes)
+    assert any(n.startswith("meanwhile if you see someone: sound the alert") for n in nodes)
+    assert "success" in texts and "meanwhile" in texts
+    page.wait("document.getElementById('browse-desc').textContent.length > 0")
+    _screenshot(page, tmp_path / "console-browse.png")
+    # a behavior network: link types by colour
+    page.click("#activity-list li[data-label='deliver the box']")
+    page.wait("document.getElementById('browse-title').textContent.startsWith('deliver the box')")
+    strokes = set(page.js("[...document.querySelectorAll('#graph svg path.edge')]"
+                          ".map(p => p.getAttribute('stroke'))"))
+    links = {lk["type"] for lk in httpx.get(served.url + "/activities/deliver the box")
+             .json()["links"]}
+    assert len(strokes) == len(links)
+    # a task graph: weights on the edges
+    page.click("#activity-list li[data-label='sandwich']")
+    page.wait("document.getElementById('browse-title').textContent.startsWith('sandwich')")
+    texts = page.js("[...document.querySelectorAll('#graph svg text')].map(t => t.textContent)")
+    assert any(t.startswith("3") for t in texts)  # Reach -> Take seen in all 3 demonstrations
+
+    # Infer: key, stop and the scene; a select of candidates; save under a label
+    page.click("#tabs button[data-tab=infer]")
+    page.wait("document.getElementById('infer-graph').options.length > 0")
+    page.type("infer-key", "PutSomethingSomewhere")
+    page.type("infer-stop", "Release")
+    page.type("infer-objects", "Orange, Box, Trash, SqueezeArea, Table")
+    page.click("#infer-go")
+    page.wait("document.querySelector('#infer-vars select')")
+    assert page.js("document.getElementById('infer-activities').textContent") == \
+        "activities: Reach → Take → PutSomethingSomewhere → Release"
+    options = page.js("[...document.querySelectorAll('#infer-vars select option')]"
+                      ".map(o => o.value)")
+    assert options == ["Box", "Trash", "SqueezeArea"]
+    page.js("(() => { const s = document.querySelector('#infer-vars select'); "
+            "s.value = 'Trash'; s.dispatchEvent(new Event('change')); })()")
+    page.type("save-label", "put the orange into the trash")
+    page.click("#save-go")
+    page.wait("document.getElementById('save-status').textContent.startsWith('saved')")
+    saved = httpx.get(served.url + "/activities/put the orange into the trash")
+    assert saved.status_code == 200 and saved.json()["graph"] == "sandwich"
+
+    # Run: a stored activity in a built-in world, the transcript and the path picture
+    page.click("#tabs button[data-tab=run]")
+    page.wait("document.getElementById('run-world').options.length > 0")
+    page.type("run-activity", "drive around the lab")
+    page.js("document.getElementById('run-world').value = 'lab'")
+    page.type("run-max", "120")
+    page.click("#run-go")
+    page.wait("document.getElementById('run-status').textContent.startsWith('status')", 180)
+    events = page.js("[...document.querySelectorAll('#transcript tr')].slice(1)"
+                     ".map(tr => tr.children[1].textContent)")
+    assert "goto" in events
+    assert page.js("document.getElementById('run-picture').src.startsWith('data:image/png')")
+    assert page.js("document.getElementById('run-picture').naturalWidth") > 0
+    _screenshot(page, tmp_path / "console-run.png")
+
+    # an unknown activity: the detail shows, nothing is stored
+    page.type("run-activity", "juggle")
+    page.click("#run-go")
+    error = page.wait("!document.getElementById('error').hidden && "
+                      "document.getElementById('error').textContent")
+    assert error.startswith("404") and "juggle" in error
+    assert httpx.get(served.url + "/activities/juggle").status_code == 404
+    assert httpx.delete(served.url + "/activities/errand", headers=auth).status_code == 204
+
+
+def _screenshot(page: DevTools, path: Path) -> None:
+    shot = page.call("Page.captureScreenshot", format="png")
+    path.write_bytes(base64.b64decode(shot["data"]))
+    keep = Path("/tmp") / path.name  # for a person to look at after a local run
+    shutil.copy(path, keep)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
