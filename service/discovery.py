@@ -1,6 +1,8 @@
 """Finding the modules a capability adds: routers in ``service/routes/``, demo scenarios in
 ``service/scenarios/``. A module counts when it has the named attribute; modules come in name
-order, so a numeric prefix (``10_lab``) orders the demo."""
+order (a numeric prefix such as ``10_lab`` orders the demo), except that a module may set
+``ORDER`` (default 50) to come earlier: a router whose paths are more specific than another's
+catch-all ``{label:path}`` must be matched first."""
 
 from __future__ import annotations
 
@@ -16,4 +18,4 @@ def modules_with(package: ModuleType, attribute: str) -> list[ModuleType]:
         module = importlib.import_module(f"{package.__name__}.{info.name}")
         if hasattr(module, attribute):
             out.append(module)
-    return out
+    return sorted(out, key=lambda m: getattr(m, "ORDER", 50))  # stable: name order within

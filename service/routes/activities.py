@@ -18,14 +18,14 @@ def list_activities(kb: KB) -> list[dict]:
             for a in kb.structures() if a.kind != "graph"]
 
 
-@router.get("/activities/{label}", summary="A stored activity with its structure",
+@router.get("/activities/{label:path}", summary="A stored activity with its structure",
             responses={200: {"model": ActivityOut}, **errors(404, 422)})
 def get_activity(label: str, kb: KB) -> dict:
     structure = kb.load(label)
     return structure.to_dict()
 
 
-@router.delete("/activities/{label}", status_code=204, dependencies=[Writer],
+@router.delete("/activities/{label:path}", status_code=204, dependencies=[Writer],
                summary="Forget a stored activity", responses=errors(401, 404, 422))
 def delete_activity(label: str, kb: KB) -> Response:
     kb.load(label)  # 404 names the label when there is none

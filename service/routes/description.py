@@ -13,6 +13,8 @@ from reasoning.describe import describe_label
 from service.deps import KB
 
 router = APIRouter(tags=["activities"])
+#: before service/routes/activities.py, whose /activities/{label:path} would take this path
+ORDER = 10
 
 
 @router.get("/activities/{label:path}/description", summary="A stored activity in plain words")

@@ -87,3 +87,19 @@ def test_oversized_body_is_413_before_it_is_read(client, auth):
                     headers={**auth, "Content-Type": "application/json"})
     assert r.status_code == 413 and "limit" in r.json()["detail"]
     assert client.get("/health").json() == {"status": "ok"}
+
+
+def test_labels_with_a_slash_are_addressable(kb_path):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    task = examples.sound_the_alert()
+    task.label = "check in/out"
+    with KnowledgeBase.open(kb_path) as kb:
+        kb.save(task)
+    with TestClient(create_app(kb_path, token=TOKEN)) as client:
+        assert client.get("/activities/check in/out").json()["label"] == "check in/out"
+        text = client.get("/activities/check in/out/description").json()["text"]
+        assert "hi Kevin" in text or "Kevin" in text
+        r = client.delete("/activities/check in/out", headers={"Authorization": f"Bearer {TOKEN}"})
+        assert r.status_code == 204
