@@ -99,7 +99,7 @@ async function newDialog() {
   const r = await api("POST", "/dialog", {});
   teach.session = r.session;
   $("chat").replaceChildren();
-  say("robot hint", "(new dialog " + r.session + ")");
+  say("note", "(new dialog " + r.session + ")");
 }
 
 async function sendUtterance() {
@@ -300,9 +300,10 @@ function drawGraph(container, g) {
   for (const id of order) (layers[layer[id]] = layers[layer[id]] || []).push(id);
   const W = 200, H = 90, BW = 180, BH = 46;
   const pos = {};
-  const width = Math.max(1, ...layers.map((l) => l.length)) * W + 40;
+  const M = 70;  // room on the left for loops
+  const width = Math.max(1, ...layers.map((l) => l.length)) * W + M + 20;
   layers.forEach((ids, li) => ids.forEach((id, i) => {
-    pos[id] = [20 + (width - 40 - ids.length * W) / 2 + i * W + W / 2, 30 + li * H + BH / 2];
+    pos[id] = [M + (width - M - 20 - ids.length * W) / 2 + i * W + W / 2, 30 + li * H + BH / 2];
   }));
   const svg = document.createElementNS(SVGNS, "svg");
   svg.setAttribute("width", width); svg.setAttribute("height", layers.length * H + 40);
@@ -332,13 +333,17 @@ function drawGraph(container, g) {
     } else if (layer[e.to] > layer[e.from]) {
       d = `M${a[0]},${a[1] + BH / 2} L${b[0]},${b[1] - BH / 2}`;
       lx = (a[0] + b[0]) / 2 + 4; ly = (a[1] + b[1]) / 2;
-    } else {  // back edge (a loop): curve round the right side
-      const bend = Math.max(a[0], b[0]) + BW / 2 + 40;
-      d = `M${a[0] + BW / 2},${a[1]} C${bend},${a[1]} ${bend},${b[1]} ${b[0] + BW / 2},${b[1]}`;
-      lx = bend - 10; ly = (a[1] + b[1]) / 2;
+    } else if (layer[e.to] === layer[e.from]) {  // within a layer: side to side
+      const dir = b[0] > a[0] ? 1 : -1;
+      d = `M${a[0] + dir * BW / 2},${a[1]} L${b[0] - dir * BW / 2},${b[1]}`;
+      lx = null;  // the gap is too narrow for a label: the colour says the type
+    } else {  // back edge (a loop): curve round the left side, clear of the layer's other nodes
+      const bend = Math.min(a[0], b[0]) - BW / 2 - 50;
+      d = `M${a[0] - BW / 2},${a[1]} C${bend},${a[1]} ${bend},${b[1]} ${b[0] - BW / 2},${b[1]}`;
+      lx = bend + 2; ly = (a[1] + b[1]) / 2;
     }
     mk("path", { d, fill: "none", stroke: c, "stroke-width": 1.6, "stroke-dasharray": e.dash ? "5,3" : "", "marker-end": `url(#${markerId(c)})`, class: "edge" });
-    if (e.label) mk("text", { x: lx, y: ly, "font-size": 11, fill: c }, e.label);
+    if (e.label && lx !== null) mk("text", { x: lx, y: ly, "font-size": 11, fill: c }, e.label);
   }
   for (const n of g.nodes) {
     const p = pos[n.id]; if (!p) continue;
@@ -403,7 +408,8 @@ async function runInfer() {
   const out = $("infer-result");
   out.replaceChildren();
   const km = r.key_match || {}, sm = r.stop_match || {};
-  out.append(el("p", {}, "key ≈ " + (km.activity || "?") + " (" + fmt(km.similarity) + "), stop ≈ " + (sm.activity || "?") + " (" + fmt(sm.similarity) + ")"));
+  const match = (m) => (m.activity || "?") + " (" + fmt(m.similarity) + (m.method ? ", " + m.method : "") + (m.path ? ": " + m.path.join(" → ") : "") + ")";
+  out.append(el("p", { id: "infer-matches" }, "key ≈ " + match(km) + ", stop ≈ " + match(sm)));
   out.append(el("p", { id: "infer-activities" }, "activities: " + r.activities.join(" → ")));
   const table = el("table", { class: "results vars", id: "infer-vars" });
   table.append(el("tr", {}, el("th", {}, "activity"), el("th", {}, "property"), el("th", {}, "value")));

@@ -242,6 +242,7 @@ def test_console_in_headless_chromium(served, browser, tmp_path):
     page.type("chat-text", "Let me show you what to do when I say errand")
     page.click("#chat-send")
     page.wait("document.querySelectorAll('#chat .robot').length >= 1")
+    assert page.js("document.querySelector('#chat .robot').textContent") == "Ok, let's begin."
     assert page.js("document.getElementById('chat-training').textContent") == "errand"
     x, y = page.js("(() => { const c = document.getElementById('map'); "
                    "const r = c.getBoundingClientRect(); "
@@ -254,7 +255,7 @@ def test_console_in_headless_chromium(served, browser, tmp_path):
     page.click("#chat-send")
     page.wait("document.querySelectorAll('#chat .robot').length >= 2")
     replies = page.js("[...document.querySelectorAll('#chat .robot')].map(d => d.textContent)")
-    assert all(r.strip() for r in replies)
+    assert replies == ["Ok, let's begin.", "Ok."]
     stored = httpx.get(served.url + "/activities/errand").json()
     assert [i["params"] for i in stored["items"]] == [{"location": "QRIOs"}]
     _screenshot(page, tmp_path / "console-teach.png")
@@ -284,6 +285,7 @@ def test_console_in_headless_chromium(served, browser, tmp_path):
     links = {lk["type"] for lk in httpx.get(served.url + "/activities/deliver the box")
              .json()["links"]}
     assert len(strokes) == len(links)
+    _screenshot(page, tmp_path / "console-network.png")
     # a task graph: weights on the edges
     page.click("#activity-list li[data-label='sandwich']")
     page.wait("document.getElementById('browse-title').textContent.startsWith('sandwich')")
@@ -305,6 +307,7 @@ def test_console_in_headless_chromium(served, browser, tmp_path):
     assert options == ["Box", "Trash", "SqueezeArea"]
     page.js("(() => { const s = document.querySelector('#infer-vars select'); "
             "s.value = 'Trash'; s.dispatchEvent(new Event('change')); })()")
+    _screenshot(page, tmp_path / "console-infer.png")
     page.type("save-label", "put the orange into the trash")
     page.click("#save-go")
     page.wait("document.getElementById('save-status').textContent.startsWith('saved')")
