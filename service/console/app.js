@@ -96,10 +96,11 @@ function say(cls, text) {
 }
 
 async function newDialog() {
-  const r = await api("POST", "/dialog", {});
+  const world = $("teach-world").value || "lab";
+  const r = await api("POST", "/dialog", { world });
   teach.session = r.session;
   $("chat").replaceChildren();
-  say("note", "(new dialog " + r.session + ")");
+  say("note", "(new dialog " + r.session + " in the " + world + " world)");
 }
 
 async function sendUtterance() {
@@ -500,11 +501,16 @@ function init() {
   for (const b of document.querySelectorAll("#tabs button")) b.addEventListener("click", () => showTab(b.dataset.tab));
   const tok = $("token");
   tok.value = token();
-  tok.addEventListener("change", () => sessionStorage.setItem("taskkb-token", tok.value.trim()));
+  tok.addEventListener("input", () => sessionStorage.setItem("taskkb-token", tok.value.trim()));
   $("chat-form").addEventListener("submit", guarded(sendUtterance));
   $("chat-new").addEventListener("click", guarded(newDialog));
   $("map").addEventListener("click", mapClick);
-  $("teach-world").addEventListener("change", guarded(() => loadWorld($("teach-world").value)));
+  $("teach-world").addEventListener("change", guarded(async () => {
+    // places are the world's: the next utterance opens a dialog in the new world
+    teach.session = null; teach.at = null;
+    $("teacher-at").textContent = "not set";
+    await loadWorld($("teach-world").value);
+  }));
   $("browse-refresh").addEventListener("click", guarded(loadActivities));
   $("infer-form").addEventListener("submit", guarded(runInfer));
   $("save-form").addEventListener("submit", guarded(saveInferred));

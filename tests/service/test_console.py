@@ -124,10 +124,16 @@ class DevTools:
             time.sleep(0.05)
 
     def type(self, element_id: str, text: str):
-        """Focus a field, clear it and type ``text`` as keyboard input."""
+        """Focus a field, select what it holds and type ``text`` over it as keyboard input
+        (an empty ``text`` presses Backspace)."""
         self.js(f"(() => {{ const e = document.getElementById({element_id!r}); e.focus(); "
-                f"e.value = ''; }})()")
-        self.call("Input.insertText", text=text)
+                f"e.select(); }})()")
+        if text:
+            self.call("Input.insertText", text=text)
+        else:
+            for kind in ("keyDown", "keyUp"):
+                self.call("Input.dispatchKeyEvent", type=kind, key="Backspace",
+                          code="Backspace", windowsVirtualKeyCode=8)
 
     def click(self, selector: str):
         """A real mouse click at the centre of the element."""
@@ -336,6 +342,37 @@ def test_console_in_headless_chromium(served, browser, tmp_path):
                       "document.getElementById('error').textContent")
     assert error.startswith("404") and "juggle" in error
     assert httpx.get(served.url + "/activities/juggle").status_code == 404
+
+    # without the token a write is refused and the page says why; nothing is stored
+    page.type("token", "")
+    page.js("document.getElementById('token').blur()")
+    assert page.js("sessionStorage.getItem('taskkb-token')") == ""
+    page.click("#tabs button[data-tab=teach]")
+    page.click("#chat-new")
+    error = page.wait("!document.getElementById('error').hidden && "
+                      "document.getElementById('error').textContent")
+    assert error.startswith("401") and "Authorization: Bearer" in error
+    # a world with other places: the dialog opened there grounds the click to them
+    page.type("token", TOKEN)
+    page.js("document.getElementById('token').blur()")
+    page.js("(() => { const s = document.getElementById('teach-world'); s.value = 'kitchen'; "
+            "s.dispatchEvent(new Event('change')); })()")
+    page.wait("teach.world && teach.world.world === 'kitchen'")
+    kitchen = httpx.get(served.url + "/console/api/worlds/kitchen").json()["locations"]
+    label, xy = sorted(kitchen.items())[0]
+    x, y = page.js("(() => { const c = document.getElementById('map'); "
+                   "const r = c.getBoundingClientRect(); "
+                   f"const [px, py] = teach.view.toPx([{xy[0]}, {xy[1]}]); "
+                   "return [r.left + px * r.width / c.width, r.top + py * r.height / c.height]; })()")
+    page.click_at(x, y)
+    page.type("chat-text", "Let me show you what to do when I say fetch")
+    page.click("#chat-send")
+    page.wait("document.getElementById('chat-training').textContent === 'fetch'")
+    page.type("chat-text", "Come here")
+    page.click("#chat-send")
+    page.wait("document.querySelectorAll('#chat .robot').length >= 2")
+    items = httpx.get(served.url + "/activities/fetch").json()["items"]
+    assert [i["params"] for i in items] == [{"location": label}]
     assert httpx.delete(served.url + "/activities/errand", headers=auth).status_code == 204
 
 
