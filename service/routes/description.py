@@ -10,6 +10,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from reasoning.describe import describe_label
+from service.openapi import errors
 from service.deps import KB
 
 router = APIRouter(tags=["activities"])
@@ -17,6 +18,7 @@ router = APIRouter(tags=["activities"])
 ORDER = 10
 
 
-@router.get("/activities/{label:path}/description", summary="A stored activity in plain words")
+@router.get("/activities/{label:path}/description", summary="A stored activity in plain words",
+            responses=errors(404, 422))
 def describe_activity(label: str, kb: KB) -> dict:
     return {"label": label, "text": describe_label(kb, label)}

@@ -29,6 +29,7 @@ from fastapi import APIRouter, Body, Request, Response
 
 from ontology.errors import NotFoundError, ValidationError
 from reasoning.dialog import MAX_UTTERANCE, Session, Turn
+from service.openapi import errors
 from service.deps import KB, Writer
 
 router = APIRouter(tags=["dialog"])
@@ -107,7 +108,8 @@ def sessions(request: Request) -> SessionStore:
     return store
 
 
-@router.post("/dialog", dependencies=[Writer], summary="Start a teaching dialog")
+@router.post("/dialog", dependencies=[Writer], summary="Start a teaching dialog",
+             responses=errors(401, 422))
 def open_dialog(request: Request, kb: KB, body: Any = Body(default=None,
                                                            examples=[{}, {"world": "lab"}])
                 ) -> dict:
@@ -124,7 +126,7 @@ def open_dialog(request: Request, kb: KB, body: Any = Body(default=None,
     return {"session": sid}
 
 
-@router.post("/dialog/{session_id}", dependencies=[Writer],
+@router.post("/dialog/{session_id}", dependencies=[Writer], responses=errors(401, 404, 422),
              summary="Say one utterance to the robot",
              description="Answers the robot's replies, whether it is training (and what) or "
                          "in execution mode. What is taught is stored as it is taught.")
@@ -171,6 +173,7 @@ def hear(session_id: str, request: Request, kb: KB,
 
 
 @router.delete("/dialog/{session_id}", status_code=204, dependencies=[Writer],
+               responses=errors(401, 404, 422),
                summary="End a teaching dialog")
 def close_dialog(session_id: str, request: Request) -> Response:
     sessions(request).close(session_id)

@@ -16,6 +16,7 @@ from fastapi import APIRouter, Body
 from ontology.errors import ValidationError
 from reasoning.behavior_network import (DEFAULT_EPSILON, DEFAULT_MAX_DISTANCE,
                                         DEFAULT_MIN_DURATION, learn_network)
+from service.openapi import errors
 from service.deps import KB, Writer
 
 router = APIRouter(tags=["networks"])
@@ -31,7 +32,7 @@ _EXAMPLE = {
 }
 
 
-@router.post("/networks", dependencies=[Writer],
+@router.post("/networks", dependencies=[Writer], responses=errors(401, 409, 422),
              summary="Learn a behavior network from one demonstration and store it",
              description=f"Body: `{{\"label\", \"trace\": TRACE, \"epsilon\" (default "
                          f"{DEFAULT_EPSILON:g} s), \"min_duration\" (default "

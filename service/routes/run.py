@@ -17,6 +17,7 @@ from typing import Any
 from fastapi import APIRouter, Body
 
 from ontology.errors import ValidationError
+from service.openapi import errors
 from service.deps import KB
 from sim.picture import path_image, png_bytes
 from sim.runner import DEFAULT_MAX_TIME, MAX_TIME_CAP, run
@@ -31,6 +32,7 @@ FIELDS = ("activity", "world", "max_time", "params", "picture")
 
 
 @router.post("/run", summary="Run an activity in a simulated world, headless",
+             responses=errors(404, 422),
              description=f"`max_time` defaults to {DEFAULT_MAX_TIME:g} and is capped at "
                          f"{MAX_TIME_CAP:g} sim seconds (the answer's `max_time` is the limit "
                          "used); an activity still running then ends with status `timeout`. "

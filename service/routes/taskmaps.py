@@ -11,6 +11,7 @@ from kb.structures import TaskMap, _kind, zones_from_dict
 from ontology.errors import ValidationError
 from reasoning.execution_map import plan
 from reasoning.task_map import learn_from_json
+from service.openapi import errors
 from service.deps import KB, Writer
 
 router = APIRouter(tags=["taskmaps"])
@@ -31,7 +32,7 @@ def _public(tm: TaskMap) -> dict:
             "final": out["final"], "initial": out["initial"]}
 
 
-@router.post("/taskmaps", dependencies=[Writer], summary="Learn and store a task map from one "
+@router.post("/taskmaps", dependencies=[Writer], responses=errors(401, 409, 422), summary="Learn and store a task map from one "
              "demonstration (seed 001 section III)")
 def learn(kb: KB, body: Any = Body(...)) -> dict:
     body = _body(body, "label", "snapshots")
@@ -40,7 +41,7 @@ def learn(kb: KB, body: Any = Body(...)) -> dict:
     return _public(tm)
 
 
-@router.post("/taskmaps/{label}/plan", summary="The execution map from an observed initial "
+@router.post("/taskmaps/{label}/plan", responses=errors(404, 422), summary="The execution map from an observed initial "
              "state (seed 001 section IV); changes nothing")
 def plan_execution(label: str, kb: KB, body: Any = Body(...)) -> dict:
     body = _body(body, "initial")
