@@ -214,7 +214,7 @@ def served(tmp_path):
         yield server
 
 
-def test_console_in_headless_chromium(served, browser, tmp_path):
+def test_console_in_headless_chromium(browser, served, tmp_path):
     page = browser(served.url + "/")
     auth = {"Authorization": f"Bearer {TOKEN}"}
 
