@@ -403,6 +403,7 @@ async function runInfer() {
   const name = $("infer-graph").value;
   if (!name) throw new Error("no task graph stored yet: teach one by demonstrations first");
   const body = { key: $("infer-key").value.trim(), stop: $("infer-stop").value.trim() };
+  if ($("infer-start").value.trim()) body.start = $("infer-start").value.trim();
   const objs = $("infer-objects").value.split(",").map((s) => s.trim()).filter(Boolean);
   if (objs.length) body.objects = objs;
   const r = infer.result = await api("POST", "/graphs/" + encodeURIComponent(name) + "/infer", body);

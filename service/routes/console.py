@@ -6,6 +6,12 @@ nothing fetched from elsewhere); it talks to the same public endpoints as any ot
 Only the files listed in that folder are served: the file name is looked up in a fixed set,
 so no path (``../``, ``%2e%2e``, a subfolder) can reach anything else. Everything here is
 read-only, so nothing needs the token.
+
+The tabs follow the seeds where they have a user interface: Teach is seed 000's dialog with the
+"come here" grounding (section V-A; a map click gives [x, y], grounded by the service to the
+nearest label), Infer is seed 003's request form (fig. 5: key and stop activity, then one
+choice per variable from its candidates). The rest (the drawings, the run view, the SPARQL box)
+the seeds leave open; the readings chosen are in ``docs/service.md``, "Web console".
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from fastapi import APIRouter
 from fastapi.responses import FileResponse
 
 from ontology.errors import NotFoundError
+from service.openapi import errors
 from sim import worlds
 from sim.scenario import scenario_from
 
@@ -41,7 +48,8 @@ def world_names() -> list[str]:
 
 
 @router.get("/console/api/worlds/{name}",
-            summary="A built-in world's map: locations, obstacles, robot, targets, zones")
+            summary="A built-in world's map: locations, obstacles, robot, targets, people",
+            responses=errors(404, e404="no built-in world of that name"))
 def world_map(name: str) -> dict:
     if name not in worlds.names():
         raise NotFoundError(f"name: {name!r} is not a built-in world (built-in: "

@@ -319,6 +319,15 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     page.wait("document.getElementById('save-status').textContent.startsWith('saved')")
     saved = httpx.get(served.url + "/activities/put the orange into the trash")
     assert saved.status_code == 200 and saved.json()["graph"] == "sandwich"
+    # the Wipe request (seed 003, fig. 5b): no Wipe in the graph; backtracking up the
+    # taxonomy finds Unwrap
+    page.type("infer-key", "Wipe")
+    page.type("infer-start", "Take")
+    page.type("infer-objects", "")
+    page.click("#infer-go")
+    page.wait("document.getElementById('infer-matches').textContent.includes('Unwrap')")
+    assert page.js("document.getElementById('infer-matches').textContent").startswith(
+        "key ≈ Unwrap (0.400, backtrack: Wipe → Clean → RemoveSomething)")
 
     # Run: a stored activity in a built-in world, the transcript and the path picture
     page.click("#tabs button[data-tab=run]")
