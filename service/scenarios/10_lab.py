@@ -19,16 +19,7 @@ from sim.worlds import lab
 
 TITLE = "Teaching by dialog and running on the robot: the lab tasks (seed 000)"
 
-PATROL_PEOPLE = [
-    {"name": "Kevin", "at": [8.3, 10.2], "from": 108, "until": 116},
-    {"name": "Paul", "at": [0.8, 6.0], "from": 130, "until": 137},
-    {"name": "Kevin", "at": [10.3, 2.3], "from": 150},
-    {"name": "Manuela", "at": "office", "from": 0},
-]
-TOUR_PEOPLE = [
-    {"name": "Paul", "at": [5.8, 10.3], "from": 0, "until": 90, "talk": 8},
-    {"name": "Kevin", "at": [10.3, 2.3], "from": 50, "talk": 8},
-]
+PATROL_PEOPLE, TOUR_PEOPLE = lab.PATROL_PEOPLE, lab.TOUR_PEOPLE
 
 #: (utterance, where the teacher stands) -- fig. 6, dialog only
 FIG6 = [("When I say sound the alert", None), ("If you see Kevin", None),

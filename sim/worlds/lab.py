@@ -77,3 +77,20 @@ def lab_tasks() -> list:
     return [examples.sound_the_alert(), examples.drive_around_the_lab(),
             examples.patrol_the_lab(), examples.give_the_qrio_tour(), give_the_aibo_tour(),
             examples.talk_about_the_robots(), give_the_lab_tour()]
+
+
+#: Who is where, and when, in the seed's execution runs (fig. 9: Kevin walks in while the robot
+#: drives from the QRIOs to the AIBOs in the second round, Paul while it drives to the door; then
+#: Kevin comes to the QRIOs and stays, which ends the while loop; Manuela sits in the office
+#: behind the partitions all along. Fig. 15: Paul waits at the AIBOs; Kevin reaches the QRIOs
+#: only after the first visit). Shared by the demo and the tests.
+PATROL_PEOPLE = [
+    {"name": "Kevin", "at": [8.3, 10.2], "from": 108, "until": 116},
+    {"name": "Paul", "at": [0.8, 6.0], "from": 130, "until": 137},
+    {"name": "Kevin", "at": [10.3, 2.3], "from": 150},
+    {"name": "Manuela", "at": "office", "from": 0},
+]
+TOUR_PEOPLE = [
+    {"name": "Paul", "at": [5.8, 10.3], "from": 0, "until": 90, "talk": 8},
+    {"name": "Kevin", "at": [10.3, 2.3], "from": 50, "talk": 8},
+]

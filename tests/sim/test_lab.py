@@ -11,22 +11,8 @@ import pytest
 
 from kb import KnowledgeBase
 from sim.runner import run
-from sim.worlds.lab import lab_tasks
+from sim.worlds.lab import PATROL_PEOPLE, TOUR_PEOPLE, lab_tasks
 
-#: fig. 9: Kevin walks in while the robot drives from the QRIOs to the AIBOs (second round),
-#: Paul while it drives to the door; then Kevin comes to the QRIOs and stays ("Kevin is
-#: here" ends the while loop). Manuela sits in the office behind the partitions all along.
-PATROL_PEOPLE = [
-    {"name": "Kevin", "at": [8.3, 10.2], "from": 108, "until": 116},
-    {"name": "Paul", "at": [0.8, 6.0], "from": 130, "until": 137},
-    {"name": "Kevin", "at": [10.3, 2.3], "from": 150},
-    {"name": "Manuela", "at": "office", "from": 0},
-]
-#: fig. 15: Paul waits at the AIBOs; Kevin reaches the QRIOs only after the first visit
-TOUR_PEOPLE = [
-    {"name": "Paul", "at": [5.8, 10.3], "from": 0, "until": 90, "talk": 8},
-    {"name": "Kevin", "at": [10.3, 2.3], "from": 50, "talk": 8},
-]
 #: fig. 9's "Goto" timestamps (s), first two rounds
 PAPER_PATROL = [("door", 0), ("QRIOs", 13), ("AIBOs", 35), ("door", 52), ("QRIOs", 79),
                 ("AIBOs", 103)]
