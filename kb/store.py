@@ -144,10 +144,16 @@ class KnowledgeBase:
              ontology: str | Path | None = None) -> KnowledgeBase:
         """Open (creating if needed) the KB at ``path``; ``None`` gives a private temporary one.
 
+        A ``path`` that is an ``http://`` or ``https://`` URL opens the remote backend instead
+        (:class:`kb.remote.RemoteKnowledgeBase`): the KB kept in a SPARQL 1.1 server.
+
         ``ontology`` is an extra OWL file (RDF/XML or Turtle) that extends the TBox. Raises
         :class:`KBFileError` for a corrupt or foreign KB file and :class:`OntologyError` for a
         malformed or inconsistent OWL file; in both cases nothing on disk is modified.
         """
+        if isinstance(path, str) and path.startswith(("http://", "https://")):
+            from kb.remote import RemoteKnowledgeBase  # the fleet backend (docs/service.md)
+            return RemoteKnowledgeBase.open(path, ontology=ontology)
         tmpdir = None
         if path is None:
             tmpdir = tempfile.mkdtemp(prefix="taskkb-")
@@ -520,7 +526,9 @@ class KnowledgeBase:
                 self._class_by_iri = {c.iri: c for c in self._classes.values()}
             return self._classes
 
-    def _read_classes(self) -> dict[str, ClassInfo]:
+    def _class_table(self) -> dict[str, ClassInfo]:
+        """Every named class by IRI, parents as IRIs (the backend-specific half of
+        :meth:`_read_classes`)."""
         w = self._world
         rdf_type, owl_class = self._abbrev(RDF_TYPE), self._abbrev(OWL_CLASS)
         sub, thing = self._abbrev(RDFS_SUBCLASSOF), self._abbrev(OWL_THING)
@@ -535,6 +543,10 @@ class KnowledgeBase:
             label = next((str(w._to_python(o, d)) for o, d in w._get_data_triples_sp_od(sid, label_p)), "")
             comment = next((str(w._to_python(o, d)) for o, d in w._get_data_triples_sp_od(sid, comment_p)), "")
             by_iri[iri] = ClassInfo(_local_name(iri), iri, parents, label, comment)
+        return by_iri
+
+    def _read_classes(self) -> dict[str, ClassInfo]:
+        by_iri = self._class_table()
         # parents as local names, resolved through the same table
         names: dict[str, ClassInfo] = {}
         order = sorted(by_iri.values(), key=lambda c: (not c.iri.startswith(NAMESPACE), c.iri))
