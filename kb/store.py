@@ -654,6 +654,12 @@ class KnowledgeBase:
         """A SELECT's variable names and rows (what the CLI and the HTTP endpoint print)."""
         return self._sparql.select(query)
 
+    def execute(self, query: str, timeout: float | None = None):
+        """Any SPARQL 1.1 query or update with results as rdflib terms, within ``timeout`` s
+        (what the SPARQL 1.1 Protocol endpoint serves): :func:`kb.sparql.execute`."""
+        from kb.sparql import execute
+        return execute(self, query, timeout)
+
     # ------------------------------------------------------------------ import / export
     def triple_count(self) -> int:
         with self._read():

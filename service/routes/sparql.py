@@ -56,7 +56,7 @@ from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.query import Result
 from starlette.concurrency import run_in_threadpool
 
-from kb.sparql import SparqlResult, execute, query_form, strip_comments
+from kb.sparql import SparqlResult, query_form, strip_comments
 from ontology.errors import SparqlError
 from ontology.vocab import PREFIXES
 from service.deps import KB, require_token
@@ -214,7 +214,7 @@ async def _query(request: Request, kb, text: str, timeout: str | None) -> Respon
     fmt, media = negotiate(request.headers.get("accept", ""), offers, form)
     limit = _time_limit(request, timeout)
     # evaluation and serialisation in the thread pool: the event loop keeps serving others
-    body = await run_in_threadpool(lambda: serialize(execute(kb, text, limit), fmt))
+    body = await run_in_threadpool(lambda: serialize(kb.execute(text, limit), fmt))
     return Response(body, media_type=media)
 
 
