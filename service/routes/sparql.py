@@ -228,7 +228,7 @@ async def _update(request: Request, kb, text: str, timeout: str | None) -> Respo
         raise SparqlError(f"update: this is a {form} query; send it as query=... or an "
                           "application/sparql-query body")
     limit = _time_limit(request, timeout)
-    await run_in_threadpool(execute, kb, text, limit)
+    await run_in_threadpool(kb.execute, text, limit)
     return Response(status_code=204)
 
 
