@@ -61,3 +61,9 @@ class AuthError(TaskKBError):
     """A request that changes the KB came without the right bearer token."""
 
     status_code = 401
+
+
+class BackendUnavailableError(TaskKBError):
+    """The remote SPARQL server holding the KB did not answer; nothing was half-written."""
+
+    status_code = 503
