@@ -57,31 +57,19 @@ def export_graph(kb: KnowledgeBase, fmt: str) -> bytes:
     return out.serialize(format=rdflib_fmt, encoding="utf-8")
 
 
-def import_graph(kb: KnowledgeBase, graph: Graph,
-                 progress: Callable[[int, int], None] | None = None) -> int:
-    world = kb.world
-    abox = kb._subgraph()
-    ab = world._abbreviate
+def import_plan(graph: Graph, defined: Callable[[list[str]], set[str]]
+                ) -> tuple[set[URIRef], list[tuple]]:
+    """What importing ``graph`` does, decided apart from any store: the structure roots it
+    replaces, and the triples it adds (module docstring: the merge rules).
 
-    # 1. structures in the file replace stored ones
+    ``defined(iris)`` answers which of the given non-KB IRIs the KB already has triples for.
+    """
     kind_classes = {URIRef(c) for c in CLASS_KIND}
     roots = {s for s, o in graph.subject_objects(RDF.type)
              if o in kind_classes and isinstance(s, URIRef) and str(s).startswith(KB_NAMESPACE)}
-    for root in roots:
-        kb._delete_subjects(kb._structure_subjects(str(root)))
-
-    # 2. which subjects are new
-    def defined(iri: str) -> bool:
-        sid = ab(iri, False)
-        if sid is None:
-            return False
-        return bool(next(iter(world._get_obj_triples_s_po(sid)), None)
-                    or next(iter(world._get_data_triples_s_pod(sid)), None))
-
-    keep_subject: dict = {}
-    for s in set(graph.subjects()):
-        if isinstance(s, URIRef):
-            keep_subject[s] = str(s).startswith(KB_NAMESPACE) or not defined(str(s))
+    subjects = [s for s in set(graph.subjects()) if isinstance(s, URIRef)]
+    known = defined([str(s) for s in subjects if not str(s).startswith(KB_NAMESPACE)])
+    keep_subject = {s: str(s).startswith(KB_NAMESPACE) or str(s) not in known for s in subjects}
     # blank nodes follow the node that holds them; a free-standing one (and what hangs from it)
     # is kept when it mentions a term that this import adds
     parent: dict = {}
@@ -114,8 +102,29 @@ def import_graph(kb: KnowledgeBase, graph: Graph,
             decided[root] = (mentions_new(root, set()) if isinstance(root, BNode)
                              else keep_subject.get(root, False))
         keep_blank[b] = decided[root]
+    kept = [(s, p, o) for s, p, o in graph
+            if (keep_blank.get(s, False) if isinstance(s, BNode) else keep_subject.get(s, False))]
+    return roots, kept
 
-    # 3. write
+
+def import_graph(kb: KnowledgeBase, graph: Graph,
+                 progress: Callable[[int, int], None] | None = None) -> int:
+    world = kb.world
+    abox = kb._subgraph()
+    ab = world._abbreviate
+
+    def defined(iris: list[str]) -> set[str]:
+        out = set()
+        for iri in iris:
+            sid = ab(iri, False)
+            if sid is not None and (next(iter(world._get_obj_triples_s_po(sid)), None)
+                                    or next(iter(world._get_data_triples_s_pod(sid)), None)):
+                out.add(iri)
+        return out
+
+    roots, kept = import_plan(graph, defined)
+    for root in roots:  # structures in the file replace stored ones
+        kb._delete_subjects(kb._structure_subjects(str(root)))
     blank_ids: dict = {}
 
     def node_id(term) -> int:
@@ -125,20 +134,17 @@ def import_graph(kb: KnowledgeBase, graph: Graph,
             return blank_ids[term]
         return ab(str(term))
 
-    total, added = len(graph), 0
-    for n, (s, p, o) in enumerate(graph):
-        keep = keep_blank.get(s, False) if isinstance(s, BNode) else keep_subject.get(s, False)
-        if keep:
-            sid, pid = node_id(s), ab(str(p))
-            if isinstance(o, Literal):
-                value, datatype = _literal(world, o)
-                abox._add_data_triple_raw_spod(sid, pid, value, datatype)
-            else:
-                abox._add_obj_triple_raw_spo(sid, pid, node_id(o))
-            added += 1
+    total = len(kept)
+    for n, (s, p, o) in enumerate(kept):
+        sid, pid = node_id(s), ab(str(p))
+        if isinstance(o, Literal):
+            value, datatype = _literal(world, o)
+            abox._add_data_triple_raw_spod(sid, pid, value, datatype)
+        else:
+            abox._add_obj_triple_raw_spo(sid, pid, node_id(o))
         if progress is not None and (n % 2000 == 0 or n == total - 1):
             progress(n + 1, total)
-    return added
+    return total
 
 
 def _literal(world: owlready2.World, lit: Literal):
