@@ -25,6 +25,38 @@ def kb(kb_path: Path):
         yield store
 
 
+@pytest.fixture(scope="session")
+def oxigraph_server():
+    """A real Oxigraph server on loopback for the session (tests/oxigraph.py)."""
+    from tests.oxigraph import OxigraphServer
+    with OxigraphServer() as server:
+        yield server
+
+
+@pytest.fixture
+def remote_url(oxigraph_server) -> str:
+    """The URL of an emptied Oxigraph server: ``KnowledgeBase.open(remote_url)``."""
+    oxigraph_server.clear()
+    return oxigraph_server.url
+
+
+@pytest.fixture(params=["embedded", "remote"])
+def location(request, kb_path: Path):
+    """Where a KB lives, once per backend: a file path, or the URL of an emptied SPARQL server.
+    ``KnowledgeBase.open(location)`` opens it; the shared suite (tests/kb/test_backends.py) runs
+    every test on both."""
+    if request.param == "embedded":
+        return kb_path
+    return request.getfixturevalue("remote_url")
+
+
+@pytest.fixture
+def store(location):
+    """An open KB on each backend in turn."""
+    with KnowledgeBase.open(location) as kb:
+        yield kb
+
+
 @pytest.fixture(params=sorted(examples.ALL))
 def seed_case(request):
     """Each named seed structure (kb/examples.py) in turn."""
