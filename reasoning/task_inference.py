@@ -142,7 +142,25 @@ class GraphIndex:
         back: dict[str, str] = {}
         frontier = [source]
         succ = self.succ
+        into = self.into.get(target, ())
         while frontier and target not in dist:
+            # The target's layer is decided by the frontier's edges into the target alone, so
+            # when one exists settle it through its in-edges instead of expanding every edge
+            # of the layer (in a dense learned graph that last layer is nearly all of E).
+            # Same rule as below: heaviest total, then the alphabetically first predecessor.
+            settle = None
+            for t in into:
+                bu = best.get(t.source)
+                if bu is None or dist[t.source] != dist[frontier[0]]:
+                    continue
+                total = bu + t.weight
+                if settle is None or total > settle[0] or \
+                        (total == settle[0] and t.source < settle[1]):
+                    settle = (total, t.source)
+            if settle is not None:
+                dist[target] = dist[settle[1]] + 1
+                back[target] = settle[1]
+                break
             layer: dict[str, tuple[int, str]] = {}
             for u in frontier:
                 bu = best[u]
