@@ -17,14 +17,14 @@ from typing import Optional
 import typer
 
 from ontology.errors import TaskKBError
-from service.settings import default_kb_path, env_ontology, env_token
+from service.settings import env_ontology, env_token, is_url, kb_location, token_file
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="taskkb: teach robots tasks and keep what they learn in one OWL "
                        "knowledge base.")
 
-KbOption = typer.Option(None, "--kb", help="KB file (default: $TASKKB_KB or "
-                                          "~/.local/share/taskkb/kb.sqlite3)")
+KbOption = typer.Option(None, "--kb", help="KB file, or the http(s) URL of a SPARQL 1.1 server "
+                        "holding it (default: $TASKKB_KB or ~/.local/share/taskkb/kb.sqlite3)")
 OntologyOption = typer.Option(None, "--ontology",
                               help="extra OWL file (RDF/XML or Turtle) extending the TBox")
 
@@ -49,14 +49,14 @@ def one_line_errors(fn):
     return wrapper
 
 
-def _kb_path(kb: Optional[Path]) -> Path:
-    path = kb or default_kb_path()
-    if kb is None:
+def _kb_path(kb: Optional[str]) -> Path | str:
+    path = kb_location(kb)
+    if kb is None and not is_url(path):
         path.parent.mkdir(parents=True, exist_ok=True)
     return path
 
 
-def _open(kb: Optional[Path], ontology: Optional[Path] = None):
+def _open(kb: Optional[str], ontology: Optional[Path] = None):
     from kb import KnowledgeBase
     return KnowledgeBase.open(_kb_path(kb), ontology=ontology or env_ontology())
 
@@ -74,7 +74,7 @@ def demo(output: Path = typer.Option(Path("taskkb-report"), "--output", "-o",
 
 @app.command()
 @one_line_errors
-def serve(kb: Optional[Path] = KbOption, host: str = typer.Option("127.0.0.1", "--host"),
+def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "--host"),
           port: int = typer.Option(8000, "--port"),
           token: Optional[str] = typer.Option(None, "--token", help="bearer token for writes "
                                               "(default: $TASKKB_TOKEN, else one generated "
@@ -92,11 +92,11 @@ def serve(kb: Optional[Path] = KbOption, host: str = typer.Option("127.0.0.1", "
     if sparql_timeout is not None and not sparql_timeout > 0:
         _fail(f"--sparql-timeout: {sparql_timeout:g} is not a positive number of seconds")
     path = _kb_path(kb)
-    if not path.parent.is_dir():
+    if not is_url(path) and not path.parent.is_dir():
         _fail(f"--kb: directory {path.parent} does not exist")
     token = token or env_token() or _stored_token(path)
     if not token:  # an emptied token file must not switch the write guard off
-        _fail(f"the token file {path.name}.token beside the KB is empty; delete it to have "
+        _fail(f"the token file {token_file(path)} is empty; delete it to have "
               "a new token generated, or pass --token")
     application = create_app(path, token=token, ontology=ontology or env_ontology())
     if sparql_timeout is not None:
@@ -106,25 +106,26 @@ def serve(kb: Optional[Path] = KbOption, host: str = typer.Option("127.0.0.1", "
     uvicorn.run(application, host=host, port=port, log_level="warning")
 
 
-def _stored_token(kb_path: Path) -> str:
-    """The token kept beside the KB, made (and printed once) the first time."""
-    token_file = kb_path.with_name(kb_path.name + ".token")
-    if token_file.exists():
-        return token_file.read_text().strip()
+def _stored_token(location: Path | str) -> str:
+    """The token kept beside the KB (for a remote KB: in the config folder), made (and printed
+    once) the first time."""
+    token_path = token_file(location)
+    if token_path.exists():
+        return token_path.read_text().strip()
     token = secrets.token_urlsafe(24)
-    fd = os.open(token_file, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    fd = os.open(token_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     with os.fdopen(fd, "w") as fh:
         fh.write(token + "\n")
-    typer.echo(f"generated a write token (stored in {token_file}): {token}", err=True)
+    typer.echo(f"generated a write token (stored in {token_path}): {token}", err=True)
     return token
 
 
 @app.command()
 @one_line_errors
 def sparql(query: str = typer.Argument(..., help="a SPARQL 1.1 query or update"),
-           kb: Optional[Path] = KbOption, ontology: Optional[Path] = OntologyOption,
+           kb: Optional[str] = KbOption, ontology: Optional[Path] = OntologyOption,
            fmt: str = typer.Option("table", "--format", help="table, tsv or json")):
-    """Run one SPARQL query against the embedded KB."""
+    """Run one SPARQL query against the KB (a file, or a SPARQL server with --kb URL)."""
     from kb.sparql import query_form
     if fmt not in ("table", "tsv", "json"):
         _fail(f"--format: {fmt!r} is not one of table, tsv, json")
@@ -169,7 +170,7 @@ def _print_rows(names: list[str], rows: list[list], fmt: str) -> None:
 
 @app.command()
 @one_line_errors
-def teach(kb: Optional[Path] = KbOption,
+def teach(kb: Optional[str] = KbOption,
           execute: bool = typer.Option(True, "--run/--no-run",
                                        help="run an activity you ask for (outside training) "
                                             "on the simulated robot in the lab"),
@@ -244,7 +245,7 @@ def teach(kb: Optional[Path] = KbOption,
 @app.command()
 @one_line_errors
 def demonstrate(label: str = typer.Argument(..., help="the task's label, e.g. 'set the table'"),
-                kb: Optional[Path] = KbOption,
+                kb: Optional[str] = KbOption,
                 input_file: Optional[Path] = typer.Option(None, "--input", "-i",
                                                           help="read from FILE, not stdin")):
     """Teach a pick/place task by one demonstration (seed 001): one line per event.
@@ -290,7 +291,7 @@ def demonstrate(label: str = typer.Argument(..., help="the task's label, e.g. 's
 
 @app.command("export")
 @one_line_errors
-def export_cmd(kb: Optional[Path] = KbOption,
+def export_cmd(kb: Optional[str] = KbOption,
                fmt: str = typer.Option("turtle", "--format", help="turtle or xml"),
                output: Optional[Path] = typer.Option(None, "--output", "-o",
                                                      help="file to write (default: stdout)")):
@@ -311,7 +312,7 @@ def export_cmd(kb: Optional[Path] = KbOption,
 @app.command("import")
 @one_line_errors
 def import_cmd(file: Path = typer.Argument(..., help="a Turtle or RDF/XML file"),
-               kb: Optional[Path] = KbOption):
+               kb: Optional[str] = KbOption):
     """Merge a Turtle or RDF/XML file (e.g. an export) into the KB."""
     from rich.progress import Progress
     with _open(kb) as store:

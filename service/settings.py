@@ -11,11 +11,36 @@ import os
 from pathlib import Path
 
 
-def default_kb_path() -> Path:
-    """Where the CLI keeps its KB unless told otherwise."""
+def is_url(location) -> bool:
+    """Whether a KB location names a SPARQL server (the remote backend) rather than a file."""
+    return isinstance(location, str) and location.startswith(("http://", "https://"))
+
+
+def kb_location(value: str | None) -> Path | str:
+    """A ``--kb`` value (or None) as what ``KnowledgeBase.open`` takes: a URL stays a string."""
+    if value is None:
+        return default_kb_path()
+    return value if is_url(value) else Path(value).expanduser()
+
+
+def token_file(location: Path | str) -> Path:
+    """Where ``taskkb serve`` keeps the generated token: beside a KB file, or for a remote KB
+    (no "beside") in ``$XDG_CONFIG_HOME/taskkb/`` under the server's host and port."""
+    if not is_url(location):
+        return location.with_name(location.name + ".token")
+    from urllib.parse import urlsplit
+    base = Path(os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config") / "taskkb"
+    base.mkdir(parents=True, exist_ok=True)
+    parts = urlsplit(location)
+    name = (parts.netloc + parts.path).strip("/").replace("/", "_").replace(":", "_")
+    return base / f"{name}.token"
+
+
+def default_kb_path() -> Path | str:
+    """Where the CLI keeps its KB unless told otherwise (``$TASKKB_KB`` may be a URL)."""
     env = os.environ.get("TASKKB_KB")
     if env:
-        return Path(env).expanduser()
+        return env if is_url(env) else Path(env).expanduser()
     base = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
     return base / "taskkb" / "kb.sqlite3"
 
