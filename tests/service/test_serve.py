@@ -42,10 +42,12 @@ def free_port() -> int:
 
 
 @contextmanager
-def serving(kb_path: Path, *args: str, env: dict | None = None):
-    """Run ``taskkb serve --kb KB --port FREE ARGS...`` until the block ends."""
+def serving(kb_path: Path | str, *args: str, env: dict | None = None,
+            log_dir: Path | None = None):
+    """Run ``taskkb serve --kb KB --port FREE ARGS...`` until the block ends (``kb_path`` may
+    be a SPARQL server's URL; the log then goes to ``log_dir``)."""
     port = free_port()
-    log = kb_path.with_name(f"serve-{port}.log")
+    log = (log_dir or Path(kb_path).parent) / f"serve-{port}.log"
     environ = {k: v for k, v in os.environ.items() if k != "TASKKB_TOKEN"}
     environ.update(env or {})
     with open(log, "wb") as fh:

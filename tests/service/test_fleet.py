@@ -1,0 +1,84 @@
+"""A fleet on one knowledge base (issue 6 part 4): two ``taskkb serve`` processes, one per robot,
+on one real Oxigraph server, each with its own token.
+
+What one robot learns the other uses at once: a task taught by dialog to robot A runs on robot
+B, and a behavior network robot B learned by watching robot A (seed 002's robot-to-robot
+teaching) is stored where robot A -- and any robot -- runs it.
+"""
+
+from __future__ import annotations
+
+from contextlib import ExitStack
+
+import httpx
+import pytest
+
+from tests.service.test_serve import serving
+
+TOKENS = {"a": "token-robot-a", "b": "token-robot-b"}
+
+
+@pytest.fixture
+def fleet(remote_url, tmp_path):
+    with ExitStack() as stack:
+        robots = {}
+        for name, token in TOKENS.items():
+            server = stack.enter_context(serving(remote_url, "--token", token,
+                                                 log_dir=tmp_path))
+            client = stack.enter_context(httpx.Client(
+                base_url=server.url, timeout=120,
+                headers={"Authorization": f"Bearer {token}"}))
+            robots[name] = client
+        yield robots
+
+
+def test_a_task_taught_to_one_robot_runs_on_the_other(fleet):
+    a, b = fleet["a"], fleet["b"]
+    sid = a.post("/dialog", json={}).json()["session"]
+    for text in ("When I say sound the alert", "If you see Kevin", "say hi Kevin",
+                 "Otherwise", "say intruder alert", "Thank you"):
+        assert a.post(f"/dialog/{sid}", json={"text": text}).status_code == 200
+    # robot B knows it at once: stored, in its repertoire, and it runs there
+    assert b.get("/activities/sound the alert").json()["kind"] == "task"
+    assert b.get("/repertoire", params={"q": "sound the alert"}).json()[0]["label"] == \
+        "sound the alert"
+    r = b.post("/run", json={"activity": "sound the alert", "max_time": 20,
+                             "world": {"world": "lab", "people": [{"name": "Kevin",
+                                                                   "at": "QRIOs"}]}})
+    assert r.status_code == 200, r.text
+    assert r.json()["status"] == "success"
+    assert [e["text"] for e in r.json()["transcript"] if e["event"] == "say"] == ["hi Kevin"]
+    # a token belongs to its own robot's service only
+    r = httpx.delete(str(b.base_url) + "/activities/sound the alert",
+                     headers={"Authorization": f"Bearer {TOKENS['a']}"})
+    assert r.status_code == 401
+    assert a.get("/activities/sound the alert").status_code == 200
+
+
+def test_a_network_one_robot_learned_from_another_lands_for_every_robot(fleet):
+    from reasoning.behavior_network import learn_network
+    from sim import teacher as T
+    from sim.worlds import arena
+    from tests.service.test_networks import visiting_trace
+
+    a, b = fleet["a"], fleet["b"]
+    # robot A learned the visiting task from a human (its trace posted to its own service)
+    r = a.post("/networks", json={"label": "visit the targets", "trace": visiting_trace()})
+    assert r.status_code == 200, r.text
+    known = learn_network(visiting_trace(), "visit the targets").network
+    # robot B follows robot A through the arena and learns the task from it (seed 002, V)
+    episode = T.robot_teaches(known, arena.VISITING, "visit the targets", seed=1)
+    assert episode.status == "success"
+    r = b.post("/networks", json={"label": "visit the targets as taught by robot A",
+                                  "trace": episode.trace, "epsilon": T.ROBOT_EPSILON})
+    assert r.status_code == 200, r.text
+    # every robot has it: robot A runs what robot B learned from it
+    stored = a.get("/activities/visit the targets as taught by robot A").json()
+    assert stored["kind"] == "network"
+    assert [n["behavior"] for n in stored["nodes"]] == [n["behavior"] for n in r.json()["nodes"]]
+    r = a.post("/run", json={"activity": "visit the targets as taught by robot A",
+                             "world": arena.VISITING, "max_time": 120})
+    assert r.status_code == 200, r.text
+    assert r.json()["status"] == "success"
+    signals = [e["node"] for e in r.json()["transcript"] if e["event"] == "signal"]
+    assert set(signals) == {n.id for n in known.nodes if n.id != "Init"}
