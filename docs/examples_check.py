@@ -105,6 +105,8 @@ def seed_structures() -> list:
 
 def open_example_kb(path: Path | None = None, ontology: Path | None = None) -> KnowledgeBase:
     kb = KnowledgeBase.open(path, ontology=ontology)
+    # an earlier version of the todolist, replaced below: the history example has one to show
+    kb.save(Todolist("talk about the robots", [TodoItem("give the QRIO tour")]))
     for s in seed_structures():
         kb.save(s)
         back = kb.load(s.label, s.kind)
@@ -194,10 +196,10 @@ def shape(kb: KnowledgeBase, label: str) -> str:
     """The stored triples of one structure, as Turtle relative to its root IRI."""
     space = "graph" if kb.exists(label, "graph") else "activity"
     root = f"{KB_NAMESPACE}{space}/{slug(label)}"
-    # tk:createdAt is a timestamp, different on every run: left out of the listing
+    # timestamps differ on every run: left out of the listing
     g = kb.sparql(f"""CONSTRUCT {{ ?s ?p ?o }} WHERE {{ ?s ?p ?o .
         FILTER(?s = <{root}> || STRSTARTS(STR(?s), '{root}/'))
-        FILTER(?p != tk:createdAt) }}""")
+        FILTER(?p != tk:createdAt && ?p != prov:generatedAtTime) }}""")
     return turtle(g, base=root + "/")
 
 

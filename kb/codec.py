@@ -18,7 +18,6 @@ import hashlib
 import json
 import re
 from collections import defaultdict
-from datetime import datetime, timezone
 from functools import lru_cache
 from typing import Any, Callable, Iterable
 from urllib.parse import quote
@@ -115,11 +114,22 @@ def encode(structure: Structure, class_iri: Callable[[str], str]) -> tuple[str, 
     ``class_iri`` maps a class name to its IRI (raising ``UnknownTermError``); task graphs need
     it because their vertices, properties and objects are classes of the TBox.
     """
+    from kb import provenance  # late: provenance builds on this module's IRI and Triple
     root = root_iri(structure.kind, structure.label)
     w = _Writer()
     w.node(root, KIND_CLASS[structure.kind])
     w.add(root, RDFS_LABEL, structure.label)
-    w.add(root, TK.createdAt, datetime.now(timezone.utc).replace(microsecond=0, tzinfo=None))
+    when = provenance.now()
+    w.add(root, TK.createdAt, when)
+    # who, when, how and from what (PROV-O), so every backend that stores these triples has it
+    derived, steps = [], None
+    if isinstance(structure, InferredTask) and structure.graph:
+        derived.append(root_iri("graph", structure.graph))
+    elif isinstance(structure, TaskMap):
+        steps = len(structure.steps)
+    elif isinstance(structure, BehaviorNetwork):
+        steps = len(structure.nodes)
+    w.triples.extend(provenance.root_triples(root, structure.kind, when, derived, steps))
     if isinstance(structure, InferredTask):
         w.node(root, TK.Task)
         w.add(root, TK.fromGraph, structure.graph)
@@ -178,7 +188,7 @@ def _encode_task(w: _Writer, root: str, task: Task) -> None:
 
 
 def _encode_graph(w: _Writer, root: str, g: TaskGraph, class_iri: Callable[[str], str]) -> None:
-    graph_root_triples(w, root, g, class_iri)
+    graph_root_triples(w, root, g, class_iri, whole=True)
     for n, name in enumerate(g.vertices):
         graph_vertex_triples(w, root, n, name, class_iri)
     for n, t in enumerate(g.transitions):
@@ -194,11 +204,16 @@ def transition_iri(root: str, n: int) -> str:
 
 
 def graph_root_triples(w: _Writer, root: str, g: TaskGraph,
-                       class_iri: Callable[[str], str]) -> None:
-    """The graph's own scalar triples (demonstration count, P_g); parts link themselves."""
+                       class_iri: Callable[[str], str], whole: bool = False) -> None:
+    """The graph's own scalar triples (demonstration count, P_g) and its demonstration records;
+    parts link themselves. ``whole``: the graph is written whole (every record gets its time
+    and agent); otherwise only the newest demonstration's record does
+    (:func:`kb.provenance.graph_demonstration_triples`)."""
+    from kb import provenance
     w.add(root, TK.demonstrations, g.demonstrations)
     for name in g.properties:
         w.add(root, TK.graphProperty, IRI(class_iri(name)))
+    w.triples.extend(provenance.graph_demonstration_triples(root, g.demonstrations, every=whole))
 
 
 def graph_vertex_triples(w: _Writer, root: str, n: int, name: str,

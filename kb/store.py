@@ -408,6 +408,7 @@ class KnowledgeBase:
                                     f"{existing}; delete it first or choose another label")
             if existing is not None:
                 self._pending_labels.append(("remove", self._label_at(root), existing))
+                self._archive(root, "replaced")  # the old version stays retrievable
             self._delete_subjects(self._structure_subjects(root))
             self._insert(triples)
             self._pending_labels.append(("add", structure.label, structure.kind))
@@ -492,6 +493,7 @@ class KnowledgeBase:
         with self._write():
             root, found = self._find(label, kind)
             self._pending_labels.append(("remove", self._label_at(root), found))
+            self._archive(root, "deleted")  # kept as an earlier version (versions())
             self._delete_subjects(self._structure_subjects(root))
 
     def structures(self, kind: str | None = None) -> list[ActivityInfo]:
@@ -698,6 +700,82 @@ class KnowledgeBase:
     @property
     def world(self) -> owlready2.World:
         return self._world
+
+    # ------------------------------------------------------------------ provenance and history
+    # (kb/provenance.py and kb/history.py hold the triple-level logic every backend shares)
+    def provenance(self, label: str, kind: str | None = None):
+        """Who taught the stored structure ``label``, when, how and from what, as a
+        :class:`kb.provenance.Provenance` (None when it was stored without provenance)."""
+        from kb import provenance
+        with self._read():
+            root, _found = self._find(label, kind)
+            return provenance.read(root, self._triples_of(root))
+
+    def versions(self, label: str, kind: str | None = None) -> list:
+        """Every version of the structure with ``label``, oldest first, as
+        :class:`kb.history.Version`: the archived ones (``reason`` replaced or deleted) and the
+        live one last (``reason`` current). ``kind`` picks the graph label space
+        (``'graph'``) or one kind. NotFoundError when there is neither."""
+        from kb import history, provenance
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = self._root_of_versions(label, kind)
+        with self._read():
+            out = [history.read_version(rec, triples)
+                   for rec, triples in self._archive_records(root)]
+            live_number = history.next_number(v.number for v in out)
+            if kind is not None:
+                out = [v for v in out if v.kind == kind]
+            live = self._kind_at(root)
+            if live is not None and (kind is None or live == kind):
+                prov = provenance.read(root, self._triples_of(root))
+                out.append(history.current_version(live_number, live, prov))
+        if not out:
+            what = "graph" if kind == "graph" else (kind or "activity")
+            raise NotFoundError(f"no stored {what} and no earlier version with label {label!r}")
+        return sorted(out, key=lambda v: v.number)
+
+    def load_version(self, label: str, number: int, kind: str | None = None) -> Structure:
+        """Version ``number`` of the structure with ``label`` (see :meth:`versions`): an
+        archived one rebuilt from its snapshot, or the live one. NotFoundError if none."""
+        from kb import history
+        versions = self.versions(label, kind)
+        match = next((v for v in versions if v.number == number), None)
+        if match is None:
+            raise NotFoundError(f"no version {number} of {label!r}; versions are "
+                                f"{', '.join(str(v.number) for v in versions)}")
+        if match.iri is None:
+            return self.load(label, kind)
+        with self._read():
+            triples = dict(self._archive_records(self._root_of_versions(label, kind)))
+        root, snap = history.structure_triples(triples[match.iri])
+        return decode(root, snap, self.class_name)
+
+    @staticmethod
+    def _root_of_versions(label: str, kind: str | None) -> str:
+        return root_iri(kind or "task", label)
+
+    def _archive_records(self, root: str) -> list[tuple[str, list[Triple]]]:
+        """Each archive record of ``root`` with its own triples. Through :meth:`sparql`, so a
+        backend that answers SPARQL inherits it."""
+        rows = self.sparql("SELECT ?rec ?p ?o WHERE { ?rec tk:versionOf <%s> . ?rec ?p ?o }"
+                           % root)
+        out: dict[str, list[Triple]] = {}
+        for rec, p, o in rows:
+            out.setdefault(str(rec), []).append((str(rec), str(p), o))
+        return sorted(out.items())
+
+    def _archive(self, root: str, reason: str) -> None:
+        """Store the structure now at ``root`` as its next archived version (inside a write)."""
+        from kb import history
+        from ontology.vocab import TK
+        old = self._triples_of(root)
+        if not old:
+            return
+        numbers = [int(o) for _rec, triples in self._archive_records(root)
+                   for _s, p, o in triples if p == TK.versionNumber]
+        _rec, triples = history.archive_triples(root, old, history.next_number(numbers), reason)
+        self._insert(triples)
 
 
 def _is_structure_part(iri: str) -> bool:

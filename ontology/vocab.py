@@ -28,6 +28,7 @@ CLASSES: tuple[str, ...] = (
     "WhileItem", "ExitItem", "FailItem", "Condition", "Contingency", "TodoItem", "TaskGraph",
     "GraphVertex", "Transition", "TransitionProperty", "NetworkNode", "NetworkLink",
     "PermanentLink", "EnablingLink", "OrderingLink", "TaskMapStep", "ZoneState", "ObjectPlacement",
+    "DemonstrationRecord", "ArchivedVersion",
 )
 
 OBJECT_PROPERTIES: tuple[str, ...] = (
@@ -35,6 +36,7 @@ OBJECT_PROPERTIES: tuple[str, ...] = (
     "permanentPrecondition", "checks", "hasContingency", "event", "hasTodoItem", "hasVertex",
     "hasTransition", "fromVertex", "toVertex", "hasTransitionProperty", "hasNode", "hasLink",
     "linkFrom", "linkTo", "hasStep", "hasInitialState", "hasFinalState", "hasPlacement",
+    "versionOf",
 )
 
 DATA_PROPERTIES: tuple[str, ...] = (
@@ -42,6 +44,7 @@ DATA_PROPERTIES: tuple[str, ...] = (
     "position", "maxNumTries", "weight", "fromValue", "toValue", "isVariable", "demonstrations",
     "behaviorType", "target", "intervalStart", "intervalEnd", "salient", "primitive", "objectId",
     "objectType", "zone", "x", "y", "z", "yaw", "hasPose", "fromGraph", "createdAt",
+    "learnedBy", "stepCount", "versionNumber", "archiveReason", "snapshot",
 )
 
 ANNOTATION_PROPERTIES: tuple[str, ...] = (
@@ -90,4 +93,6 @@ PREFIXES: dict[str, str] = {
     "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
     "owl": "http://www.w3.org/2002/07/owl#",
     "xsd": "http://www.w3.org/2001/XMLSchema#",
+    # W3C PROV-O: who taught a stored structure, when, and from what (kb/provenance.py)
+    "prov": "http://www.w3.org/ns/prov#",
 }

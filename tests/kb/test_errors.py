@@ -101,8 +101,14 @@ def test_delete_removes_every_part(kb):
     baseline = kb.triple_count()
     kb.save(examples.set_the_table())
     kb.delete("set the table")
-    assert kb.triple_count() == baseline
     assert not kb.exists("set the table")
+    root = "http://taskkb.org/kb/activity/set-the-table"
+    assert kb.sparql(f"SELECT ?s WHERE {{ ?s ?p ?o FILTER(?s = <{root}> || "
+                     f"STRSTARTS(STR(?s), '{root}/')) }}") == []
+    # what stays is the archived version (one subject, kb/history.py) and the agent
+    (n_archive,) = kb.sparql("SELECT (COUNT(*) AS ?n) WHERE { ?v tk:versionOf ?r ; ?p ?o }")[0]
+    (n_agent,) = kb.sparql("SELECT (COUNT(*) AS ?n) WHERE { ?a a prov:Agent ; ?p ?o }")[0]
+    assert kb.triple_count() == baseline + n_archive + n_agent
 
 
 @pytest.mark.parametrize("cls,body,where", [
