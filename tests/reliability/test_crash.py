@@ -8,7 +8,8 @@ there and equal to what the server answered; every acknowledged delete must stay
 graph's Reach -> Take weight must be at least the acknowledged demonstrations and at most the
 ones sent (a write cut off in flight may or may not have committed: both are correct). This is
 done for several kill/restart cycles on one KB, and at the end the file opens cleanly in
-process (no KBFileError) and holds the same.
+process (no KBFileError) and holds the same. It runs on both backends: the embedded file, and
+the remote KB in a real Oxigraph server (the service killed, the server holding the KB).
 """
 
 from __future__ import annotations
@@ -131,11 +132,12 @@ def _check_over_http(url: str, ledger: Ledger) -> None:
             (ledger.demos_acked, weight, ledger.demos_sent)
 
 
-def test_kill_9_in_a_burst_of_writes_loses_no_acknowledged_write(tmp_path):
-    kb_path = tmp_path / "kb.sqlite3"
+def test_kill_9_in_a_burst_of_writes_loses_no_acknowledged_write(tmp_path, location):
+    """On each backend: the KB file, or a real Oxigraph server the killed service wrote to."""
+    kb_path = location
     ledger = Ledger()
     for cycle in range(CYCLES):
-        with serving(kb_path, "--token", TOKEN) as server:
+        with serving(kb_path, "--token", TOKEN, log_dir=tmp_path) as server:
             _check_over_http(server.url, ledger)  # what the previous kill left
             ledger.acked_in_cycle = 0
             ledger.enough.clear()
@@ -153,7 +155,7 @@ def test_kill_9_in_a_burst_of_writes_loses_no_acknowledged_write(tmp_path):
                 assert not t.is_alive()
             assert server.proc.returncode == -signal.SIGKILL
             assert not ledger.errors, ledger.errors
-    with serving(kb_path, "--token", TOKEN) as server:
+    with serving(kb_path, "--token", TOKEN, log_dir=tmp_path) as server:
         _check_over_http(server.url, ledger)
     with KnowledgeBase.open(kb_path) as kb:  # opens cleanly, in process too
         for label, sent in ledger.maps.items():
@@ -161,7 +163,7 @@ def test_kill_9_in_a_burst_of_writes_loses_no_acknowledged_write(tmp_path):
                 assert kb.load(label).to_dict()["steps"] == sent["steps"]
         assert ledger.demos_acked <= reach_take_weight(kb.load(GRAPH, kind="graph").to_dict())
     acked = len(ledger.maps) + len(ledger.networks) + len(ledger.deleted) + ledger.demos_acked
-    print(f"\nreliability/crash: {CYCLES} kill -9 cycles, {acked} acknowledged writes "
+    print(f"\nreliability/crash ({type(kb).__name__}): {CYCLES} kill -9 cycles, {acked} acknowledged writes "
           f"({ledger.demos_acked} demonstrations, {len(ledger.maps)} task maps, "
           f"{len(ledger.networks)} networks, {len(ledger.deleted)} deletes), writes in flight "
           f"at each kill: {ledger.in_flight_at_kill}, none lost")
