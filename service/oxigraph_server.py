@@ -34,8 +34,9 @@ class OxigraphServer:
     """``with OxigraphServer() as server: KnowledgeBase.open(server.url)``."""
 
     def __init__(self, location: Path | None = None, port: int | None = None,
-                 timeout_s: float = 20) -> None:
+                 timeout_s: float = 20, union_default_graph: bool = True) -> None:
         self.location, self.port, self.timeout_s = location, port or free_port(), timeout_s
+        self.union_default_graph = union_default_graph
         self.url = f"http://127.0.0.1:{self.port}"
         self.proc: subprocess.Popen | None = None
 
@@ -43,8 +44,10 @@ class OxigraphServer:
         binary = oxigraph_binary()
         if binary is None:
             raise RuntimeError("the oxigraph server is not installed (pip install oxigraph)")
-        cmd = [binary, "serve", "--bind", f"127.0.0.1:{self.port}", "--union-default-graph",
+        cmd = [binary, "serve", "--bind", f"127.0.0.1:{self.port}",
                "--timeout-s", str(self.timeout_s)]
+        if self.union_default_graph:
+            cmd.append("--union-default-graph")
         if self.location is not None:
             cmd += ["--location", str(self.location)]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)

@@ -176,3 +176,29 @@ def test_unknown_class_in_a_graph_writes_nothing(store):
     with pytest.raises(UnknownTermError, match="Levitate"):
         store.save(bad)
     assert not store.exists("bad", kind="graph")
+
+
+# ---------------------------------------------------------------- the remote backend only
+def test_a_failed_update_request_changes_nothing(remote_url):
+    """The server applies one request whole or not at all: what every write relies on."""
+    with KnowledgeBase.open(remote_url) as kb:
+        with pytest.raises(SparqlError, match="refused the update"):
+            kb.sparql("INSERT DATA { kb:orange8 a tk:Orange } ; "
+                      "LOAD <http://127.0.0.1:1/nothing-here> INTO GRAPH <urn:x>")
+        assert kb.sparql("ASK { kb:orange8 a tk:Orange }") is False
+
+
+def test_a_server_without_the_union_default_graph_is_refused():
+    from ontology.errors import KBFileError
+    from tests.oxigraph import OxigraphServer
+    with OxigraphServer(union_default_graph=False) as server:
+        with pytest.raises(KBFileError, match="--union-default-graph"):
+            KnowledgeBase.open(server.url)
+
+
+def test_an_unreachable_server_is_a_clear_error():
+    from ontology.errors import BackendUnavailableError
+    from tests.oxigraph import free_port
+    url = f"http://127.0.0.1:{free_port()}"
+    with pytest.raises(BackendUnavailableError, match=f"SPARQL server at {url} is not answering"):
+        KnowledgeBase.open(url)
