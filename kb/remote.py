@@ -208,8 +208,10 @@ class RemoteKnowledgeBase(KnowledgeBase):
             r = self._request("POST", self._query_url, timeout,
                               data={"query": query}, headers={"Accept": accept})
         except httpx.TimeoutException:
-            raise SparqlTimeout(f"the SPARQL server at {self.url} did not answer within "
-                                f"{timeout or self._timeout:g} s; nothing was changed") from None
+            raise SparqlTimeout(f"the query ran longer than the time limit of "
+                                f"{timeout or self._timeout:g} s (the SPARQL server at "
+                                f"{self.url} did not answer in time); nothing was changed "
+                                "(narrow it, e.g. with LIMIT or more bound terms)") from None
         if r.status_code != 200:
             self._server_error(query, r, update=False)
         return r
@@ -233,9 +235,10 @@ class RemoteKnowledgeBase(KnowledgeBase):
             r = self._request("POST", self._update_url, timeout, content=update.encode(),
                               headers={"Content-Type": "application/sparql-update"})
         except httpx.TimeoutException:
-            raise SparqlTimeout(f"the SPARQL server at {self.url} did not answer the update "
-                                f"within {timeout or self._timeout:g} s; it applies an update "
-                                "whole or not at all, look before retrying") from None
+            raise SparqlTimeout(f"the update ran longer than the time limit of "
+                                f"{timeout or self._timeout:g} s (the SPARQL server at "
+                                f"{self.url} did not answer in time); the server applies an "
+                                "update whole or not at all: look before retrying") from None
         if r.status_code not in (200, 204):
             self._server_error(update, r, update=True)
 
