@@ -9,12 +9,13 @@ from __future__ import annotations
 
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Mapping
 
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse
 
 from kb import KnowledgeBase
-from service import errors, routes
+from service import errors, identity, routes
 from service.discovery import modules_with
 
 #: the largest request body accepted (bytes); the SPARQL endpoint has its own, smaller limit
@@ -27,9 +28,14 @@ has a token. Errors answer `{"detail": "..."}` with a 4xx status that names what
 """
 
 
-def create_app(kb_path: str | Path | None = None, token: str | None = None,
+def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str] | None = None,
                ontology: str | Path | None = None) -> FastAPI:
-    """Build the app over the KB at ``kb_path`` (None: a private temporary KB)."""
+    """Build the app over the KB at ``kb_path`` (None: a private temporary KB).
+
+    ``token`` guards writes: one token (its caller is named "operator") or ``{name: token}``;
+    what a request stores is attributed to its token's name (``service/identity.py``).
+    """
+    tokens = identity.token_table(token)  # a bad table fails before the KB is opened
     kb = KnowledgeBase.open(kb_path, ontology=ontology)
 
     @asynccontextmanager
@@ -40,7 +46,9 @@ def create_app(kb_path: str | Path | None = None, token: str | None = None,
     app = FastAPI(title="taskkb", version="0.1.0", description=API_DESCRIPTION,
                   lifespan=lifespan)
     app.state.kb = kb
-    app.state.token = token or None
+    app.state.tokens = tokens
+    # the one token, for code that predates named tokens (None when there are several or none)
+    app.state.token = next(iter(tokens.values())) if len(tokens) == 1 else None
     errors.install(app)
 
     @app.middleware("http")
@@ -55,6 +63,8 @@ def create_app(kb_path: str | Path | None = None, token: str | None = None,
 
     for module in route_modules():
         app.include_router(module.router)
+    # outermost, so the agent is set before any route or dependency runs
+    app.add_middleware(identity.ActingAsMiddleware, table=tokens)
     return app
 
 

@@ -79,6 +79,10 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
           token: Optional[str] = typer.Option(None, "--token", help="bearer token for writes "
                                               "(default: $TASKKB_TOKEN, else one generated "
                                               "and stored beside the KB)"),
+          tokens: Optional[Path] = typer.Option(
+              None, "--tokens", help="file of 'name token' lines: several callers, each "
+              "named in the provenance of what it teaches (with --token too, that one is "
+              "'operator')"),
           ontology: Optional[Path] = OntologyOption,
           sparql_timeout: Optional[float] = typer.Option(
               None, "--sparql-timeout", help="seconds a SPARQL query may run (default: "
@@ -94,11 +98,22 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
     path = _kb_path(kb)
     if not is_url(path) and not path.parent.is_dir():
         _fail(f"--kb: directory {path.parent} does not exist")
-    token = token or env_token() or _stored_token(path)
-    if not token:  # an emptied token file must not switch the write guard off
-        _fail(f"the token file {token_file(path)} is empty; delete it to have "
-              "a new token generated, or pass --token")
-    application = create_app(path, token=token, ontology=ontology or env_ontology())
+    table: dict[str, str] = {}
+    if tokens is not None:  # named callers (service/identity.py); no token generated then
+        from service.identity import DEFAULT_NAME, read_tokens_file
+        table = read_tokens_file(tokens)
+        token = token or env_token()
+        if token:
+            if DEFAULT_NAME in table:
+                _fail(f"--tokens: {tokens} names {DEFAULT_NAME!r}, the name of --token "
+                      f"(or $TASKKB_TOKEN); give one of them")
+            table[DEFAULT_NAME] = token
+    else:
+        token = token or env_token() or _stored_token(path)
+        if not token:  # an emptied token file must not switch the write guard off
+            _fail(f"the token file {token_file(path)} is empty; delete it to have "
+                  "a new token generated, or pass --token")
+    application = create_app(path, token=table or token, ontology=ontology or env_ontology())
     if sparql_timeout is not None:
         application.state.sparql_timeout = sparql_timeout
     typer.echo(f"taskkb serving {path} on http://{host}:{port} (writes need the bearer "

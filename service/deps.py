@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import hmac
 from typing import Annotated
 
 from fastapi import Depends, Request
 
 from kb import KnowledgeBase
 from ontology.errors import AuthError
+from service.identity import name_of
 
 
 def get_kb(request: Request) -> KnowledgeBase:
@@ -16,16 +16,18 @@ def get_kb(request: Request) -> KnowledgeBase:
 
 
 def require_token(request: Request) -> None:
-    """Reject a request that changes the KB unless it carries the app's bearer token."""
-    token = request.app.state.token
-    if token is None:
+    """Reject a request that changes the KB unless it carries one of the app's bearer tokens
+    (``app.state.tokens``, ``{name: token}``; the name is who the write is attributed to, see
+    ``service/identity.py``)."""
+    tokens = request.app.state.tokens
+    if not tokens:
         return
     header = request.headers.get("authorization", "")
     scheme, _, given = header.partition(" ")
     if scheme.lower() != "bearer" or not given:
         raise AuthError("this request changes the knowledge base: send "
                         "'Authorization: Bearer <token>'")
-    if not hmac.compare_digest(given.strip().encode(), token.encode()):
+    if name_of(tokens, header) is None:
         raise AuthError("the bearer token is not valid for this service")
 
 
