@@ -173,3 +173,26 @@ def test_agent_context_is_per_thread_and_checked():
     with pytest.raises(ValidationError, match="how: expected one of"):
         with learned_by("telepathy"):
             pass
+
+
+def test_the_service_doc_queries_answer(kb):
+    """The SPARQL examples of docs/service.md, "Provenance and history", give what they say."""
+    import re
+    from pathlib import Path
+
+    from reasoning.task_graph import learn_demonstrations
+    doc = (Path(__file__).parents[2] / "docs" / "service.md").read_text()
+    section = doc[doc.index("## Provenance and history"):]
+    queries = re.findall(r"```sparql\n(.*?)```", section, re.S)
+    assert len(queries) == 3
+    with acting_as("alice"):
+        kb.save(examples.patrol_the_lab())
+        learn_demonstrations(kb, "sorting", [[{"activity": "Reach", "objects": ["Orange"]}]])
+    with acting_as("bob"):
+        kb.save(examples.patrol_the_lab())
+        learn_demonstrations(kb, "sorting", [[{"activity": "Take"}]])
+    who = kb.sparql(queries[0])
+    assert [r[:3] for r in who] == [["patrol the lab", "bob", "dialog"],
+                                    ["sorting", "alice", "demonstration"]]
+    assert kb.sparql(queries[1]) == [[1, "alice", "replaced"]]
+    assert [r[:2] for r in kb.sparql(queries[2])] == [[0, "alice"], [1, "bob"]]
