@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import collections
 import json
+import re
 import threading
 import time
 import uuid
@@ -42,8 +43,8 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import XSD
 
 from kb.codec import CLASS_KIND, IRI, KIND_CLASS, Triple, decode, root_iri
-from kb.sparql import SparqlResult, SparqlTimeout, _plain, _raise_parse_error, _with_prefixes, \
-    query_form
+from kb.sparql import (_LEXEMES, _PROLOGUE, SparqlResult, SparqlTimeout, _plain,
+                       _raise_parse_error, _with_prefixes, query_form)
 from kb.store import ClassInfo, KnowledgeBase, _check_consistent, _file_hash, _is_structure_part, \
     _local_name
 from kb.structures import KINDS, Structure, normalize_label
@@ -62,6 +63,10 @@ TBOX_GRAPH = ONTOLOGY_IRI
 #: how long a version counter may trust the last look at the server's change marks (seconds):
 #: reads of structures always go to the server; this bounds only how stale a cache may be
 FRESHNESS = 0.05
+#: the largest query answer read from the server (bytes)
+MAX_ANSWER = 256 << 20
+#: the most solutions an update's WHERE pattern may have when the update has a time limit
+MAX_UPDATE_SOLUTIONS = 1_000_000
 
 
 def graph_of(iri: str) -> str:
@@ -104,6 +109,26 @@ def _value(t: dict) -> Any:
     if t["type"] == "bnode":
         return IRI("_:" + t["value"])
     return _plain(_rdf_term(t))
+
+
+def where_patterns(update: str) -> list[str]:
+    """The ``WHERE { ... }`` group patterns of a SPARQL update (and the pattern of each
+    ``DELETE WHERE { ... }``), as text; strings, IRIs and comments cannot confuse the scan."""
+    blank = _LEXEMES.sub(lambda m: " " * len(m.group(0)) if m.group(1) is not None
+                         or m.group(2) is not None else m.group(0), update)
+    out = []
+    for m in re.finditer(r"\bWHERE\s*\{", blank, re.IGNORECASE):
+        start = m.end() - 1
+        depth = 0
+        for i in range(start, len(blank)):
+            if blank[i] == "{":
+                depth += 1
+            elif blank[i] == "}":
+                depth -= 1
+                if depth == 0:
+                    out.append(update[start:i + 1])
+                    break
+    return out
 
 
 class RemoteKnowledgeBase(KnowledgeBase):
@@ -195,26 +220,51 @@ class RemoteKnowledgeBase(KnowledgeBase):
         except httpx.TimeoutException:
             raise
         except httpx.HTTPError as exc:
-            raise BackendUnavailableError(
-                f"the SPARQL server at {self.url} is not answering ({type(exc).__name__}: "
-                f"{exc}); nothing was changed, retry when it is back") from None
+            raise self._unavailable(exc) from None
         if r.status_code >= 500 and r.status_code != 500:
             raise BackendUnavailableError(f"the SPARQL server at {self.url} answered "
                                           f"{r.status_code}: {r.text[:200]}")
         return r
 
     def _post_query(self, query: str, accept: str, timeout: float | None = None) -> httpx.Response:
+        """POST a query; the answer is read whole within ``timeout`` (a server streaming a huge
+        result never hits a per-read timeout, so the deadline is on the whole answer) and up
+        to :data:`MAX_ANSWER` bytes."""
+        limit = timeout or self._timeout
+        deadline = time.monotonic() + limit
+
+        def too_slow() -> SparqlTimeout:
+            return SparqlTimeout(f"the query ran longer than the time limit of {limit:g} s (the "
+                                 f"SPARQL server at {self.url} did not answer in time); nothing "
+                                 "was changed (narrow it, e.g. with LIMIT or more bound terms)")
         try:
-            r = self._request("POST", self._query_url, timeout,
-                              data={"query": query}, headers={"Accept": accept})
+            with self._http.stream("POST", self._query_url, data={"query": query},
+                                   headers={"Accept": accept}, timeout=limit) as r:
+                chunks, size = [], 0
+                for chunk in r.iter_bytes():
+                    chunks.append(chunk)
+                    size += len(chunk)
+                    if time.monotonic() > deadline:
+                        raise too_slow()
+                    if size > MAX_ANSWER:
+                        raise SparqlError(f"the answer is over {MAX_ANSWER >> 20} MiB; narrow "
+                                          "the query (e.g. with LIMIT)")
         except httpx.TimeoutException:
-            raise SparqlTimeout(f"the query ran longer than the time limit of "
-                                f"{timeout or self._timeout:g} s (the SPARQL server at "
-                                f"{self.url} did not answer in time); nothing was changed "
-                                "(narrow it, e.g. with LIMIT or more bound terms)") from None
-        if r.status_code != 200:
-            self._server_error(query, r, update=False)
-        return r
+            raise too_slow() from None
+        except httpx.HTTPError as exc:
+            raise self._unavailable(exc) from None
+        answer = httpx.Response(r.status_code, headers=r.headers, content=b"".join(chunks))
+        if answer.status_code >= 500 and answer.status_code != 500:
+            raise BackendUnavailableError(f"the SPARQL server at {self.url} answered "
+                                          f"{answer.status_code}: {answer.text[:200]}")
+        if answer.status_code != 200:
+            self._server_error(query, answer, update=False)
+        return answer
+
+    def _unavailable(self, exc: Exception) -> BackendUnavailableError:
+        return BackendUnavailableError(
+            f"the SPARQL server at {self.url} is not answering ({type(exc).__name__}: "
+            f"{exc}); nothing was changed, retry when it is back")
 
     def _server_error(self, text: str, r: httpx.Response, update: bool) -> None:
         if 400 <= r.status_code < 500:
@@ -544,6 +594,8 @@ class RemoteKnowledgeBase(KnowledgeBase):
         form = query_form(query)
         text = _with_prefixes(query)
         if form == "UPDATE":
+            if timeout is not None:
+                self._bound_update(text, timeout)
             with self._write(tbox=True):
                 self._ops.append(text.rstrip().rstrip(";") + "\n")
                 self._pending_labels.append(("reset", "", ""))
@@ -563,6 +615,26 @@ class RemoteKnowledgeBase(KnowledgeBase):
             graph.bind(prefix, iri)
         graph.parse(data=r.text, format="nt")
         return SparqlResult(form, graph=graph)
+
+    def _bound_update(self, text: str, timeout: float) -> None:
+        """Refuse an update whose WHERE patterns would run past ``timeout`` or match more than
+        :data:`MAX_UPDATE_SOLUTIONS` solutions, before sending it: a SPARQL server cannot be
+        told to give up on an update (Oxigraph's time limit is for queries), and a runaway one
+        would hold it for every robot of the fleet. Each pattern is counted as a query under
+        the time limit first; nothing is changed when one is refused."""
+        prologue = text[:_PROLOGUE.match(text).end()]
+        for pattern in where_patterns(text):
+            try:
+                _, rows = self._select(f"{prologue} SELECT (COUNT(*) AS ?n) WHERE {pattern}",
+                                       timeout)
+            except SparqlTimeout:
+                raise SparqlTimeout(f"the update ran longer than the time limit of {timeout:g} s "
+                                    "(its WHERE pattern alone did) and was not applied; nothing "
+                                    "was changed") from None
+            n = int(rows[0]["n"]["value"]) if rows else 0
+            if n > MAX_UPDATE_SOLUTIONS:
+                raise SparqlError(f"the update's WHERE pattern has {n} solutions, over the "
+                                  f"limit of {MAX_UPDATE_SOLUTIONS}; nothing was changed")
 
     # ------------------------------------------------------------------ import / export
     def triple_count(self) -> int:

@@ -2,7 +2,8 @@
 
 Two halves: standard clients (SPARQLWrapper, rdflib's SPARQLStore and SPARQLUpdateStore)
 against a real ``taskkb serve`` process on loopback, and the app through TestClient for
-content negotiation, errors, the time limit and the service description.
+content negotiation, errors, the time limit and the service description. Both run on each
+backend: the embedded file, and the remote KB in a real Oxigraph server (issue 6 part 4).
 """
 
 from __future__ import annotations
@@ -51,16 +52,36 @@ RUNAWAY_UPDATE = "INSERT { ?a tk:seen ?i } WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }"
 
 
+@pytest.fixture(params=["embedded", "remote"])
+def client(request, kb_path):
+    """The app over each backend in turn (the remote one on an emptied Oxigraph server)."""
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    location = kb_path if request.param == "embedded" else request.getfixturevalue("remote_url")
+    with TestClient(create_app(location, token=TOKEN)) as c:
+        yield c
+
+
 # ------------------------------------------------------------------ a real `taskkb serve`
-@pytest.fixture(scope="module")
-def live(tmp_path_factory):
-    """A served KB holding the seed cases, and what the embedded API answers for PATROL."""
-    kb_path = tmp_path_factory.mktemp("live") / "kb.sqlite3"
-    with KnowledgeBase.open(kb_path) as kb:
-        kb.save(examples.patrol_the_lab())
-        kb.save(examples.cooking_graph())
-        patrol = kb.sparql(PATROL)
-    with serving(kb_path, "--token", LIVE_TOKEN, "--sparql-timeout", str(LIVE_LIMIT)) as server:
+@pytest.fixture(scope="module", params=["embedded", "remote"])
+def live(request, tmp_path_factory):
+    """A served KB holding the seed cases, and what the embedded API answers for PATROL; on
+    each backend (the remote one on an Oxigraph server of its own)."""
+    from contextlib import ExitStack
+
+    from tests.oxigraph import OxigraphServer
+    folder = tmp_path_factory.mktemp("live")
+    with ExitStack() as stack:
+        location = folder / "kb.sqlite3"
+        if request.param == "remote":
+            location = stack.enter_context(OxigraphServer()).url
+        with KnowledgeBase.open(location) as kb:
+            kb.save(examples.patrol_the_lab())
+            kb.save(examples.cooking_graph())
+            patrol = kb.sparql(PATROL)
+        server = stack.enter_context(serving(location, "--token", LIVE_TOKEN, "--sparql-timeout",
+                                             str(LIVE_LIMIT), log_dir=folder))
         server.patrol = patrol
         yield server
 
