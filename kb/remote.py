@@ -312,6 +312,8 @@ class RemoteKnowledgeBase(KnowledgeBase):
         if not force and now - self._synced_at < FRESHNESS:
             return
         with self._lock:
+            if not force and time.monotonic() - self._synced_at < FRESHNESS:
+                return  # another thread looked while this one waited: one round trip, not one each
             meta = self._read_meta()
             self._synced_at = time.monotonic()
             seen = (meta.get("change"), meta.get("tbox"))
