@@ -437,6 +437,28 @@ class RemoteKnowledgeBase(KnowledgeBase):
             raise NotFoundError(f"no stored {what} with label {label!r}")
         return decode(root, triples, self.class_name)
 
+    def provenance(self, label: str, kind: str | None = None):
+        """As the embedded store's, in one query: the structure's graph, its kind read from it
+        (as :meth:`load` does) rather than asked for first."""
+        from kb import provenance
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = root_iri(kind or "task", label)
+        triples = self._triples_of(root)
+        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
+        found = next((k for t, k in CLASS_KIND.items() if t in types), None)
+        if found is None or (kind is not None and found != kind):
+            what = "graph" if kind == "graph" else (kind or "activity")
+            raise NotFoundError(f"no stored {what} with label {label!r}")
+        return provenance.read(root, triples)
+
+    @contextmanager
+    def _read(self) -> Iterator[None]:
+        """No lock around reads: each is one request the server answers from a consistent
+        state, other robots write between any two of them anyway, and holding the lock over a
+        round trip would queue every concurrent request of the service behind it."""
+        yield
+
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
         """The embedded store's incremental graph update as SPARQL: the named vertices and
         transitions rewritten, weights changed in place, all in one request."""
