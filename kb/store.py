@@ -739,25 +739,51 @@ class KnowledgeBase:
         """Version ``number`` of the structure with ``label`` (see :meth:`versions`): an
         archived one rebuilt from its snapshot, or the live one. NotFoundError if none."""
         from kb import history
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = self._root_of_versions(label, kind)
+        with self._read():
+            rec = history.record_iri(root, number)
+            triples = self._record_triples(rec)
+            if triples:
+                root, snap = history.structure_triples(triples)
+                structure = decode(root, snap, self.class_name)
+                if kind is None or structure.kind == kind:
+                    return structure
         versions = self.versions(label, kind)
         match = next((v for v in versions if v.number == number), None)
-        if match is None:
+        if match is None or match.iri is not None:
             raise NotFoundError(f"no version {number} of {label!r}; versions are "
                                 f"{', '.join(str(v.number) for v in versions)}")
-        if match.iri is None:
-            return self.load(label, kind)
-        with self._read():
-            triples = dict(self._archive_records(self._root_of_versions(label, kind)))
-        root, snap = history.structure_triples(triples[match.iri])
-        return decode(root, snap, self.class_name)
+        return self.load(label, kind)
 
     @staticmethod
     def _root_of_versions(label: str, kind: str | None) -> str:
         return root_iri(kind or "task", label)
 
+    # The three readers below go to the quadstore directly in this class and through
+    # sparql() in a backend without one (kb/remote.py inherits them that way).
+    def _has_quadstore(self) -> bool:
+        return isinstance(getattr(self, "_world", None), owlready2.World)
+
+    def _record_triples(self, rec: str) -> list[Triple]:
+        """The triples of one archive record (empty when there is none)."""
+        if self._has_quadstore():
+            sid = self._abbrev(rec, create=False)
+            return [] if sid is None else [(rec, p, o) for p, o in self._subject_triples(sid)]
+        rows = self.sparql("SELECT ?p ?o WHERE { <%s> ?p ?o }" % rec)
+        return [(rec, str(p), o) for p, o in rows]
+
     def _archive_records(self, root: str) -> list[tuple[str, list[Triple]]]:
-        """Each archive record of ``root`` with its own triples. Through :meth:`sparql`, so a
-        backend that answers SPARQL inherits it."""
+        """Each archive record of ``root`` with its own triples."""
+        from ontology.vocab import TK
+        if self._has_quadstore():
+            rid, pid = self._abbrev(root, create=False), self._abbrev(TK.versionOf, create=False)
+            if rid is None or pid is None:
+                return []
+            recs = [self._world._unabbreviate(sid)
+                    for sid in self._world._get_obj_triples_po_s(pid, rid)]
+            return sorted((rec, self._record_triples(rec)) for rec in recs)
         rows = self.sparql("SELECT ?rec ?p ?o WHERE { ?rec tk:versionOf <%s> . ?rec ?p ?o }"
                            % root)
         out: dict[str, list[Triple]] = {}
@@ -765,18 +791,30 @@ class KnowledgeBase:
             out.setdefault(str(rec), []).append((str(rec), str(p), o))
         return sorted(out.items())
 
+    def _version_numbers(self, root: str) -> list[int]:
+        """The numbers of ``root``'s archived versions (without reading their snapshots)."""
+        from ontology.vocab import TK
+        if self._has_quadstore():
+            w = self._world
+            rid, pid = self._abbrev(root, create=False), self._abbrev(TK.versionOf, create=False)
+            nid = self._abbrev(TK.versionNumber, create=False)
+            if rid is None or pid is None or nid is None:
+                return []
+            return [int(w._to_python(o, d)) for sid in w._get_obj_triples_po_s(pid, rid)
+                    for o, d in w._get_data_triples_sp_od(sid, nid)]
+        rows = self.sparql("SELECT ?n WHERE { ?rec tk:versionOf <%s> ; tk:versionNumber ?n }"
+                           % root)
+        return [int(r[0]) for r in rows]
+
     def _archive(self, root: str, reason: str) -> None:
         """Store the structure now at ``root`` as its next archived version (inside a write)."""
         from kb import history
-        from ontology.vocab import TK
         old = self._triples_of(root)
         if not old:
             return
-        numbers = [int(o) for _rec, triples in self._archive_records(root)
-                   for _s, p, o in triples if p == TK.versionNumber]
-        _rec, triples = history.archive_triples(root, old, history.next_number(numbers), reason)
+        number = history.next_number(self._version_numbers(root))
+        _rec, triples = history.archive_triples(root, old, number, reason)
         self._insert(triples)
-
 
 def _is_structure_part(iri: str) -> bool:
     rest = iri[len(KB_NAMESPACE):] if iri.startswith(KB_NAMESPACE) else ""
