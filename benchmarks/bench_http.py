@@ -1,10 +1,16 @@
 """HTTP benchmark for issue 6: requests/s and latency of the service under a bounded load.
 
-What runs: a KB with ``--tasks`` dialog-trained tasks (the generator of ``bench_store.py``, bulk
-written in one transaction) plus the seed cases, served by a real ``taskkb serve`` process on
-127.0.0.1 (uvicorn, one worker); this process is the load generator. For each endpoint
+What runs, once per backend (``--backends``, default both, one after the other): a KB with
+``--tasks`` dialog-trained tasks (the generator of ``bench_store.py``) plus the seed cases, served
+by a real ``taskkb serve`` process on 127.0.0.1 (uvicorn, one worker); this process is the load
+generator. ``embedded``: the KB in a SQLite file (bulk written in one transaction). ``remote``:
+the KB in an ``oxigraph serve --location DIR --union-default-graph`` process (a third process;
+filled with N-Quads through Oxigraph's bulk loader), ``taskkb serve --kb http://127.0.0.1:PORT``.
+For each endpoint
 
 * ``GET /health``                         (the floor: no KB access)
+* ``GET /activities/{label}``             (one stored task with its provenance, a different one
+                                            each request)
 * ``GET /similarity?a=Sweep&b=Wipe``      (Wu-Palmer over the TBox, seed 003 eq. 1)
 * ``GET /repertoire?q=...``               (label lookup across every stored activity)
 * ``GET /sparql?query=SELECT ... label``  (a label lookup, a different label each request)
@@ -20,11 +26,10 @@ while ``/health`` is timed: it must be cut off at the server's limit (503) while
 checks keep answering.
 
 Targets (issue 6): ``/similarity`` and ``/repertoire`` >= 1,000 requests/s; a simple SPARQL
-SELECT p50 < 10 ms on a 100k-task KB. The Oxigraph-backend column of the issue waits for the
-remote backend (issue 6 part 4, not built).
+SELECT p50 < 10 ms on a 100k-task KB; the same against the Oxigraph backend, side by side.
 
-Run: ``python benchmarks/bench_http.py`` (100k tasks: ~1 min to build the KB, ~2 min of load)
-or ``--quick`` (2,000 tasks, smaller counts; a smoke run). Writes ``benchmarks/results/http.json``
+Run: ``python benchmarks/bench_http.py`` (100k tasks: per backend ~1-2 min to build the KB,
+~2-3 min of load) or ``--quick`` (2,000 tasks, smaller counts; a smoke run). Writes ``benchmarks/results/http.json``
 and prints a Markdown table. Loopback only; the server is stopped however the run ends.
 """
 
@@ -78,6 +83,35 @@ def build_kb(path: Path, tasks: int, say) -> dict:
             "kb_mb": path.stat().st_size / 1e6}
 
 
+def build_remote_kb(url: str, tasks: int, say) -> dict:
+    """The same KB on the Oxigraph server at ``url``: the seed cases through ``kb.save``, the
+    tasks POSTed as N-Quads to its Graph Store endpoint in batches, with Oxigraph's bulk loader
+    (the fastest of the loads ``bench_store.py`` measures), each triple in the graph the backend
+    would pick."""
+    import httpx
+    from bench_store import REMOTE_BATCH, _nquads, make_task
+
+    from kb import KnowledgeBase, examples
+    from kb.codec import encode
+    from kb.remote import _term_text, graph_of
+    started = time.perf_counter()
+    with KnowledgeBase.open(url) as kb, httpx.Client(timeout=600) as http:
+        for make in examples.ALL.values():
+            kb.save(make())
+        for start in range(0, tasks, REMOTE_BATCH):
+            lines: list[str] = []
+            for i in range(start, min(tasks, start + REMOTE_BATCH)):
+                lines += _nquads(encode(make_task(i), kb.class_iri)[1], graph_of, _term_text)
+            # no_transaction: Oxigraph's bulk loader (not atomic; fine for filling a server)
+            http.post(url + "/store?no_transaction", content="".join(lines).encode(),
+                      headers={"Content-Type": "application/n-quads"}).raise_for_status()
+            say(f"  loaded {min(tasks, start + REMOTE_BATCH):,}/{tasks:,} tasks")
+        with kb._write():  # a change mark, as a write through the backend leaves
+            kb._ops.append(kb._meta_insert("bulk-load", str(tasks)))
+        triples = kb.triple_count()
+    return {"tasks": tasks, "triples": triples, "build_s": time.perf_counter() - started}
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -87,7 +121,7 @@ def free_port() -> int:
 class Server:
     """``taskkb serve`` on a free loopback port, stopped on exit."""
 
-    def __init__(self, kb_path: Path, log: Path) -> None:
+    def __init__(self, kb_path: Path | str, log: Path) -> None:
         self.port = free_port()
         self.log = open(log, "wb")
         env = {k: v for k, v in os.environ.items() if k != "TASKKB_TOKEN"}
@@ -220,6 +254,7 @@ def endpoints(tasks: int) -> dict:
         "GET /health": lambda n: "/health",
         "GET /similarity": lambda n: "/similarity?a=Sweep&b=Wipe",
         "GET /repertoire": lambda n: "/repertoire?q=" + quote("patrol the lab"),
+        "GET /activities/{label}": lambda n: "/activities/" + quote(f"task {spread(n)}"),
         "SPARQL SELECT label lookup": lambda n: "/sparql?query=" + quote(label.format(spread(n))),
         "SPARQL SELECT two-hop join": lambda n: "/sparql?query=" + quote(items.format(spread(n))),
     }
@@ -249,62 +284,72 @@ def machine() -> dict:
         load1 = os.getloadavg()[0]
     except OSError:
         load1 = None
-    return {"python": platform.python_version(), "cpus": os.cpu_count(), "loadavg_1min": load1,
-            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    cpu = platform.processor()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")),
+                       cpu)
+    except OSError:
+        pass
+    return {"python": platform.python_version(), "cpus": os.cpu_count(), "cpu": cpu,
+            "loadavg_1min": load1, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+
+
+BACKENDS = ("embedded", "remote")
+BACKEND_TITLES = {"embedded": "embedded (SQLite file)", "remote": "remote (Oxigraph server)"}
 
 
 def markdown(res: dict) -> str:
-    kb = res["kb"]
-    lines = [f"KB: {kb['tasks']:,} tasks + the seed cases, {kb['triples']:,} triples, "
-             f"{kb['kb_mb']:.0f} MB (built in {kb['build_s']:.0f} s). Server: `taskkb serve`, "
-             "uvicorn, one worker; load from a second process on 127.0.0.1, keep-alive "
-             "connections.", "",
-             "| endpoint | connections | requests | requests/s | p50 ms | p90 ms | p99 ms |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
-    for name, runs in res["endpoints"].items():
-        for r in runs:
-            cut = " (time bound)" if r["cut_by_time"] else ""
-            lines.append(f"| {name} | {r['concurrency']} | {r['requests']:,}{cut} | "
-                         f"{r['rps']:,.0f} | {r['p50_ms']:.2f} | {r['p90_ms']:.2f} | "
-                         f"{r['p99_ms']:.2f} |")
-    r = res.get("runaway")
-    if r:
-        h = r["health_during"]
-        lines += ["", f"A runaway SELECT (a cross product of the store, limit {r['limit_s']:g} s): "
-                  f"answered {r['status']} after {r['took_s']:.2f} s; meanwhile `GET /health` "
-                  f"answered {h['requests']:,} requests, p50 {h['p50_ms']:.2f} ms, "
-                  f"p99 {h['p99_ms']:.2f} ms, max {h['max_ms']:.1f} ms."]
+    backs = [b for b in BACKENDS if b in res["backends"]]
+    lines = []
+    for b in backs:
+        kb = res["backends"][b]["kb"]
+        where = f"{kb['kb_mb']:.0f} MB SQLite file" if "kb_mb" in kb else \
+            "an `oxigraph serve --location DIR --union-default-graph` process (RocksDB)"
+        lines.append(f"- {BACKEND_TITLES[b]}: {kb['tasks']:,} tasks + the seed cases, "
+                     f"{kb['triples']:,} triples in {where}, built in {kb['build_s']:.0f} s.")
+    lines += ["", "Server: `taskkb serve`, uvicorn, one worker; load from a second process on "
+              "127.0.0.1, keep-alive connections.", ""]
+    head = ["endpoint", "connections"]
+    for b in backs:
+        head += [f"{b} req/s", f"{b} p50 ms", f"{b} p99 ms"]
+    if len(backs) == 2:
+        head += ["remote/embedded p50"]
+    lines += ["| " + " | ".join(head) + " |", "| --- |" + " ---: |" * (len(head) - 1)]
+    first = res["backends"][backs[0]]["endpoints"]
+    for name in first:
+        for k, r0 in enumerate(first[name]):
+            row = [name, str(r0["concurrency"])]
+            cells = []
+            for b in backs:
+                r = res["backends"][b]["endpoints"].get(name, [None] * (k + 1))[k]
+                cells.append(r)
+                if r is None:
+                    row += ["-", "-", "-"]
+                    continue
+                cut = "*" if r["cut_by_time"] else ""
+                row += [f"{r['rps']:,.0f}{cut}", f"{r['p50_ms']:.2f}", f"{r['p99_ms']:.2f}"]
+            if len(backs) == 2 and all(cells):
+                row.append(f"{cells[1]['p50_ms'] / cells[0]['p50_ms']:.1f}x")
+            lines.append("| " + " | ".join(row) + " |")
+    lines += ["", "`*`: the run hit its time bound before its request count."]
+    for b in backs:
+        r = res["backends"][b].get("runaway")
+        if r:
+            h = r["health_during"]
+            lines += ["", f"{BACKEND_TITLES[b]}: a runaway SELECT (a cross product of the store, "
+                      f"limit {r['limit_s']:g} s) answered {r['status']} after {r['took_s']:.2f} s;"
+                      f" meanwhile `GET /health` answered {h['requests']:,} requests, p50 "
+                      f"{h['p50_ms']:.2f} ms, p99 {h['p99_ms']:.2f} ms, max {h['max_ms']:.1f} ms."]
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--tasks", type=int, default=100_000, help="stored tasks (default 100000)")
-    ap.add_argument("--count", type=int, default=3000, help="requests per run (default 3000)")
-    ap.add_argument("--seconds", type=float, default=15.0, help="time bound per run (15 s)")
-    ap.add_argument("--concurrency", default="1,8", help="connections per run (default 1,8)")
-    ap.add_argument("--quick", action="store_true", help="2,000 tasks, 500 requests a run")
-    ap.add_argument("--output", type=Path, default=HERE / "results" / "http.json")
-    args = ap.parse_args(argv)
-    if args.quick:
-        args.tasks, args.count, args.seconds = 2000, 500, 5.0
-    levels = [int(c) for c in args.concurrency.split(",") if c.strip()]
-    if args.tasks < 1 or args.count < 1 or not levels or min(levels) < 1:
-        ap.error("--tasks, --count and every --concurrency must be at least 1")
-
-    def say(msg: str) -> None:
-        print(msg, file=sys.stderr, flush=True)
-
-    work = Path(tempfile.mkdtemp(prefix="taskkb-bench-http-"))
-    server = None
+def measure(kb: Path | str, work: Path, args, levels: list[int], say) -> dict:
+    """Start ``taskkb serve --kb kb``, run every endpoint and the runaway query, stop it."""
+    server = Server(kb, work / f"serve-{len(list(work.glob('serve-*')))}.log")
     try:
-        say(f"building a KB with {args.tasks:,} tasks in {work} ...")
-        info = build_kb(work / "kb.sqlite3", args.tasks, say)
-        say(f"  {info['triples']:,} triples, {info['kb_mb']:.0f} MB, {info['build_s']:.1f} s")
-        server = Server(work / "kb.sqlite3", work / "serve.log")
         server.wait_ready()
-        say(f"taskkb serve on 127.0.0.1:{server.port}")
+        say(f"taskkb serve --kb {kb} on 127.0.0.1:{server.port}")
         results = {}
         for name, targets in endpoints(args.tasks).items():
             load(server.port, targets, 50, 10, 1)  # warm-up: caches, prepared queries
@@ -319,11 +364,58 @@ def main(argv=None) -> int:
         say(f"  runaway SELECT: {stopped['status']} after {stopped['took_s']:.2f} s; /health "
             f"meanwhile p99 {stopped['health_during']['p99_ms']:.2f} ms")
     finally:
-        if server is not None:
-            server.stop()
+        server.stop()
+    return {"endpoints": results, "runaway": stopped}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--tasks", type=int, default=100_000, help="stored tasks (default 100000)")
+    ap.add_argument("--count", type=int, default=3000, help="requests per run (default 3000)")
+    ap.add_argument("--seconds", type=float, default=15.0, help="time bound per run (15 s)")
+    ap.add_argument("--concurrency", default="1,8", help="connections per run (default 1,8)")
+    ap.add_argument("--backends", default=",".join(BACKENDS),
+                    help="comma-separated, of " + ",".join(BACKENDS) + " (default both)")
+    ap.add_argument("--quick", action="store_true", help="2,000 tasks, 500 requests a run")
+    ap.add_argument("--output", type=Path, default=HERE / "results" / "http.json")
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.tasks, args.count, args.seconds = 2000, 500, 5.0
+    levels = [int(c) for c in args.concurrency.split(",") if c.strip()]
+    backs = [b for b in args.backends.split(",") if b]
+    if args.tasks < 1 or args.count < 1 or not levels or min(levels) < 1:
+        ap.error("--tasks, --count and every --concurrency must be at least 1")
+    if not backs or set(backs) - set(BACKENDS):
+        ap.error("--backends: one or more of " + ", ".join(BACKENDS))
+
+    def say(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    work = Path(tempfile.mkdtemp(prefix="taskkb-bench-http-"))
+    out: dict = {}
+    try:
+        if "embedded" in backs:
+            say(f"building a KB with {args.tasks:,} tasks in {work} ...")
+            info = build_kb(work / "kb.sqlite3", args.tasks, say)
+            say(f"  {info['triples']:,} triples, {info['kb_mb']:.0f} MB, {info['build_s']:.1f} s")
+            out["embedded"] = {"kb": info, **measure(work / "kb.sqlite3", work, args, levels, say)}
+        if "remote" in backs:
+            from service.oxigraph_server import OxigraphServer
+
+            # the server's own query limit a little above the service's, so the service's
+            # limit is the one a runaway query meets
+            with OxigraphServer(location=work / "oxigraph",
+                                timeout_s=int(RUNAWAY_LIMIT) + 1) as oxi:
+                say(f"filling the Oxigraph server at {oxi.url} with {args.tasks:,} tasks ...")
+                info = build_remote_kb(oxi.url, args.tasks, say)
+                say(f"  {info['triples']:,} triples, {info['build_s']:.1f} s")
+                out["remote"] = {"kb": info, **measure(oxi.url, work, args, levels, say)}
+    finally:
         shutil.rmtree(work, ignore_errors=True)
-    res = {"machine": machine(), "kb": info, "endpoints": results, "runaway": stopped,
-           "settings": {"count": args.count, "seconds": args.seconds, "concurrency": levels}}
+    res = {"machine": machine(), "backends": out,
+           "settings": {"count": args.count, "seconds": args.seconds, "concurrency": levels,
+                        "tasks": args.tasks}}
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(res, indent=1))
     print(markdown(res))

@@ -17,7 +17,16 @@ One run measures, side by side and on the same data, for each KB size (stored di
                 what the router uses for ASK/CONSTRUCT/DESCRIBE and for any SELECT owlready2
                 cannot translate;
   ``pyoxigraph`` the exported N-Triples bulk-loaded into an in-memory ``pyoxigraph.Store``;
-  ``rdflib``    the exported N-Triples parsed into an in-memory ``rdflib.Graph``.
+  ``rdflib``    the exported N-Triples parsed into an in-memory ``rdflib.Graph``;
+  ``remote``    ``kb.sparql()`` on the remote backend (``kb/remote.py``): the same tasks in an
+                ``oxigraph serve --location DIR --union-default-graph`` process on loopback
+                (RocksDB on disk), each structure in its own named graph; what a user of the
+                Python API pays there: an HTTP round trip, the server's evaluation, JSON parsing.
+
+For the remote backend the run also times filling the server (``REMOTE_LOADS``: SPARQL updates,
+N-Quads POSTs, N-Quads with Oxigraph's bulk loader; batches of ``REMOTE_BATCH`` tasks; all three
+up to 10k tasks, the bulk loader alone above), opening it (``KnowledgeBase.open(url)`` in fresh
+processes) and ``save`` / ``load`` / ``delete`` of one task, beside the embedded figures.
 
 Every engine runs in its own subprocess (so memory is its own and caches do not carry over); the
 parent enforces a time limit on every step and reports ``> N s (cut off)`` instead of hanging
@@ -25,7 +34,9 @@ parent enforces a time limit on every step and reports ``> N s (cut off)`` inste
 engines, so a fast wrong answer shows up as a mismatch.
 
 Run: ``python benchmarks/bench_store.py --sizes 10000,100000`` (``--quick`` for a 500-task smoke
-run). It prints a table and writes ``benchmarks/results/store.json`` (and ``store.md``).
+run; ``--engines ours,remote`` for the two backends alone). It prints a table and writes
+``benchmarks/results/store.json`` (and ``store.md``). The remote column needs the ``oxigraph``
+server binary (``pip install oxigraph``, a dependency of taskkb); without it the column says so.
 """
 
 from __future__ import annotations
@@ -50,14 +61,21 @@ ROOT = HERE.parent
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
-ENGINES = ("ours", "prepared", "fallback", "pyoxigraph", "rdflib")
+ENGINES = ("ours", "prepared", "fallback", "pyoxigraph", "rdflib", "remote")
 ENGINE_TITLES = {
     "ours": "ours: kb.sparql()",
     "prepared": "owlready2 prepared+bound",
     "fallback": "router fallback (rdflib on owlready2)",
     "pyoxigraph": "pyoxigraph (in-memory)",
     "rdflib": "rdflib (in-memory Graph)",
+    "remote": "remote: kb.sparql() on Oxigraph server",
 }
+#: how the remote server is filled, a batch of tasks a request: ``update``, SPARQL INSERT DATA
+#: (``kb._insert`` inside one ``kb._write``, as ``kb.save`` writes); ``nquads``, N-Quads POSTed to
+#: the Graph Store endpoint (one transaction each); ``nquads_bulk``, the same with Oxigraph's
+#: ``no_transaction`` (its bulk loader: faster, not atomic -- for filling a server, not for use)
+REMOTE_LOADS = ("update", "nquads", "nquads_bulk")
+REMOTE_BATCH = 5000
 
 PREFIXES = ("PREFIX tk: <http://taskkb.org/ontology#> "
             "PREFIX rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> "
@@ -211,6 +229,61 @@ def worker_generate(args) -> None:
           "nt_file_mb": nt_path.stat().st_size / 1e6})
 
 
+def _nquads(triples, graph_of, term_text) -> list[str]:
+    return [f"<{s}> <{p}> {term_text(o)} <{graph_of(s)}> .\n" for s, p, o in triples]
+
+
+def worker_remote_load(args) -> None:
+    """Fill the Oxigraph server at ``args.kb`` with the same ``args.size`` tasks, once per way
+    in ``args.steps`` (the server emptied between them), in batches of ``REMOTE_BATCH`` tasks:
+    ``update`` sends each batch as one SPARQL update (the backend's own ``kb._insert``, one
+    ``kb._write`` = one request); ``nquads`` POSTs each batch as N-Quads to the Graph Store
+    endpoint (``<url>/store``), the graph of each triple the one the backend would pick. Both
+    time the encoding too (as ``generate`` does for the embedded store)."""
+    import httpx
+
+    from kb import KnowledgeBase
+    from kb.codec import encode
+    from kb.remote import _term_text, graph_of
+    for way in [w.removeprefix("load_") for w in args.steps.split(",") if w]:
+        httpx.post(args.kb + "/update", content=b"DROP ALL", timeout=600,
+                   headers={"Content-Type": "application/sparql-update"}).raise_for_status()
+        emit({"event": "start", "step": f"load_{way}"})
+        t = time.perf_counter()
+        kb = KnowledgeBase.open(args.kb)  # puts the TBox on the emptied server
+        opened = time.perf_counter() - t
+        tbox_triples = kb.triple_count()
+        t = time.perf_counter()
+        requests = 0
+        with httpx.Client(timeout=600) as http:
+            for start in range(0, args.size, REMOTE_BATCH):
+                tasks = range(start, min(args.size, start + REMOTE_BATCH))
+                if way == "update":
+                    with kb._write():
+                        for i in tasks:
+                            kb._insert(encode(make_task(i), kb.class_iri)[1])
+                else:
+                    lines: list[str] = []
+                    for i in tasks:
+                        lines += _nquads(encode(make_task(i), kb.class_iri)[1], graph_of,
+                                         _term_text)
+                    r = http.post(args.kb + "/store" + ("?no_transaction" if way ==
+                                                         "nquads_bulk" else ""),
+                                  content="".join(lines).encode(),
+                                  headers={"Content-Type": "application/n-quads"})
+                    r.raise_for_status()
+                requests += 1
+            if way != "update":  # a change mark, as a write through the backend leaves
+                with kb._write():
+                    kb._ops.append(kb._meta_insert("bulk-load", str(args.size)))
+        load = time.perf_counter() - t
+        triples = kb.triple_count()
+        kb.close()
+        emit({"event": "result", "step": f"load_{way}", "load_s": load, "requests": requests,
+              "batch_tasks": REMOTE_BATCH, "tasks_per_s": args.size / load, "triples": triples,
+              "abox_triples": triples - tbox_triples, "open_empty_s": opened, **rss_mb()})
+
+
 def worker_open(args) -> None:
     """One cold open in this fresh process: import time, ``KnowledgeBase.open`` time, memory."""
     t0 = time.perf_counter()
@@ -236,7 +309,7 @@ def worker_engine(args) -> None:
     engine = args.engine
     steps = args.steps.split(",")
     labels = [label_of(k) for k in label_sequence(args.size, args.reps + 1)]
-    if engine in ("ours", "prepared", "fallback"):  # imports are not part of the load
+    if engine in ("ours", "prepared", "fallback", "remote"):  # imports are not part of the load
         from kb import KnowledgeBase
     elif engine == "pyoxigraph":
         import pyoxigraph
@@ -248,7 +321,7 @@ def worker_engine(args) -> None:
     emit({"event": "start", "step": "load"})
     t = time.perf_counter()
     kb = None
-    if engine in ("ours", "prepared", "fallback"):
+    if engine in ("ours", "prepared", "fallback", "remote"):  # remote: args.kb is the server URL
         kb = KnowledgeBase.open(args.kb)
         if engine == "fallback":
             kb.rdflib_graph()
@@ -270,7 +343,7 @@ def worker_engine(args) -> None:
     def runner(name: str):
         template = QUERIES[name][0]
         has_param = "{label}" in template
-        if engine == "ours":
+        if engine in ("ours", "remote"):  # the same call; remote pays HTTP + the server
             def call(label):
                 rows = kb.sparql(template.format(label=_literal(label)))
                 return [[str(v) for v in r] for r in rows]
@@ -588,20 +661,49 @@ def size_report(n: int, res: dict, markdown: bool) -> str:
                      f"({exp.get('nt_file_mb', 0):.0f} MB).")
         lines.append("")
     rows = []
+    remote = res.get("remote", {})
+    rem_eng = eng.get("remote", {})
+
+    def open_details(o: dict) -> str:
+        return (f"min {fmt_time(o['open'], 'min_s')}, max {fmt_time(o['open'], 'max_s')}, "
+                f"n={o['open']['n']}; CPU time {fmt_time(o['open_cpu'])}; import kb "
+                f"{fmt_time(o['import'])}; first query after open {fmt_time(o['first_query'])}; "
+                f"RSS {o['rss_mb']:.0f} MB")
     if opens.get("runs"):
-        o = opens
-        rows.append(["KnowledgeBase.open(path), fresh process", fmt_time(o["open"]),
-                     f"min {fmt_time(o['open'], 'min_s')}, max {fmt_time(o['open'], 'max_s')}, "
-                     f"n={o['open']['n']}; CPU time {fmt_time(o['open_cpu'])}; import kb {fmt_time(o['import'])}; first query after "
-                     f"open {fmt_time(o['first_query'])}; RSS {o['rss_mb']:.0f} MB"])
+        rows.append(["KnowledgeBase.open(path), fresh process", fmt_time(opens["open"]),
+                     open_details(opens)])
+    if remote.get("open"):
+        rows.append(["remote: KnowledgeBase.open(url), fresh process",
+                     fmt_time(remote["open"]["open"]) + f" ({ratio(remote['open']['open'], opens.get('open'))})",
+                     open_details(remote["open"])])
     for step, what in (("save_new", "kb.save(new task)"), ("save_replace", "kb.save(replace same label)"),
                        ("load_task", "kb.load(label)"), ("delete", "kb.delete(label)")):
-        r = ours.get(step)
-        if r:
-            extra = "" if "median_s" not in r else f"min {fmt_time(r, 'min_s')}, max {fmt_time(r, 'max_s')}, n={r['n']}"
-            rows.append([what, fmt_time(r), extra])
+        for name, src in (("", ours), ("remote: ", rem_eng)):
+            r = src.get(step)
+            if r:
+                cell = fmt_time(r)
+                if name and ratio(r, ours.get(step)):
+                    cell += f" ({ratio(r, ours.get(step))})"
+                extra = "" if "median_s" not in r else f"min {fmt_time(r, 'min_s')}, max {fmt_time(r, 'max_s')}, n={r['n']}"
+                rows.append([name + what, cell, extra])
     if rows:
         table(["store operation", "median", "details"], rows)
+    for way, r in remote.get("load", {}).items():
+        if "load_s" in r:
+            lines.append(f"Remote {way.removeprefix('load_')} load into the Oxigraph server "
+                         f"({r['requests']} requests of {r['batch_tasks']:,} tasks, encoding "
+                         f"included): {r['load_s']:.1f} s ({r['tasks_per_s']:,.0f} tasks/s), "
+                         f"{r['triples']:,} triples on the server.")
+        else:
+            lines.append(f"Remote {way.removeprefix('load_')} load: {fmt_time(r)} "
+                         f"{r.get('error', '')}".rstrip())
+    if remote.get("server_disk_mb"):
+        lines.append(f"Server store on disk (RocksDB) after the run: "
+                     f"{remote['server_disk_mb']:.0f} MB.")
+    if remote.get("error"):
+        lines.append(f"Remote backend not measured: {remote['error']}")
+    if remote:
+        lines.append("")
 
     header = ["", *[ENGINE_TITLES[e] for e in ENGINES]]
     load_row = ["load / open"]
@@ -664,7 +766,12 @@ def parse_args(argv=None):
     p.add_argument("--keep", action="store_true", help="keep the generated files")
     p.add_argument("--output", default=str(HERE / "results" / "store.json"))
     # worker mode (internal)
-    p.add_argument("--worker", choices=("generate", "open", "engine"), help=argparse.SUPPRESS)
+    p.add_argument("--remote-loads", default=None,
+                   help="ways to fill the Oxigraph server, comma-separated, of "
+                        f"{','.join(REMOTE_LOADS)}; the last one stays for the queries "
+                        "(default: all three up to 10k tasks, nquads_bulk only above)")
+    p.add_argument("--worker", choices=("generate", "open", "engine", "remote_load"),
+                   help=argparse.SUPPRESS)
     p.add_argument("--engine", help=argparse.SUPPRESS)
     p.add_argument("--kb", help=argparse.SUPPRESS)
     p.add_argument("--nt", help=argparse.SUPPRESS)
@@ -679,6 +786,62 @@ def parse_args(argv=None):
     return args
 
 
+LIVE_SERVERS: list = []
+
+
+def _du_mb(path: Path) -> float:
+    return round(sum(f.stat().st_size for f in path.rglob("*") if f.is_file()) / 1e6, 1)
+
+
+def remote_server(n: int, args, workdir: Path, res: dict, log: Path, say, started: float):
+    """Start an Oxigraph server on ``workdir`` (RocksDB on disk, as a lab would keep a fleet's
+    KB), fill it with the ``n`` tasks (``worker_remote_load``) and time fresh-process opens of
+    it; ``None`` (and the reason in ``res``) when it cannot be started or filled."""
+    from service.oxigraph_server import OxigraphServer
+    ways = args.remote_loads or (",".join(REMOTE_LOADS) if n <= 10_000 else "nquads_bulk")
+    ways = [w for w in ways.split(",") if w]
+    for w in ways:
+        if w not in REMOTE_LOADS:
+            raise SystemExit(f"--remote-loads: unknown way {w!r}; one of {', '.join(REMOTE_LOADS)}")
+    location = workdir / f"oxigraph_{n}"
+    shutil.rmtree(location, ignore_errors=True)
+    location.mkdir(parents=True)
+    server = OxigraphServer(location=location, timeout_s=int(args.step_timeout))
+    LIVE_SERVERS.append(server)  # stopped by main however the run ends
+    try:
+        server.start()
+    except RuntimeError as exc:
+        res["remote"] = {"error": str(exc)}
+        print(f"  remote: {exc}", flush=True)
+        return None
+    res["remote"] = {"server": "oxigraph serve --location DIR --union-default-graph (RocksDB)"}
+    argv = ["--worker", "remote_load", "--kb", server.url, "--size", str(n)]
+    gen_limit = max(600.0, n * 0.01)
+    res["remote"]["load"] = run_steps(argv, [f"load_{w}" for w in ways],
+                                      {"startup": 120.0, "default": gen_limit}, log, say)
+    if "load_s" not in res["remote"]["load"].get(f"load_{ways[-1]}", {}):
+        print(f"  remote: loading failed; see {log}", flush=True)
+        server.stop()
+        return None
+    runs = []
+    for _ in range(args.opens):
+        r = run_steps(["--worker", "open", "--kb", server.url], ["open"],
+                      {"startup": 120.0, "default": 120.0}, log, lambda *a: None)
+        if "open_s" in r.get("open", {}):
+            runs.append(r["open"])
+    if runs:
+        res["remote"]["open"] = {"runs": runs,
+                                 "open": summarize([r["open_s"] for r in runs]),
+                                 "open_cpu": summarize([r["open_cpu_s"] for r in runs]),
+                                 "import": summarize([r["import_s"] for r in runs]),
+                                 "first_query": summarize([r["first_query_s"] for r in runs]),
+                                 "rss_mb": statistics.median(r["rss_mb"] for r in runs)}
+        print(f"  [{time.perf_counter() - started:6.0f}s] remote open: median "
+              f"{fmt_time(res['remote']['open']['open'])} of {len(runs)} fresh processes",
+              flush=True)
+    return server
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
     if args.worker == "generate":
@@ -689,6 +852,9 @@ def main(argv=None) -> int:
         return 0
     if args.worker == "engine":
         worker_engine(args)
+        return 0
+    if args.worker == "remote_load":
+        worker_remote_load(args)
         return 0
 
     sizes = [int(s.replace("_", "")) for s in args.sizes.split(",") if s.strip()]
@@ -757,20 +923,34 @@ def main(argv=None) -> int:
                                "rss_mb": statistics.median(r["rss_mb"] for r in runs)}
                 print(f"  [{time.perf_counter() - started:6.0f}s] open: median "
                       f"{fmt_time(res['open']['open'])} of {len(runs)} fresh processes", flush=True)
+            server = None
             for e in engines:
                 steps = ["load", *QUERIES]
-                if e == "ours":
+                if e in ("ours", "remote"):
                     steps += list(WRITE_STEPS)
-                argv = ["--worker", "engine", "--engine", e, *base, "--reps", str(args.reps),
+                kb_arg = base
+                if e == "remote":
+                    server = remote_server(n, args, workdir, res, log, say_for("remote"), started)
+                    if server is None:
+                        continue
+                    kb_arg = ["--kb", server.url, "--nt", str(nt_path), "--size", str(n)]
+                argv = ["--worker", "engine", "--engine", e, *kb_arg, "--reps", str(args.reps),
                         "--budget", str(args.budget), "--writes", str(args.writes)]
                 limits = {"startup": 120.0, "load": args.load_timeout,
                           "default": args.step_timeout}
                 res["engines"][e] = run_steps(argv, steps, limits, log, say_for(e))
+                if server is not None:
+                    res["remote"]["server_disk_mb"] = _du_mb(server.location)
+                    server.stop()
+                    shutil.rmtree(server.location, ignore_errors=True)
+                    server = None
             res["mismatches"] = mismatches(res["engines"])
             res["loadavg_after"] = os.getloadavg()  # other work on the machine skews timings
             report["elapsed_s"] = time.perf_counter() - started
             out_path.write_text(json.dumps(report, indent=1) + "\n")
     finally:
+        for server in LIVE_SERVERS:
+            server.stop()
         if not args.keep and not args.workdir:
             shutil.rmtree(workdir, ignore_errors=True)
         elif not args.keep:
