@@ -12,7 +12,8 @@ headless through ``sim.runner.run``; the figure is simulated seconds per wall se
 
 Run: ``python benchmarks/bench_execution_map.py`` (``--quick`` for fewer sizes, ``--no-sim``
 to skip the robot). Target (issue 4): 50 objects / 4 zones in < 10 ms; the table setting
->= 10x faster than real time.
+>= 10x faster than real time. Writes ``benchmarks/results/execution_map.json`` (objects ->
+median milliseconds, one series per zone count; ``benchmarks/plots.py`` charts it).
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from results_io import machine, write_results  # noqa: E402
 
 from kb.structures import ObjectState, Step, TaskMap, ZoneState  # noqa: E402
 from reasoning.execution_map import plan  # noqa: E402
@@ -73,15 +77,16 @@ def scene(n_objects: int, n_zones: int, seed: int = 0):
     return tm, {z: ZoneState(v) for z, v in observed.items()}
 
 
-def time_plan(n_objects: int, n_zones: int, repeat: int) -> tuple[float, int]:
+def time_plan(n_objects: int, n_zones: int, repeat: int) -> tuple[float, int, list[float]]:
+    """Median milliseconds of ``plan`` on the scene, its step count, and every timing."""
     tm, observed = scene(n_objects, n_zones)
     em = plan(tm, observed, extents={z: (2.0, 2.0) for z in observed})
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         plan(tm, observed, extents={z: (2.0, 2.0) for z in observed})
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1000, len(em.steps)
+        times.append((time.perf_counter() - t0) * 1000)
+    return statistics.median(times), len(em.steps), times
 
 
 def time_table_setting() -> tuple[float, float, str]:
@@ -98,20 +103,28 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--no-sim", action="store_true")
     args = ap.parse_args()
-    objects = [10, 50, 100] if args.quick else [10, 25, 50, 100, 200, 400]
+    objects = [10, 50, 100] if args.quick else [10, 25, 50, 100, 200, 400, 800]
     zones = [1, 4] if args.quick else [1, 2, 4, 8]
+    results = {"machine": machine(), "quick": args.quick, "planning": []}
     print("| objects | " + " | ".join(f"{z} zone{'s' if z > 1 else ''}" for z in zones) + " |")
     print("| --- |" + " --- |" * len(zones))
     for n in objects:
         cells = []
         for z in zones:
-            ms, nsteps = time_plan(n, z, repeat=20 if n <= 100 else 5)
+            repeat = 20 if n <= 100 else 7 if n <= 200 else 3
+            ms, nsteps, times = time_plan(n, z, repeat=repeat)
+            results["planning"].append({"objects": n, "zones": z, "median_ms": ms,
+                                        "runs": repeat, "steps": nsteps,
+                                        "min_ms": min(times), "max_ms": max(times)})
             cells.append(f"{ms:.2f} ms ({nsteps} steps)")
         print(f"| {n} | " + " | ".join(cells) + " |", flush=True)
     if not args.no_sim:
         sim_s, wall_s, status = time_table_setting()
+        results["table_setting"] = {"status": status, "sim_s": sim_s, "wall_s": wall_s,
+                                    "real_time_factor": sim_s / wall_s}
         print(f"\nset the table (kitchen, 4 steps): {status}, {sim_s:.1f} sim s in "
               f"{wall_s:.1f} wall s = {sim_s / wall_s:.1f}x real time")
+    write_results("execution_map", results, merge=True)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 task transfer rate of robot-to-robot teaching.
 
     python benchmarks/bench_networks.py                 # everything, TTR over 10 trials
-    python benchmarks/bench_networks.py --trials 20 --quick
+    python benchmarks/bench_networks.py --quick         # small sizes, 2 trials, no TTR: a minute
     python benchmarks/bench_networks.py --append docs/performance.md
 
 Targets (issue 5): learning from a 10-minute trace at 10 Hz with 30 behaviors in < 1 s; one
@@ -11,6 +11,11 @@ faster than real time. The TTR experiment repeats robot-to-robot transmissions o
 visiting-targets task (fig. 6) with seeded sensor noise until one fails and reports the mean
 and the 98% confidence interval of the geometric distribution next to the paper's 2.5
 [1.4, 8]. Progress goes to stderr.
+
+Growth (issue 7): learning cost against trace length (frames at 10 Hz, 30 behaviors) and against
+the number of behaviors (10-minute traces), and one activation step against network size; each a
+median of several runs, written with the other figures to ``benchmarks/results/networks.json``
+(``benchmarks/plots.py`` charts them).
 """
 
 from __future__ import annotations
@@ -24,6 +29,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from results_io import machine, write_results  # noqa: E402
 
 from reasoning.activation import NetworkRun, spread  # noqa: E402
 from reasoning.behavior_network import learn_network, trace_from_intervals  # noqa: E402
@@ -50,20 +58,40 @@ def synthetic_trace(minutes: float, hz: float, behaviors: int, seed: int = 0) ->
     return trace_from_intervals(spans, 1.0 / hz, end, salient=marks)
 
 
-def bench_learning(rows: list) -> None:
-    for minutes, behaviors in ((1, 10), (10, 30), (30, 30)):
-        trace = synthetic_trace(minutes, 10, behaviors)
-        frames = len(trace["frames"])
-        times = []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            learned = learn_network(trace, "bench")
-            times.append(time.perf_counter() - t0)
-        best = min(times)
-        rows.append((f"learn_network: {minutes} min at 10 Hz, {behaviors} behaviors "
-                     f"({frames} frames -> {len(learned.network.nodes)} nodes)",
-                     f"{best * 1000:.0f} ms", "< 1 s" if minutes == 10 else ""))
-        log(f"learning {minutes} min x {behaviors}: {best:.3f} s")
+def time_learning(minutes: float, behaviors: int, repeat: int) -> dict:
+    """Median seconds of ``learn_network`` on one synthetic trace, with what it learned."""
+    trace = synthetic_trace(minutes, 10, behaviors)
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        learned = learn_network(trace, "bench")
+        times.append(time.perf_counter() - t0)
+    return {"minutes": minutes, "behaviors": behaviors, "frames": len(trace["frames"]),
+            "nodes": len(learned.network.nodes), "links": len(learned.network.links),
+            "median_s": statistics.median(times), "runs": repeat, "min_s": min(times)}
+
+
+def bench_learning(rows: list, quick: bool) -> dict:
+    """Learning cost as the trace grows: longer traces (30 behaviors), then more behaviors
+    (10 minutes); the 10-minute, 30-behavior trace is issue 5's target."""
+    frames = []
+    for minutes in ([1, 3, 10] if quick else [1, 3, 10, 30, 60]):
+        r = time_learning(minutes, 30, 3)
+        frames.append(r)
+        rows.append((f"learn_network: {minutes} min at 10 Hz, 30 behaviors ({r['frames']} "
+                     f"frames -> {r['nodes']} nodes, {r['links']} links)",
+                     f"{r['median_s'] * 1000:.0f} ms", "< 1 s" if minutes == 10 else ""))
+        log(f"learning {minutes} min x 30 behaviors: {r['median_s']:.3f} s")
+    behaviors = []
+    for n in ([3, 10, 30] if quick else [3, 10, 30, 100, 300]):
+        r = time_learning(10, n, 3)
+        behaviors.append(r)
+        if n != 30:
+            rows.append((f"learn_network: 10 min at 10 Hz, {n} behaviors ({r['frames']} frames "
+                         f"-> {r['nodes']} nodes, {r['links']} links)",
+                         f"{r['median_s'] * 1000:.0f} ms", ""))
+        log(f"learning 10 min x {n} behaviors: {r['median_s']:.3f} s")
+    return {"learning_frames": frames, "learning_behaviors": behaviors}
 
 
 def chain_network(n: int):
@@ -73,29 +101,45 @@ def chain_network(n: int):
                          min_duration=1).network
 
 
-def bench_activation(rows: list) -> None:
-    net = chain_network(100)
+def time_activation(n: int, steps: int = 200) -> dict:
+    """Median milliseconds of one ``NetworkRun.step`` (spreading + activation rule) and of the
+    spreading alone, over a chain network of ``n`` behaviors with random met conditions."""
+    net = chain_network(n)
     run = NetworkRun(net)
     ids = [nd.id for nd in net.nodes if nd.id != "Init"]
     rng = random.Random(1)
-    states = [{i: rng.random() < 0.3 for i in ids} for _ in range(200)]
-    t0 = time.perf_counter()
+    states = [{i: rng.random() < 0.3 for i in ids} for _ in range(steps)]
+    times = []
     for met in states:
+        t0 = time.perf_counter()
         run.step(met)
-    step = (time.perf_counter() - t0) / len(states)
+        times.append(time.perf_counter() - t0)
     ix = run.index
     met_set = frozenset(i for i, v in states[0].items() if v)
-    t0 = time.perf_counter()
-    for _ in range(200):
+    spread_times = []
+    for _ in range(steps):
+        t0 = time.perf_counter()
         spread(ix, met_set, frozenset(ids[:30]), frozenset())
-    only = (time.perf_counter() - t0) / 200
-    rows.append((f"activation: one step over {len(ids)} nodes, {len(net.links)} links "
-                 "(spreading + rule)", f"{step * 1e3:.3f} ms", "< 1 ms"))
-    rows.append(("activation: spreading alone, same network", f"{only * 1e3:.3f} ms", ""))
-    log(f"activation step {step * 1e3:.3f} ms, spreading {only * 1e3:.3f} ms")
+        spread_times.append(time.perf_counter() - t0)
+    return {"nodes": len(ids), "links": len(net.links), "steps": steps,
+            "step_median_ms": statistics.median(times) * 1e3,
+            "spread_median_ms": statistics.median(spread_times) * 1e3}
 
 
-def bench_delivery(rows: list) -> None:
+def bench_activation(rows: list, quick: bool) -> dict:
+    out = []
+    for n in ([10, 30, 100] if quick else [10, 30, 100, 300]):
+        r = time_activation(n)
+        out.append(r)
+        rows.append((f"activation: one step over {r['nodes']} nodes, {r['links']} links "
+                     "(spreading + rule)", f"{r['step_median_ms']:.3f} ms",
+                     "< 1 ms" if n == 100 else ""))
+        log(f"activation {n} nodes: step {r['step_median_ms']:.3f} ms, spreading "
+            f"{r['spread_median_ms']:.3f} ms")
+    return {"activation": out}
+
+
+def bench_delivery(rows: list) -> dict:
     from sim import teacher as T
     from sim.worlds import arena
     demo = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box")
@@ -107,9 +151,13 @@ def bench_delivery(rows: list) -> None:
                  f"{run.sim_time:.0f} sim s in {run.wall_time:.1f} s = "
                  f"{run.sim_time / run.wall_time:.0f}x real time", ">= 10x"))
     log(f"delivery {run.status} {run.sim_time:.1f} sim s, {run.wall_time:.2f} s wall")
+    return {"delivery": {"demonstration_sim_s": demo.sim_time, "demonstration_wall_s":
+                         demo.wall_time, "run_status": run.status, "run_sim_s": run.sim_time,
+                         "run_wall_s": run.wall_time,
+                         "run_real_time_factor": run.sim_time / run.wall_time}}
 
 
-def bench_learning_rate(rows: list, trials: int) -> list[str]:
+def bench_learning_rate(rows: list, trials: int, results: dict) -> list[str]:
     """Section 4.1, learning from humans: repeated demonstrations of the delivery task (the
     teacher's path jittered by up to 15 cm, the learner's tracker noisy), each learned network
     inspected (same task?) and run; then one learned network run repeatedly (the base case)."""
@@ -141,17 +189,22 @@ def bench_learning_rate(rows: list, trials: int) -> list[str]:
     blo, bhi = T.binomial_ci(base_ok, trials, 0.95)
     rows.append((f"base case: one learned network run {trials} times", f"{base_ok}/{trials}, "
                  f"95% CI [{blo:.3f}, {bhi:.3f}]", "paper: 9/10"))
+    results["learning_rate"] = {"trials": trials, "structure_right": learned_ok,
+                                "structure_and_run_right": performed_ok, "ci95": [lo, hi],
+                                "base_case_success": base_ok, "base_case_ci95": [blo, bhi],
+                                "detail": detail}
     return [f"- human demonstrations (structure/run): {', '.join(detail)}; "
             f"{learned_ok}/{trials} structurally right"]
 
 
 def bench_ttr(rows: list, trials: int, noises: list[tuple[float, float]],
-              max_links: int) -> list[str]:
+              max_links: int, results: dict) -> list[str]:
     from sim import teacher as T
     from sim.worlds import arena
     human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
                             T.visiting_script(), "visit the targets", props=False)
     lines = []
+    results["ttr"] = []
     for noise in noises:
         ttrs, reasons, wall = [], {}, time.perf_counter()
         for seed in range(trials):
@@ -163,6 +216,9 @@ def bench_ttr(rows: list, trials: int, noises: list[tuple[float, float]],
             log(f"noise {noise}: trial {seed + 1}/{trials} TTR {chain.ttr} ({chain.reason})")
         mean, lo, hi = T.geometric_ci(ttrs, 0.98)
         censored = sum(1 for t in ttrs if t > max_links)
+        results["ttr"].append({"noise_deg": noise[0], "noise_m": noise[1], "trials": trials,
+                               "max_links": max_links, "ttrs": ttrs, "mean": mean,
+                               "ci98": [lo, hi], "ended_by": reasons})
         rows.append((f"TTR, sensor noise {noise[0]:g} deg / {noise[1] * 100:g} cm, "
                      f"{trials} chains", f"mean {mean:.2f}, 98% CI [{lo:.2f}, {hi:.2f}]",
                      "paper: 2.5 [1.4, 8]"))
@@ -178,23 +234,32 @@ def bench_ttr(rows: list, trials: int, noises: list[tuple[float, float]],
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--trials", type=int, default=None, help="10, or 2 with --quick")
     ap.add_argument("--max-links", type=int, default=10)
-    ap.add_argument("--quick", action="store_true", help="one noise level for the TTR")
+    ap.add_argument("--quick", action="store_true",
+                    help="small sizes, 2 trials and no TTR chains unless --trials is given "
+                         "(then one noise level)")
     ap.add_argument("--no-sim", action="store_true", help="only the pure algorithms")
     ap.add_argument("--no-ttr", action="store_true", help="skip the robot-to-robot chains")
     ap.add_argument("--append", type=Path, help="append the figures to this markdown file")
     args = ap.parse_args()
+    quick_ttr = args.trials is not None  # --quick skips the chains unless trials were asked
+    if args.trials is None:
+        args.trials = 2 if args.quick else 10
+    if args.quick and not quick_ttr:
+        args.no_ttr = True
     rows: list = []
-    bench_learning(rows)
-    bench_activation(rows)
+    results: dict = {"machine": machine(), "quick": args.quick}
+    results.update(bench_learning(rows, args.quick))
+    results.update(bench_activation(rows, args.quick))
     ttr_lines: list[str] = []
     if not args.no_sim:
-        bench_delivery(rows)
-        ttr_lines += bench_learning_rate(rows, args.trials)
+        results.update(bench_delivery(rows))
+        ttr_lines += bench_learning_rate(rows, args.trials, results)
         noises = [(2.0, 0.03)] if args.quick else [(0.0, 0.0), (2.0, 0.03), (5.0, 0.08)]
         if not args.no_ttr:
-            ttr_lines += bench_ttr(rows, args.trials, noises, args.max_links)
+            ttr_lines += bench_ttr(rows, args.trials, noises, args.max_links, results)
+    write_results("networks", results, merge=True)
     out = ["| measurement | result | target |", "| --- | --- | --- |"]
     out += [f"| {a} | {b} | {c} |" for a, b, c in rows]
     text = "\n".join(out + ([""] + ttr_lines if ttr_lines else []))

@@ -9,17 +9,22 @@ Measured side by side in one run, medians of repeated timings:
   batched in one transaction and one by one (one commit each);
 * task inference p50 on a graph learned from 10,000 demonstrations over 1,000 activities
   (target < 20 ms);
+* task-graph growth (issue 7): learning and inference as the graph grows from 1,000 to
+  100,000 demonstrations over 1,000 activities -- per-demonstration cost at each size, the
+  total time to learn that many, inference p50; medians over independent runs;
 * repertoire lookup p50 with 100,000 stored activities (target < 1 ms), exact and near miss.
 
-    python benchmarks/bench_reasoning.py            # full run (a few minutes)
+    python benchmarks/bench_reasoning.py            # full run (about 12 minutes)
     python benchmarks/bench_reasoning.py --quick    # small sizes, seconds
-Writes ``benchmarks/results/reasoning.json``.
+    python benchmarks/bench_reasoning.py --only growth   # one part (kept with the others)
+Writes ``benchmarks/results/reasoning.json``; ``--only`` replaces just the parts it ran.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import random
 import statistics
@@ -188,6 +193,80 @@ def bench_learning_and_inference(n_acts: int, n_demos: int, rng: random.Random) 
         return row
 
 
+def bench_task_graph_growth(sizes: list[int], n_acts: int, runs: int, batch: int = 500,
+                            inferences: int = 50, repeat_upto: int | None = None) -> list[dict]:
+    """Cost against graph size: ``runs`` independent runs, each learning one stream of
+    ``max(sizes)`` demonstrations in batches of ``batch`` (as ``POST .../demonstrations``
+    with many does) and stopping at every size to time inference on the graph so far.
+    With ``repeat_upto`` only the first run goes past that size (the largest sizes cost the
+    most; each row says how many runs its medians are over).
+
+    Per size: ``learn_total_s`` (from an empty graph to that many demonstrations),
+    ``learn_per_demo_us`` (the batches just before that size, so the cost *at* that size),
+    ``infer_p50_ms`` (random key/stop pairs; an unreachable pair counts, it does the whole
+    search). Each figure is the median over the runs."""
+    per_run: list[list[dict]] = []
+    for run in range(runs):
+        rng = random.Random(100 + run)
+        rows = []
+        with tempfile.TemporaryDirectory() as tmp, \
+                KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+            names = activity_kb(kb, n_acts)
+            mine = [n for n in sizes if run == 0 or repeat_upto is None or n <= repeat_upto]
+            demos = demos_over(names, max(mine), rng)
+            tax = taxonomy(kb)
+            total, batch_times, done = 0.0, [], 0
+            for size in mine:
+                while done < size:
+                    chunk = demos[done:min(size, done + batch)]
+                    t = time.perf_counter()
+                    graph = learn_demonstrations(kb, "growth", chunk)
+                    dt = time.perf_counter() - t
+                    total += dt
+                    batch_times.append(dt / len(chunk))
+                    done += len(chunk)
+                recent = batch_times[-4:]
+                t = time.perf_counter()
+                idx = GraphIndex(graph)
+                index_s = time.perf_counter() - t
+                timings, unreachable = [], 0
+                for _ in range(inferences):
+                    key, stop = rng.choice(names), rng.choice(names)
+                    t = time.perf_counter()
+                    try:
+                        infer(tax, graph, key, stop, index=idx)
+                    except Exception:  # no path between two rare activities: still timed
+                        unreachable += 1
+                    timings.append(time.perf_counter() - t)
+                timings.sort()
+                rows.append({"demonstrations": size, "vertices": len(graph.vertices),
+                             "transitions": len(graph.transitions), "learn_total_s": total,
+                             "learn_per_demo_us": statistics.median(recent) * 1e6,
+                             "index_build_ms": index_s * 1e3,
+                             "infer_p50_ms": statistics.median(timings) * 1e3,
+                             "infer_p95_ms": timings[int(0.95 * len(timings))] * 1e3,
+                             "unreachable": unreachable})
+                print(f"  run {run + 1}/{runs}: {size:>7} demonstrations, "
+                      f"{len(graph.transitions)} transitions: learned in {total:.1f} s "
+                      f"({rows[-1]['learn_per_demo_us']:.0f} us/demonstration now), inference "
+                      f"p50 {rows[-1]['infer_p50_ms']:.2f} ms", flush=True)
+        per_run.append(rows)
+    out = []
+    for i, size in enumerate(sizes):
+        at = [rows[i] for rows in per_run if i < len(rows)]
+        row = {"demonstrations": size, "activities": n_acts, "runs": len(at)}
+        for k in at[0]:
+            if k != "demonstrations":
+                row[k] = statistics.median(r[k] for r in at)
+        out.append(row)
+        print(f"Task graph growth {size:>7} demonstrations ({row['transitions']:.0f} "
+              f"transitions): learn {row['learn_total_s']:.2f} s total, "
+              f"{row['learn_per_demo_us']:.0f} us per demonstration; inference p50 "
+              f"{row['infer_p50_ms']:.2f} ms, p95 {row['infer_p95_ms']:.2f} ms "
+              f"(medians of {len(at)} runs)", flush=True)
+    return out
+
+
 def bench_sandwich_learning(copies: int) -> dict:
     """Learning rate on realistic data: the seed-003 sandwich demonstrations repeated (mostly
     weight updates of existing transitions, as a growing data set of one domain gives)."""
@@ -230,21 +309,43 @@ def bench_repertoire(n: int, rng: random.Random) -> dict:
     return row
 
 
+PARTS = ("similarity", "task_graph", "growth", "sandwich", "repertoire")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", help=f"comma-separated parts to run: {', '.join(PARTS)}")
     args = ap.parse_args(argv)
+    only = set(args.only.split(",")) if args.only else set(PARTS)
+    if only - set(PARTS):
+        ap.error(f"unknown part(s) {', '.join(sorted(only - set(PARTS)))}; one of {PARTS}")
     rng = random.Random(7)
     sizes = [1000, 2000] if args.quick else [1000, 10000, 100000]
-    results = {"machine": {"python": platform.python_version(), "platform": platform.platform(),
-                           "cpu": _cpu()},
-               "similarity": bench_similarity(sizes, rng),
-               "task_graph": bench_learning_and_inference(100 if args.quick else 1000,
-                                                          500 if args.quick else 10000, rng),
-               "sandwich_learning": bench_sandwich_learning(20 if args.quick else 1000),
-               "repertoire": bench_repertoire(2000 if args.quick else 100000, rng)}
+    results: dict = {"machine": {"python": platform.python_version(),
+                                 "platform": platform.platform(), "cpu": _cpu(),
+                                 "nproc": os.cpu_count()}}
+    if "similarity" in only:
+        results["similarity"] = bench_similarity(sizes, rng)
+    if "task_graph" in only:
+        results["task_graph"] = bench_learning_and_inference(100 if args.quick else 1000,
+                                                             500 if args.quick else 10000, rng)
+    if "growth" in only:
+        results["task_graph_growth"] = bench_task_graph_growth(
+            [300, 1000, 3000] if args.quick else [1000, 3000, 10000, 30000, 100000],
+            100 if args.quick else 1000, 2 if args.quick else 3,
+            batch=100 if args.quick else 500, repeat_upto=None if args.quick else 10000)
+    if "sandwich" in only:
+        results["sandwich_learning"] = bench_sandwich_learning(20 if args.quick else 1000)
+    if "repertoire" in only:
+        results["repertoire"] = bench_repertoire(2000 if args.quick else 100000, rng)
     out = ROOT / "benchmarks" / "results" / "reasoning.json"
     out.parent.mkdir(parents=True, exist_ok=True)
+    if args.only and out.exists():  # keep the parts this run did not measure
+        try:
+            results = {**json.loads(out.read_text()), **results}
+        except ValueError:
+            pass
     out.write_text(json.dumps(results, indent=1))
     print(f"wrote {out}")
     return 0

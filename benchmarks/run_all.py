@@ -6,7 +6,10 @@
 Each benchmark runs as its own process (so one cannot distort another's memory figures),
 one after the other (so they do not compete for the CPU); its output goes to the terminal and
 its results to ``benchmarks/results/``. A benchmark that fails is reported and the others
-still run; the exit status is 1 if any failed.
+still run; the exit status is 1 if any failed. Last, ``plots.py`` redraws every chart from the
+results (``docs/img/bench-*.svg``: the store and Wu-Palmer comparisons, and the growth charts
+of task-graph learning and inference, execution-map planning and behavior-network learning
+and activation, each with its fitted exponent).
 """
 
 from __future__ import annotations
