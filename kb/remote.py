@@ -144,7 +144,11 @@ class RemoteKnowledgeBase(KnowledgeBase):
         self.url = url.rstrip("/")
         self.path = None
         self._query_url, self._update_url, self._store_url = query_url, update_url, store_url
-        self._http = httpx.Client(timeout=timeout, headers={"User-Agent": "taskkb"})
+        # no TLS to any of the endpoints (and redirects are not followed): skip building the
+        # CA-bundle SSL context, 0.15-0.3 s of every open on this machine
+        plain = all(u.startswith("http://") for u in (url, query_url, update_url, store_url))
+        self._http = httpx.Client(timeout=timeout, headers={"User-Agent": "taskkb"},
+                                  verify=not plain)
         self._timeout = timeout
         self._lock = threading.RLock()
         self._tbox_version = self._data_version = self._label_version = 0
