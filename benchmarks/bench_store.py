@@ -48,6 +48,7 @@ import os
 import platform
 import queue
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -857,6 +858,8 @@ def main(argv=None) -> int:
         worker_remote_load(args)
         return 0
 
+    # a terminated run still stops its Oxigraph servers and removes its files (finally below)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     sizes = [int(s.replace("_", "")) for s in args.sizes.split(",") if s.strip()]
     engines = [e for e in args.engines.split(",") if e]
     for e in engines:
