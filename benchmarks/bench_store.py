@@ -77,6 +77,7 @@ ENGINE_TITLES = {
 #: ``no_transaction`` (its bulk loader: faster, not atomic -- for filling a server, not for use)
 REMOTE_LOADS = ("update", "nquads", "nquads_bulk")
 REMOTE_BATCH = 5000
+UPDATE_BATCH = 1000  # tasks per SPARQL update (a 5,000-task one can pass the 30 s client limit)
 
 PREFIXES = ("PREFIX tk: <http://taskkb.org/ontology#> "
             "PREFIX rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> "
@@ -251,7 +252,7 @@ def worker_remote_load(args) -> None:
                    headers={"Content-Type": "application/sparql-update"}).raise_for_status()
         emit({"event": "start", "step": f"load_{way}"})
         t = time.perf_counter()
-        kb = KnowledgeBase.open(args.kb)  # puts the TBox on the emptied server
+        kb = KnowledgeBase.open(args.kb, timeout=600)  # puts the TBox on the emptied server
         opened = time.perf_counter() - t
         tbox_triples = kb.triple_count()
         t = time.perf_counter()
@@ -259,10 +260,13 @@ def worker_remote_load(args) -> None:
         with httpx.Client(timeout=600) as http:
             for start in range(0, args.size, REMOTE_BATCH):
                 tasks = range(start, min(args.size, start + REMOTE_BATCH))
-                if way == "update":
-                    with kb._write():
-                        for i in tasks:
-                            kb._insert(encode(make_task(i), kb.class_iri)[1])
+                if way == "update":  # smaller requests: one is one server transaction
+                    for sub in range(tasks.start, tasks.stop, UPDATE_BATCH):
+                        with kb._write():
+                            for i in range(sub, min(tasks.stop, sub + UPDATE_BATCH)):
+                                kb._insert(encode(make_task(i), kb.class_iri)[1])
+                        requests += 1
+                    continue
                 else:
                     lines: list[str] = []
                     for i in tasks:
@@ -281,7 +285,7 @@ def worker_remote_load(args) -> None:
         triples = kb.triple_count()
         kb.close()
         emit({"event": "result", "step": f"load_{way}", "load_s": load, "requests": requests,
-              "batch_tasks": REMOTE_BATCH, "tasks_per_s": args.size / load, "triples": triples,
+              "batch_tasks": UPDATE_BATCH if way == "update" else REMOTE_BATCH, "tasks_per_s": args.size / load, "triples": triples,
               "abox_triples": triples - tbox_triples, "open_empty_s": opened, **rss_mb()})
 
 
@@ -460,6 +464,9 @@ WRITE_STEPS = {"save_new": _write_save_new, "save_replace": _write_save_replace,
 
 # ============================================================================ the parent
 
+LIVE_WORKERS: list = []  # killed by main however the run ends
+
+
 class Worker:
     """A worker subprocess whose JSON-lines output is read with a deadline per step."""
 
@@ -469,6 +476,7 @@ class Worker:
                                      stdout=subprocess.PIPE, stderr=self.log, cwd=str(ROOT))
         self.lines: queue.Queue = queue.Queue()
         threading.Thread(target=self._pump, daemon=True).start()
+        LIVE_WORKERS.append(self)
 
     def _pump(self) -> None:
         for line in self.proc.stdout:
@@ -952,6 +960,8 @@ def main(argv=None) -> int:
             report["elapsed_s"] = time.perf_counter() - started
             out_path.write_text(json.dumps(report, indent=1) + "\n")
     finally:
+        for w in LIVE_WORKERS:
+            w.kill()
         for server in LIVE_SERVERS:
             server.stop()
         if not args.keep and not args.workdir:
