@@ -244,15 +244,14 @@ def worker_remote_load(args) -> None:
     time the encoding too (as ``generate`` does for the embedded store)."""
     import httpx
 
-    from kb import KnowledgeBase
     from kb.codec import encode
-    from kb.remote import _term_text, graph_of
+    from kb.remote import RemoteKnowledgeBase, _term_text, graph_of
     for way in [w.removeprefix("load_") for w in args.steps.split(",") if w]:
         httpx.post(args.kb + "/update", content=b"DROP ALL", timeout=600,
                    headers={"Content-Type": "application/sparql-update"}).raise_for_status()
         emit({"event": "start", "step": f"load_{way}"})
         t = time.perf_counter()
-        kb = KnowledgeBase.open(args.kb, timeout=600)  # puts the TBox on the emptied server
+        kb = RemoteKnowledgeBase.open(args.kb, timeout=600)  # puts the TBox on the emptied server
         opened = time.perf_counter() - t
         tbox_triples = kb.triple_count()
         t = time.perf_counter()
