@@ -63,7 +63,8 @@ def test_derived_from_demonstrations_and_graphs(store):
     assert prov.how == "inference" and prov.derived_from == (root_iri("graph", "sorting"),)
 
 
-def test_graph_demonstrations_each_have_a_record(kb):
+def test_graph_demonstrations_each_have_a_record(store):
+    kb = store
     from reasoning.task_graph import learn_demonstrations
     steps = [{"activity": "Reach", "objects": ["Orange"]},
              {"activity": "Take", "properties": {"IsInHand": True}}]
