@@ -151,10 +151,11 @@ THREADS = [demo_writer, demo_writer, map_writer, network_writer,
            structure_reader, flip_reader, graph_reader, query_reader]
 
 
-def test_eight_concurrent_writers_and_readers(tmp_path):
+def test_eight_concurrent_writers_and_readers(tmp_path, location):
+    """On each backend: the KB file, or the remote KB in a real Oxigraph server."""
     s = Shared()
     s.flip = [{"steps": m["steps"], "final": m["final"]} for m in _flip_maps(tmp_path)]
-    with serving(tmp_path / "kb.sqlite3", "--token", TOKEN) as server:
+    with serving(location, "--token", TOKEN, log_dir=tmp_path) as server:
         def work(fn, n):
             try:
                 with httpx.Client(base_url=server.url, headers=AUTH, timeout=60) as c:
@@ -177,7 +178,8 @@ def test_eight_concurrent_writers_and_readers(tmp_path):
                 assert _same(kind, c.get(f"/activities/{label}").json(), sent), label
             graph = c.get(f"/graphs/{GRAPH}").json()
             assert reach_take_weight(graph) == s.demos_acked == s.demos_sent
-    print(f"\nreliability/concurrency: 8 threads for {took:.1f} s, {s.requests} requests "
+    backend = "remote" if isinstance(location, str) else "embedded"
+    print(f"\nreliability/concurrency ({backend}): 8 threads for {took:.1f} s, {s.requests} requests "
           f"({s.requests / took:.0f}/s), {s.demos_acked} demonstrations, {len(s.stored)} "
           "structures stored, no 5xx, none lost or torn")
     assert s.demos_acked > 10 and len(s.stored) > 10

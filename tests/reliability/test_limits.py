@@ -30,9 +30,20 @@ RUNAWAY = "SELECT * WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i MINUS { ?a ?b ?i } }"
 HEALTH_WAIT = 3.0  # the longest /health may take while the bounded work runs (a loaded CI box)
 
 
-@pytest.fixture(scope="module")
-def live(tmp_path_factory):
-    path = tmp_path_factory.mktemp("limits") / "kb.sqlite3"
+@pytest.fixture(scope="module", params=["embedded", "remote"])
+def live(request, tmp_path_factory):
+    """A served KB with the seed cases and 40 task maps, on each backend (the remote one on an
+    Oxigraph server of its own)."""
+    from tests.oxigraph import OxigraphServer
+    folder = tmp_path_factory.mktemp("limits")
+    if request.param == "embedded":
+        yield from _live(folder / "kb.sqlite3", folder)
+    else:
+        with OxigraphServer() as oxigraph:
+            yield from _live(oxigraph.url, folder)
+
+
+def _live(path, folder):
     with KnowledgeBase.open(path) as kb:
         for case in examples.ALL.values():
             kb.save(case())
@@ -41,7 +52,8 @@ def live(tmp_path_factory):
             TaskItem("1", "while", condition=never, on_success="2", on_failure=None),
             TaskItem("2", activity="say", params={"text": "still here"}, on_success="1")],
             first="1"))
-    with serving(path, "--token", TOKEN, "--sparql-timeout", str(SPARQL_LIMIT)) as server:
+    with serving(path, "--token", TOKEN, "--sparql-timeout", str(SPARQL_LIMIT),
+                 log_dir=folder) as server:
         with httpx.Client(base_url=server.url, headers=AUTH, timeout=60) as c:
             for i in range(40):
                 assert c.post("/taskmaps", json={"label": f"map {i}",
