@@ -45,6 +45,9 @@ def test_server_gone_is_a_503_and_the_service_recovers(server):
             assert server.url in r.json()["detail"] and "not answering" in r.json()["detail"]
         assert client.get("/health").status_code == 200  # the service itself is up
         server.start()
+        print("\nreliability/remote: Oxigraph killed -9; 4 requests (2 reads, 2 writes) answered "
+              "503 naming the server, /health 200; server restarted: the next requests work, "
+              "the refused write is absent")
         assert client.get("/activities/set the table").json()["kind"] == "taskmap"
         assert client.get("/activities/clear the table").status_code == 404  # refused: absent
         r = client.post("/taskmaps", json={"label": "clear the table", "snapshots": SNAPSHOTS},
@@ -93,3 +96,7 @@ def test_kill_9_of_the_server_mid_write_tears_nothing(server):
             n = int(label.rsplit(" ", 1)[1])
             assert kb.load(label) == _big_task(n)
         assert stored - set(acked) <= {f"long speech {len(acked)}"}  # at most the one in flight
+    in_flight = "committed" if stored - set(acked) else "not committed"
+    print(f"\nreliability/remote: Oxigraph killed -9 after {len(acked)} acknowledged writes of "
+          f"~4,000 triples each; restarted: all {len(acked)} there whole, the write in flight "
+          f"{in_flight}, nothing torn")
