@@ -20,10 +20,14 @@ TOKENS = {"a": "token-robot-a", "b": "token-robot-b"}
 
 @pytest.fixture
 def fleet(remote_url, tmp_path):
+    """Robot A's and robot B's services; each knows its own caller by name (``--tokens``), so
+    provenance says which robot learned what."""
     with ExitStack() as stack:
         robots = {}
         for name, token in TOKENS.items():
-            server = stack.enter_context(serving(remote_url, "--token", token,
+            tokens = tmp_path / f"tokens-{name}"
+            tokens.write_text(f"robot-{name} {token}\n")
+            server = stack.enter_context(serving(remote_url, "--tokens", str(tokens),
                                                  log_dir=tmp_path))
             client = stack.enter_context(httpx.Client(
                 base_url=server.url, timeout=120,
@@ -38,8 +42,10 @@ def test_a_task_taught_to_one_robot_runs_on_the_other(fleet):
     for text in ("When I say sound the alert", "If you see Kevin", "say hi Kevin",
                  "Otherwise", "say intruder alert", "Thank you"):
         assert a.post(f"/dialog/{sid}", json={"text": text}).status_code == 200
-    # robot B knows it at once: stored, in its repertoire, and it runs there
-    assert b.get("/activities/sound the alert").json()["kind"] == "task"
+    # robot B knows it at once: stored (taught through robot A), in its repertoire, and it runs
+    seen = b.get("/activities/sound the alert").json()
+    assert seen["kind"] == "task"
+    assert (seen["provenance"]["agent"], seen["provenance"]["how"]) == ("robot-a", "dialog")
     assert b.get("/repertoire", params={"q": "sound the alert"}).json()[0]["label"] == \
         "sound the alert"
     r = b.post("/run", json={"activity": "sound the alert", "max_time": 20,
@@ -75,6 +81,8 @@ def test_a_network_one_robot_learned_from_another_lands_for_every_robot(fleet):
     # every robot has it: robot A runs what robot B learned from it
     stored = a.get("/activities/visit the targets as taught by robot A").json()
     assert stored["kind"] == "network"
+    assert (stored["provenance"]["agent"], stored["provenance"]["how"]) == \
+        ("robot-b", "observation")
     assert [n["behavior"] for n in stored["nodes"]] == [n["behavior"] for n in r.json()["nodes"]]
     r = a.post("/run", json={"activity": "visit the targets as taught by robot A",
                              "world": arena.VISITING, "max_time": 120})
