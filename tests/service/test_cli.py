@@ -92,3 +92,31 @@ def test_demo_writes_a_report(tmp_path):
     report = (tmp_path / "out" / "report.md").read_text()
     assert "Sim(Sweep, Wipe) = 0.67" in report and "Sim(Unwrap, Wipe) = 0.40" in report
     assert "ROUND TRIP DIFFERS" not in report and "round trip identical" in report
+
+
+def test_every_kb_command_takes_a_sparql_server_url(remote_url, tmp_path):
+    """``--kb URL`` (and ``$TASKKB_KB``) reach the remote backend: import, query, export."""
+    from kb import KnowledgeBase, examples
+    dump = tmp_path / "in.ttl"
+    with KnowledgeBase.open(tmp_path / "file.sqlite3") as kb:
+        kb.save(examples.patrol_the_lab())
+        dump.write_bytes(kb.export("turtle"))
+    r = taskkb("import", str(dump), "--kb", remote_url)
+    assert r.returncode == 0, r.stderr
+    r = taskkb("sparql", 'SELECT ?t WHERE { ?t rdfs:label "patrol the lab" }', "--format", "tsv",
+               env_kb=remote_url)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[1:] == ["http://taskkb.org/kb/activity/patrol-the-lab"]
+    out = tmp_path / "out.ttl"
+    r = taskkb("export", "--kb", remote_url, "--output", str(out))
+    assert r.returncode == 0, r.stderr
+    with KnowledgeBase.open(tmp_path / "back.sqlite3") as kb:
+        kb.import_file(out)
+        assert kb.load("patrol the lab") == examples.patrol_the_lab()
+
+
+def test_an_unreachable_server_is_one_line():
+    from tests.oxigraph import free_port
+    r = taskkb("sparql", "ASK {}", "--kb", f"http://127.0.0.1:{free_port()}")
+    assert_one_line_failure(r)
+    assert "is not answering" in r.stderr
