@@ -28,7 +28,6 @@ the server.
 from __future__ import annotations
 
 import collections
-import json
 import re
 import threading
 import time
@@ -45,17 +44,15 @@ from rdflib.namespace import XSD
 from kb.codec import CLASS_KIND, IRI, KIND_CLASS, Triple, decode, root_iri
 from kb.sparql import (_LEXEMES, _PROLOGUE, SparqlResult, SparqlTimeout, _plain,
                        _raise_parse_error, _with_prefixes, query_form)
-from kb.store import ClassInfo, KnowledgeBase, _check_consistent, _file_hash, _is_structure_part, \
-    _local_name
+from kb.store import (FORMAT_MARK, ActivityInfo, ClassInfo, KnowledgeBase, _check_consistent,
+                      _file_hash, _is_structure_part, _local_name)
 from kb.structures import KINDS, Structure, normalize_label
 from ontology import TBOX_PATH
 from ontology.errors import (BackendUnavailableError, ConflictError, KBFileError, NotFoundError,
                              SparqlError)
 from ontology.loader import ontology_iri, parse_ontology_file
-from ontology.vocab import (KB_NAMESPACE, NAMESPACE, ONTOLOGY_IRI, OWL_CLASS, OWL_THING,
-                            RDF_TYPE, RDFS_COMMENT, RDFS_LABEL, RDFS_SUBCLASSOF)
-
-from kb.store import ActivityInfo, FORMAT_MARK
+from ontology.vocab import (KB_NAMESPACE, ONTOLOGY_IRI, OWL_CLASS, OWL_THING, RDF_TYPE,
+                            RDFS_COMMENT, RDFS_LABEL, RDFS_SUBCLASSOF)
 
 META_GRAPH = KB_NAMESPACE + "meta"
 _M = KB_NAMESPACE + "meta#"
@@ -488,12 +485,12 @@ class RemoteKnowledgeBase(KnowledgeBase):
                 codec.graph_vertex_triples(w, root, position[name], name, class_iri)
             for n in transitions:
                 codec.graph_transition_triples(w, root, n, graph.transitions[n], class_iri)
-            if parts:
-                values = " ".join(f"<{p}>" for p in parts)
-                prefixes = " || ".join(f'STRSTARTS(STR(?s), "{p}/")' for p in parts)
+            if parts:  # each rewritten part and everything below it
+                listed = ", ".join(f"<{p}>" for p in parts)
+                below = " || ".join(f'STRSTARTS(STR(?s), "{p}/")' for p in parts)
                 self._ops.append(
                     f"DELETE {{ GRAPH <{root}> {{ ?s ?p ?o }} }} WHERE {{ GRAPH <{root}> "
-                    f"{{ ?s ?p ?o FILTER(?s IN ({values.replace(' ', ', ')}) || {prefixes}) }} }}")
+                    f"{{ ?s ?p ?o FILTER(?s IN ({listed}) || {below}) }} }}")
             for n in weights:
                 t = codec.transition_iri(root, n)
                 self._ops.append(f"DELETE WHERE {{ GRAPH <{root}> {{ <{t}> <{codec.TK.weight}> "

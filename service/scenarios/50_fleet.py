@@ -22,7 +22,6 @@ def run(kb, say, output) -> None:
     if oxigraph_binary() is None:
         say("Skipped: the `oxigraph` server is not installed (pip install oxigraph).")
         return
-    from reasoning.behavior_network import learn_network
     from sim import teacher as T
     from sim.worlds import arena
 
