@@ -103,7 +103,11 @@ def chain_network(n: int):
 
 def time_activation(n: int, steps: int = 200) -> dict:
     """Median milliseconds of one ``NetworkRun.step`` (spreading + activation rule) and of the
-    spreading alone, over a chain network of ``n`` behaviors with random met conditions."""
+    spreading alone, over a chain network of ``n`` behaviors with random met conditions.
+
+    Every timed step starts from a run where nothing is achieved yet: a run left going would
+    soon have achieved every node of a small network (then a step has nothing to spread), and
+    sizes would be compared in different states."""
     net = chain_network(n)
     run = NetworkRun(net)
     ids = [nd.id for nd in net.nodes if nd.id != "Init"]
@@ -111,6 +115,7 @@ def time_activation(n: int, steps: int = 200) -> dict:
     states = [{i: rng.random() < 0.3 for i in ids} for _ in range(steps)]
     times = []
     for met in states:
+        run.achieved, run.active = set(), set()
         t0 = time.perf_counter()
         run.step(met)
         times.append(time.perf_counter() - t0)
@@ -119,7 +124,7 @@ def time_activation(n: int, steps: int = 200) -> dict:
     spread_times = []
     for _ in range(steps):
         t0 = time.perf_counter()
-        spread(ix, met_set, frozenset(ids[:30]), frozenset())
+        spread(ix, met_set, frozenset(), frozenset())  # nothing achieved, as above
         spread_times.append(time.perf_counter() - t0)
     return {"nodes": len(ids), "links": len(net.links), "steps": steps,
             "step_median_ms": statistics.median(times) * 1e3,

@@ -162,7 +162,10 @@ def task_graph_charts(data: dict) -> dict[str, str]:
     ref_path = RESULTS / "task_graph_reference.json"
     if ref_path.exists():
         ref = json.loads(ref_path.read_text())
-        series[f"learn one more, at n ({ref.get('commit', 'earlier')})"] = [
+        at = ref.get("commit", "earlier")
+        series[f"learn all n ({at})"] = [
+            (r["demonstrations"], r["learn_total_s"] * 1e3) for r in ref.get("rows", [])]
+        series[f"learn one more, at n ({at})"] = [
             (r["demonstrations"], r["learn_per_demo_us"] / 1e3) for r in ref.get("rows", [])]
     return {"bench-task-graph.svg": line_chart(
         f"Task graph over {rows[0].get('activities', '?')} activities: cost against size",
