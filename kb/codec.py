@@ -204,16 +204,18 @@ def transition_iri(root: str, n: int) -> str:
 
 
 def graph_root_triples(w: _Writer, root: str, g: TaskGraph,
-                       class_iri: Callable[[str], str], whole: bool = False) -> None:
+                       class_iri: Callable[[str], str], whole: bool = False,
+                       since: int | None = None) -> None:
     """The graph's own scalar triples (demonstration count, P_g) and its demonstration records;
-    parts link themselves. ``whole``: the graph is written whole (every record gets its time
-    and agent); otherwise only the newest demonstration's record does
-    (:func:`kb.provenance.graph_demonstration_triples`)."""
+    parts link themselves. ``whole``: the graph is written whole, with a record for every
+    demonstration; otherwise only the records of demonstrations ``since`` .. now (an
+    incremental update: :func:`kb.provenance.graph_demonstration_triples`)."""
     from kb import provenance
     w.add(root, TK.demonstrations, g.demonstrations)
     for name in g.properties:
         w.add(root, TK.graphProperty, IRI(class_iri(name)))
-    w.triples.extend(provenance.graph_demonstration_triples(root, g.demonstrations, every=whole))
+    w.triples.extend(provenance.graph_demonstration_triples(
+        root, g.demonstrations, every=whole, since=since))
 
 
 def graph_vertex_triples(w: _Writer, root: str, n: int, name: str,

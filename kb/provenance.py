@@ -185,29 +185,24 @@ def _record(root: str, k: int, agent: str, when: datetime, steps: int | None) ->
 
 
 def graph_demonstration_triples(root: str, demonstrations: int, *, every: bool = False,
+                                since: int | None = None,
                                 when: datetime | None = None) -> list[Triple]:
     """The demonstration records of a task graph that has learned ``demonstrations``.
 
-    A whole save (``every=True``) writes a full record for each. An incremental update (the
-    default: ``kb.codec.graph_root_triples`` as the store's ``update_graph`` calls it, once per
-    learning call) writes the full record only for the newest demonstration and re-states the
-    older ones' links and positions, which are identical to what is stored, so a backend with
-    set semantics (SQLite unique index, an RDF store) keeps one copy. Several demonstrations
-    learned in one call therefore share one timestamped record: the last.
+    A whole save (``every=True``) writes a record for each. An incremental update (the store's
+    ``update_graph``, once per learning call) writes records only for the demonstrations it
+    adds, positions ``since`` .. ``demonstrations - 1`` (``since`` None: the newest one), so
+    learning one more demonstration costs the same whatever the graph's size. Demonstrations
+    learned in one call share its time and agent.
     """
     if demonstrations <= 0:
         return []
     when = when or now()
     agent = current_agent()
+    first = 0 if every else max(0, demonstrations - 1 if since is None else since)
     out: list[Triple] = []
-    for k in range(demonstrations):
-        if every or k == demonstrations - 1:
-            out += _record(root, k, agent, when, None)
-        else:
-            rec = demonstration_iri(root, k)
-            out += [(root, WAS_DERIVED_FROM, IRI(rec)),
-                    (rec, RDF_TYPE, IRI(TK.DemonstrationRecord)),
-                    (rec, RDF_TYPE, IRI(OWL_NAMED_INDIVIDUAL)), (rec, TK.position, k)]
+    for k in range(first, demonstrations):
+        out += _record(root, k, agent, when, None)
     out += agent_triples(agent)
     return out
 

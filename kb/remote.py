@@ -468,16 +468,21 @@ class RemoteKnowledgeBase(KnowledgeBase):
         root = root_iri("graph", graph.name)
         class_iri = self.class_iri
         with self._write():
-            found = self._kind_at(root)
+            _, rows = self._select(f"SELECT ?t ?n WHERE {{ GRAPH <{root}> {{ <{root}> a ?t "
+                                   f"OPTIONAL {{ <{root}> <{codec.TK.demonstrations}> ?n }} }} }}")
+            types = {r["t"]["value"] for r in rows}
+            found = next((kind for t, kind in CLASS_KIND.items() if t in types), None)
             if found is None:
                 self._insert(encode(graph, class_iri)[1])
                 return root
             if found != "graph":  # pragma: no cover - graphs have their own label space
                 raise ConflictError(f"{root} is not a task graph")
+            stored = next((int(r["n"]["value"]) for r in rows if "n" in r), 0)
             for pred in (codec.TK.demonstrations, codec.TK.graphProperty):
                 self._ops.append(f"DELETE WHERE {{ GRAPH <{root}> {{ <{root}> <{pred}> ?o }} }}")
             w = codec._Writer()
-            codec.graph_root_triples(w, root, graph, class_iri)
+            # demonstration records only for the demonstrations this update adds
+            codec.graph_root_triples(w, root, graph, class_iri, since=stored)
             position = {name: n for n, name in enumerate(graph.vertices)}
             parts = [codec.vertex_iri(root, name) for name in vertices]
             parts += [codec.transition_iri(root, n) for n in transitions]

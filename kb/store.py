@@ -440,12 +440,16 @@ class KnowledgeBase:
                 raise ConflictError(f"{root} is not a task graph")
             db = self._world.graph.db
             rid = self._abbrev(root)
+            stored = db.execute("SELECT o FROM datas WHERE s=? AND p=?",
+                                (rid, self._abbrev(codec.TK.demonstrations))).fetchone()
             for pred in (codec.TK.demonstrations, codec.TK.graphProperty):
                 pid = self._abbrev(pred)
                 db.execute("DELETE FROM datas WHERE s=? AND p=?", (rid, pid))
                 db.execute("DELETE FROM objs WHERE s=? AND p=?", (rid, pid))
             w = codec._Writer()
-            codec.graph_root_triples(w, root, graph, class_iri)
+            # demonstration records only for the demonstrations this update adds
+            codec.graph_root_triples(w, root, graph, class_iri,
+                                     since=int(stored[0]) if stored else 0)
             position = {name: n for n, name in enumerate(graph.vertices)}
             for name in vertices:
                 self._delete_subjects(self._structure_subjects(codec.vertex_iri(root, name)))
