@@ -208,7 +208,8 @@ function taskGraph(s) {
     return t;
   };
   for (const it of s.items) {
-    let label = it.activity || it.text || it.kind;
+    // an item's own words ("go to the door") tell its parameters; the bare activity does not
+    let label = it.text || it.activity || it.kind;
     if (it.kind !== "activity") label = it.kind + (it.condition ? ": " + condText(it.condition) : "") + (it.activity ? " " + it.activity : "");
     if (it.permanent && it.permanent.length) label += " [while " + it.permanent.map(condText).join(", ") + "]";
     if (it.enabling && it.enabling.length) label += " [if " + it.enabling.map(condText).join(", ") + "]";
@@ -358,37 +359,209 @@ function drawGraph(container, g) {
 }
 
 // ---------------------------------------------------------------- Browse
+// entry: {label, kind, path, iri}; current: the live structure; versions: GET .../versions.
+// seq/vseq number the requests so a slow answer for an earlier click never overwrites a later one.
+const browse = { entries: [], entry: null, current: null, versions: [], seq: 0, vseq: 0 };
+
 async function loadActivities() {
   const [acts, graphs] = await Promise.all([api("GET", "/activities"), api("GET", "/graphs")]);
   const list = $("activity-list");
   list.replaceChildren();
-  const entries = acts.map((a) => ({ label: a.label, kind: a.kind, path: "/activities/" }))
-    .concat(graphs.map((g) => ({ label: g.name, kind: "task graph", path: "/graphs/" })));
+  const entries = browse.entries = acts.map((a) => ({ label: a.label, kind: a.kind, path: "/activities/", iri: a.iri }))
+    .concat(graphs.map((g) => ({ label: g.name, kind: "task graph", path: "/graphs/", iri: g.iri })));
   for (const a of entries) {
     const li = el("li", {}, el("span", { class: "kind" }, a.kind), a.label);
     li.dataset.label = a.label;
-    li.addEventListener("click", guarded(async () => {
-      for (const x of list.children) x.classList.toggle("selected", x === li);
-      await showStructure(a);
-    }));
+    li.dataset.path = a.path;
+    li.addEventListener("click", guarded(() => selectEntry(a)));
     list.append(li);
   }
   if (!entries.length) list.append(el("li", {}, "(nothing stored yet)"));
 }
 
-async function showStructure(a) {
-  const s = await api("GET", a.path + encodeURIComponent(a.label));
-  $("browse-title").textContent = a.label + " (" + a.kind + ")";
-  $("browse-desc").textContent = "";
+async function selectEntry(a) {
+  for (const x of $("activity-list").children)
+    x.classList.toggle("selected", x.dataset.label === a.label && x.dataset.path === a.path);
+  await showStructure(a);
+}
+
+function drawStructure(s) {
   const g = structureGraph(s);
   drawGraph($("graph"), g);
   $("legend").textContent = g.legend;
-  if (a.path === "/activities/") {
-    try {
-      const d = await api("GET", "/activities/" + encodeURIComponent(a.label) + "/description");
-      $("browse-desc").textContent = d.text;
-    } catch (e) { /* not every kind has a description */ }
+}
+
+async function showStructure(a) {
+  const seq = ++browse.seq;
+  browse.vseq++;
+  const s = await api("GET", a.path + encodeURIComponent(a.label));
+  if (seq !== browse.seq) return;
+  Object.assign(browse, { entry: a, current: s, versions: [] });
+  $("browse-title").textContent = a.label + " (" + a.kind + ")";
+  $("browse-desc").textContent = "";
+  $("browse-desc").hidden = false;
+  $("version-caption").hidden = true;
+  drawStructure(s);
+  $("history").hidden = true;
+  const isActivity = a.path === "/activities/";
+  // a task graph's answer carries no provenance: ask the KB by SPARQL (PROV-O triples)
+  const prov = isActivity ? s.provenance : await graphProvenance(a.iri);
+  if (seq !== browse.seq) return;
+  renderProvenance(prov, a);
+  if (!isActivity) {
+    showHistoryNote("Earlier versions of a task graph are kept in the KB (tk:versionOf, see SPARQL) but not served over HTTP, so they are not drawn here.");
+    return;
   }
+  const [versions, desc] = await Promise.all([
+    api("GET", "/activities/" + encodeURIComponent(a.label) + "/versions").catch(() => null),
+    api("GET", "/activities/" + encodeURIComponent(a.label) + "/description").catch(() => null),  // not every kind has one
+  ]);
+  if (seq !== browse.seq) return;
+  if (desc) $("browse-desc").textContent = desc.text;
+  if (versions) renderVersions(versions.versions);
+}
+
+function when(iso) { return iso ? iso.replace("T", " ").replace(/Z$/, " UTC") : "an unknown time"; }
+
+function shortIri(iri) { return iri.replace("http://taskkb.org/kb/", "kb:").replace("http://taskkb.org/ontology#", "tk:"); }
+
+// a link that selects a stored activity or task graph in the list
+function entryLink(e) {
+  const a = el("a", { href: "#", class: "ref", "data-label": e.label, "data-path": e.path }, e.label + " (" + e.kind + ")");
+  a.addEventListener("click", guarded(() => selectEntry(e)));
+  return a;
+}
+
+// what one prov:wasDerivedFrom IRI was: a stored structure (a link), a demonstration record
+// (its position, teacher and time; a link to its structure unless that is the one shown), or an IRI
+function sourceNodes(iri, p, selected) {
+  const byIri = (x) => browse.entries.find((e) => e.iri === x);
+  const e = byIri(iri);
+  if (e) return [entryLink(e)];
+  const m = /^(.*)\/demonstration\/(\d+)$/.exec(iri);
+  const demo = (p.demonstrations || []).find((d) => d.iri === iri);
+  if (m || demo) {
+    const d = demo || {};
+    const bits = [];
+    if (d.agent) bits.push("by " + d.agent);
+    if (d.time) bits.push(when(d.time));
+    if (d.steps !== null && d.steps !== undefined) bits.push(d.steps + " steps");
+    const out = ["demonstration " + (d.position !== undefined ? d.position : m[2]) + (bits.length ? " (" + bits.join(", ") + ")" : "")];
+    const root = m && byIri(m[1]);
+    if (root && root.iri !== selected.iri) out.push(" of ", entryLink(root));
+    return out;
+  }
+  return [el("code", {}, shortIri(iri))];
+}
+
+function renderProvenance(p, a) {
+  const box = $("provenance");
+  box.replaceChildren();
+  box.hidden = false;
+  if (!p) {
+    box.append(el("p", { id: "prov-who" }, "no provenance recorded (stored before taskkb kept it)"));
+    return;
+  }
+  box.append(el("p", { id: "prov-who" }, "taught by ", el("b", { class: "agent" }, p.agent || "unknown"),
+    " on " + when(p.time) + ", by ", el("b", { class: "how" }, p.how || "unknown means")));
+  const from = p.derived_from || [];
+  if (!from.length) return;
+  const line = el("p", { id: "prov-from" }, "derived from: ");
+  const LIMIT = 8;  // a graph may have learned from hundreds of demonstrations
+  from.slice(0, LIMIT).forEach((iri, i) => {
+    if (i) line.append("; ");
+    line.append(...sourceNodes(iri, p, a));
+  });
+  if (from.length > LIMIT) line.append("; … and " + (from.length - LIMIT) + " more");
+  box.append(line);
+}
+
+function sparqlValue(b, v) { return b[v] ? b[v].value : null; }
+// the KB writes xsd:dateTime in UTC without a zone (as tk:createdAt always was)
+function utc(t) { return t && !/(Z|[+-]\d\d:\d\d)$/.test(t) ? t + "Z" : t; }
+
+async function graphProvenance(iri) {
+  if (!iri || /[<>"\s{}]/.test(iri)) return null;
+  const ask = (q) => api("GET", "/sparql?query=" + encodeURIComponent(q), undefined, "application/sparql-results+json");
+  const [root, demos] = await Promise.all([
+    ask(`SELECT ?who ?when ?how WHERE { OPTIONAL { <${iri}> prov:wasAttributedTo ?a . ?a rdfs:label ?who } ` +
+        `OPTIONAL { <${iri}> prov:generatedAtTime ?when } OPTIONAL { <${iri}> tk:learnedBy ?how } } ORDER BY ?when LIMIT 1`),
+    ask(`SELECT ?d ?k ?who ?when ?steps WHERE { <${iri}> prov:wasDerivedFrom ?d . OPTIONAL { ?d tk:position ?k } ` +
+        `OPTIONAL { ?d prov:wasAttributedTo ?a . ?a rdfs:label ?who } OPTIONAL { ?d prov:generatedAtTime ?when } ` +
+        `OPTIONAL { ?d tk:stepCount ?steps } } ORDER BY ?k`),
+  ]);
+  const r = root.results.bindings[0] || {};
+  if (!r.who && !r.when && !r.how) return null;
+  const seen = new Set(), demonstrations = [];
+  for (const b of demos.results.bindings) {
+    const d = sparqlValue(b, "d");
+    if (seen.has(d)) continue;
+    seen.add(d);
+    const k = sparqlValue(b, "k"), steps = sparqlValue(b, "steps");
+    demonstrations.push({ iri: d, position: k === null ? undefined : Number(k), agent: sparqlValue(b, "who"),
+      time: utc(sparqlValue(b, "when")), steps: steps === null ? null : Number(steps) });
+  }
+  return { agent: sparqlValue(r, "who"), time: utc(sparqlValue(r, "when")), how: sparqlValue(r, "how"),
+    derived_from: demonstrations.map((d) => d.iri), demonstrations };
+}
+
+function showHistoryNote(text) {
+  $("versions").replaceChildren();
+  $("history-note").textContent = text;
+  $("history").hidden = false;
+}
+
+function versionStatus(v) {
+  return v.reason === "current" ? "current" : v.reason + " at " + when(v.invalidated);
+}
+
+function renderVersions(versions) {
+  browse.versions = versions;
+  const table = $("versions");
+  table.replaceChildren(el("tr", {}, ...["version", "taught by", "how", "stored", "status"].map((h) => el("th", {}, h))));
+  for (const v of versions) {
+    const b = el("button", { type: "button", class: "version-link", "data-number": String(v.number) }, "version " + v.number);
+    b.addEventListener("click", guarded(() => (v.reason === "current" ? showCurrent() : showVersion(v))));
+    const tr = el("tr", { "data-number": String(v.number), "data-reason": v.reason },
+      el("td", {}, b), el("td", {}, v.agent || ""), el("td", {}, v.how || ""), el("td", {}, when(v.time)), el("td", {}, versionStatus(v)));
+    if (v.reason === "current") tr.classList.add("current");
+    table.append(tr);
+  }
+  $("history-note").textContent = versions.length > 1
+    ? "Click a version to draw it."
+    : "Only one version so far: replacing or deleting it keeps this one here.";
+  $("history").hidden = false;
+  markShown(versions.find((v) => v.reason === "current"));
+}
+
+function markShown(v) {
+  for (const tr of $("versions").querySelectorAll("tr[data-number]"))
+    tr.classList.toggle("shown", !!v && tr.dataset.number === String(v.number));
+}
+
+async function showVersion(v) {
+  const a = browse.entry, seq = browse.seq, vseq = ++browse.vseq;
+  const s = await api("GET", "/activities/" + encodeURIComponent(a.label) + "/versions/" + v.number);
+  if (seq !== browse.seq || vseq !== browse.vseq) return;
+  const meta = s.version || v;
+  $("version-text").textContent = "version " + meta.number + " of " + browse.versions.length + " — " + versionStatus(meta) +
+    " (taught by " + (meta.agent || "unknown") + ", by " + (meta.how || "unknown means") + ", stored " + when(meta.time) + ")";
+  $("version-caption").hidden = false;
+  // the description and the provenance line are the live version's; the caption tells this one's
+  $("browse-desc").hidden = true;
+  $("provenance").hidden = true;
+  drawStructure(s);
+  markShown(v);
+}
+
+function showCurrent() {
+  browse.vseq++;
+  if (!browse.current) return;
+  $("version-caption").hidden = true;
+  $("browse-desc").hidden = false;
+  $("provenance").hidden = false;
+  drawStructure(browse.current);
+  markShown(browse.versions.find((v) => v.reason === "current"));
 }
 
 // ---------------------------------------------------------------- Infer
@@ -513,6 +686,7 @@ function init() {
     await loadWorld($("teach-world").value);
   }));
   $("browse-refresh").addEventListener("click", guarded(loadActivities));
+  $("version-back").addEventListener("click", guarded(showCurrent));
   $("infer-form").addEventListener("submit", guarded(runInfer));
   $("save-form").addEventListener("submit", guarded(saveInferred));
   $("run-form").addEventListener("submit", guarded(runActivity));

@@ -20,6 +20,8 @@ import httpx
 import pytest
 
 from kb import KnowledgeBase, examples
+from kb.provenance import acting_as
+from kb.structures import Task
 from reasoning.task_graph import learn_demonstrations
 from tests.conftest import TOKEN
 from tests.reasoning.test_task_inference import PICK_AND_PLACE, UNWRAP
@@ -46,8 +48,11 @@ def test_page_and_static_files_are_served(client, path, ctype, marker):
 def test_page_fetches_nothing_from_elsewhere(client):
     for name in ("index.html", "app.js", "style.css"):
         text = client.get(f"/console/{name}").text
-        assert "http://" not in text.replace("http://www.w3.org/2000/svg", "").replace(
-            "http://taskkb.org/ontology#", "")
+        # namespace IRIs are names, not fetched
+        for name_only in ("http://www.w3.org/2000/svg", "http://taskkb.org/ontology#",
+                          "http://taskkb.org/kb/"):
+            text = text.replace(name_only, "")
+        assert "http://" not in text
         assert "https://" not in text and "//cdn" not in text
 
 
@@ -199,6 +204,16 @@ def browser(tmp_path):
         shutil.rmtree(profile, ignore_errors=True)
 
 
+def tour(stops: list[str]) -> Task:
+    """A task "tour" that goes to ``stops`` in turn."""
+    n = len(stops)
+    return Task.from_dict({"label": "tour", "kind": "task", "first": "1", "contingencies": [],
+                           "items": [{"id": str(i + 1), "kind": "activity", "activity": "go to",
+                                      "params": {"location": s}, "text": f"go to the {s}",
+                                      "on_success": str(i + 2) if i + 1 < n else None}
+                                     for i, s in enumerate(stops)]})
+
+
 @pytest.fixture
 def served(tmp_path):
     """A real ``taskkb serve`` over a KB holding the seed cases and a sandwich task graph."""
@@ -210,6 +225,11 @@ def served(tmp_path):
                      examples.talk_about_the_robots, examples.set_the_table):
             kb.save(make())
         learn_demonstrations(kb, "sandwich", [PICK_AND_PLACE, UNWRAP, PICK_AND_PLACE])
+        # "tour", replaced once: alice taught three stops, then bob replaced them with two
+        with acting_as("alice", how="dialog"):
+            kb.save(tour(["door", "QRIOs", "AIBOs"]))
+        with acting_as("bob", how="dialog"):
+            kb.save(tour(["door", "lab center"]))
     with serving(kb_path, "--token", TOKEN) as server:
         yield server
 
@@ -297,6 +317,45 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     page.wait("document.getElementById('browse-title').textContent.startsWith('sandwich')")
     texts = page.js("[...document.querySelectorAll('#graph svg text')].map(t => t.textContent)")
     assert any(t.startswith("3") for t in texts)  # Reach -> Take seen in all 3 demonstrations
+    # its provenance comes by SPARQL: the three demonstrations it was learned from
+    page.wait("document.getElementById('prov-from') && "
+              "document.getElementById('prov-from').textContent.includes('demonstration 2')")
+    assert page.js("document.querySelector('#prov-who .how').textContent") == "demonstration"
+
+    # provenance and history: "tour" was taught by alice, then replaced by bob
+    page.click("#activity-list li[data-label='tour']")
+    page.wait("document.querySelectorAll('#versions tr[data-number]').length === 2")
+    who = page.js("document.getElementById('prov-who').textContent")
+    assert who.startswith("taught by bob on 20") and who.endswith(", by dialog")
+    assert page.js("document.querySelector('#prov-who .agent').textContent") == "bob"
+    assert page.js("document.getElementById('prov-from')") is None  # a dialog: no sources
+    rows = page.js("[...document.querySelectorAll('#versions tr[data-number]')]"
+                   ".map(tr => [...tr.children].map(td => td.textContent))")
+    assert [r[:3] for r in rows] == [["version 1", "alice", "dialog"],
+                                     ["version 2", "bob", "dialog"]]
+    assert rows[0][4].startswith("replaced at 20") and rows[1][4] == "current"
+    drawn = "[...document.querySelectorAll('#graph svg rect.node')].map(r => r.dataset.label)"
+    assert page.js(drawn) == ["start", "go to the door", "go to the lab center"]
+    assert page.js("document.getElementById('version-caption').hidden")
+    page.click("#versions button.version-link[data-number='1']")
+    page.wait("!document.getElementById('version-caption').hidden")
+    caption = page.js("document.getElementById('version-text').textContent")
+    assert caption.startswith("version 1 of 2 — replaced at 20") and "alice" in caption
+    assert page.js(drawn) == ["start", "go to the door", "go to the QRIOs", "go to the AIBOs"]
+    assert page.js("document.querySelector('#versions tr.shown').dataset.number") == "1"
+    assert page.js("document.getElementById('provenance').hidden")  # bob's line is not v1's
+    _screenshot(page, tmp_path / "console-version.png")
+    page.click("#version-back")
+    page.wait("document.getElementById('version-caption').hidden")
+    assert page.js(drawn) == ["start", "go to the door", "go to the lab center"]
+    assert page.js("document.querySelector('#versions tr.shown').dataset.number") == "2"
+    assert not page.js("document.getElementById('provenance').hidden")
+    # an activity with one version: the table says so, its sources are its demonstration
+    page.click("#activity-list li[data-label='deliver the box']")
+    page.wait("document.querySelectorAll('#versions tr[data-number]').length === 1")
+    assert page.js("document.querySelector('#prov-who .how').textContent") == "observation"
+    assert page.js("document.getElementById('prov-from').textContent").startswith(
+        "derived from: demonstration 0 (by local")
 
     # Infer: key, stop and the scene; a select of candidates; save under a label
     page.click("#tabs button[data-tab=infer]")
@@ -319,6 +378,22 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     page.wait("document.getElementById('save-status').textContent.startsWith('saved')")
     saved = httpx.get(served.url + "/activities/put the orange into the trash")
     assert saved.status_code == 200 and saved.json()["graph"] == "sandwich"
+    # Browse it: taught by the token's caller, by inference, derived from the graph (a link)
+    page.click("#tabs button[data-tab=browse]")
+    page.wait("!!document.querySelector(\"#activity-list li[data-label='put the orange into "
+              "the trash']\")")
+    page.click("#activity-list li[data-label='put the orange into the trash']")
+    page.wait("!!document.querySelector('#prov-from a.ref')")
+    assert page.js("document.getElementById('prov-who').textContent").startswith(
+        "taught by operator on ")
+    assert page.js("document.querySelector('#prov-who .how').textContent") == "inference"
+    assert page.js("document.querySelector('#prov-from a.ref').textContent") == \
+        "sandwich (task graph)"
+    page.click("#prov-from a.ref")
+    page.wait("document.getElementById('browse-title').textContent === 'sandwich (task graph)'")
+    assert page.js("document.querySelector('#activity-list li.selected').dataset.label") == \
+        "sandwich"
+    page.click("#tabs button[data-tab=infer]")
     # the Wipe request (seed 003, fig. 5b): no Wipe in the graph; backtracking up the
     # taxonomy finds Unwrap
     page.type("infer-key", "Wipe")
