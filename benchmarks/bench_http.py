@@ -21,7 +21,10 @@ connections (one thread each, raw HTTP/1.1 on a socket so the client costs micro
 the server's milliseconds), after a short warm-up, and reports requests/s (completed / wall
 time) and latency percentiles. Every answer is checked (status 200 and a non-empty body), so a
 fast error does not count as speed. Concurrency 1 gives the latency a lone client sees; the
-higher one gives throughput. Last, a runaway SELECT (a cross product of the store) is sent
+higher one gives throughput. Both backends' services run at once (an idle one costs nothing) and
+each run is repeated ``--rounds`` times, alternating backends, so a burst of other work on a
+shared machine weighs on both columns alike; the round with the median requests/s is reported
+(all rounds are in the JSON). Last, a runaway SELECT (a cross product of the store) is sent
 while ``/health`` is timed: it must be cut off at the server's limit (503) while the health
 checks keep answering.
 
@@ -308,8 +311,11 @@ def markdown(res: dict) -> str:
             "an `oxigraph serve --location DIR --union-default-graph` process (RocksDB)"
         lines.append(f"- {BACKEND_TITLES[b]}: {kb['tasks']:,} tasks + the seed cases, "
                      f"{kb['triples']:,} triples in {where}, built in {kb['build_s']:.0f} s.")
-    lines += ["", "Server: `taskkb serve`, uvicorn, one worker; load from a second process on "
-              "127.0.0.1, keep-alive connections.", ""]
+    st = res["settings"]
+    lines += ["", "Server: `taskkb serve`, uvicorn, one worker per backend; load from another "
+              f"process on 127.0.0.1, keep-alive connections; {st['count']:,} requests a run "
+              f"(at most {st['seconds']:g} s), the median of {st.get('rounds', 1)} rounds "
+              "alternating the backends.", ""]
     head = ["endpoint", "connections"]
     for b in backs:
         head += [f"{b} req/s", f"{b} p50 ms", f"{b} p99 ms"]
@@ -344,28 +350,47 @@ def markdown(res: dict) -> str:
     return "\n".join(lines)
 
 
-def measure(kb: Path | str, work: Path, args, levels: list[int], say) -> dict:
-    """Start ``taskkb serve --kb kb``, run every endpoint and the runaway query, stop it."""
-    server = Server(kb, work / f"serve-{len(list(work.glob('serve-*')))}.log")
+def measure(kbs: dict[str, Path | str], work: Path, args, levels: list[int], say) -> dict:
+    """Serve every KB in ``kbs`` (backend -> file or URL) at once, one ``taskkb serve`` each, and
+    load them in turn: per endpoint and connection count, ``args.rounds`` rounds of one run per
+    backend, interleaved so that whatever else the machine does weighs on both alike; the
+    round with the median requests/s is the figure. Then the runaway query on each."""
+    servers = {}
+    out: dict[str, dict] = {b: {"endpoints": {}} for b in kbs}
     try:
-        server.wait_ready()
-        say(f"taskkb serve --kb {kb} on 127.0.0.1:{server.port}")
-        results = {}
+        for b, kb in kbs.items():
+            servers[b] = Server(kb, work / f"serve-{b}.log")
+        for b, server in servers.items():
+            server.wait_ready()
+            say(f"taskkb serve --kb {kbs[b]} on 127.0.0.1:{server.port}")
         for name, targets in endpoints(args.tasks).items():
-            load(server.port, targets, 50, 10, 1)  # warm-up: caches, prepared queries
-            runs = []
+            for server in servers.values():
+                load(server.port, targets, 50, 10, 1)  # warm-up: caches, prepared queries
+            for b in servers:
+                out[b]["endpoints"][name] = []
             for c in levels:
-                r = load(server.port, targets, args.count, args.seconds, c)
-                say(f"  {name:30s} c={c}: {r['rps']:7,.0f} req/s  p50 {r['p50_ms']:6.2f} ms  "
-                    f"p99 {r['p99_ms']:6.2f} ms  ({r['requests']} requests)")
-                runs.append(r)
-            results[name] = runs
-        stopped = runaway(server.port)
-        say(f"  runaway SELECT: {stopped['status']} after {stopped['took_s']:.2f} s; /health "
-            f"meanwhile p99 {stopped['health_during']['p99_ms']:.2f} ms")
+                rounds: dict[str, list] = {b: [] for b in servers}
+                for _ in range(args.rounds):
+                    for b, server in servers.items():
+                        rounds[b].append(load(server.port, targets, args.count, args.seconds, c))
+                for b, runs in rounds.items():
+                    runs.sort(key=lambda r: r["rps"])
+                    r = dict(runs[len(runs) // 2])
+                    r["rounds_rps"] = [round(x["rps"], 1) for x in runs]
+                    r["rounds_p50_ms"] = sorted(round(x["p50_ms"], 3) for x in runs)
+                    out[b]["endpoints"][name].append(r)
+                    say(f"  {b:8s} {name:28s} c={c}: {r['rps']:7,.0f} req/s  p50 "
+                        f"{r['p50_ms']:6.2f} ms  p99 {r['p99_ms']:6.2f} ms  (median of "
+                        f"{len(runs)} rounds: {', '.join(f'{x:,.0f}' for x in r['rounds_rps'])})")
+        for b, server in servers.items():
+            stopped = runaway(server.port)
+            out[b]["runaway"] = stopped
+            say(f"  {b}: runaway SELECT: {stopped['status']} after {stopped['took_s']:.2f} s; "
+                f"/health meanwhile p99 {stopped['health_during']['p99_ms']:.2f} ms")
     finally:
-        server.stop()
-    return {"endpoints": results, "runaway": stopped}
+        for server in servers.values():
+            server.stop()
+    return out
 
 
 def main(argv=None) -> int:
@@ -373,19 +398,22 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--tasks", type=int, default=100_000, help="stored tasks (default 100000)")
     ap.add_argument("--count", type=int, default=3000, help="requests per run (default 3000)")
-    ap.add_argument("--seconds", type=float, default=15.0, help="time bound per run (15 s)")
+    ap.add_argument("--seconds", type=float, default=10.0, help="time bound per run (10 s)")
     ap.add_argument("--concurrency", default="1,8", help="connections per run (default 1,8)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="runs per endpoint, connection count and backend; the median is "
+                         "reported (default 3)")
     ap.add_argument("--backends", default=",".join(BACKENDS),
                     help="comma-separated, of " + ",".join(BACKENDS) + " (default both)")
     ap.add_argument("--quick", action="store_true", help="2,000 tasks, 500 requests a run")
     ap.add_argument("--output", type=Path, default=HERE / "results" / "http.json")
     args = ap.parse_args(argv)
     if args.quick:
-        args.tasks, args.count, args.seconds = 2000, 500, 5.0
+        args.tasks, args.count, args.seconds, args.rounds = 2000, 500, 5.0, 1
     levels = [int(c) for c in args.concurrency.split(",") if c.strip()]
     backs = [b for b in args.backends.split(",") if b]
-    if args.tasks < 1 or args.count < 1 or not levels or min(levels) < 1:
-        ap.error("--tasks, --count and every --concurrency must be at least 1")
+    if args.tasks < 1 or args.count < 1 or args.rounds < 1 or not levels or min(levels) < 1:
+        ap.error("--tasks, --count, --rounds and every --concurrency must be at least 1")
     if not backs or set(backs) - set(BACKENDS):
         ap.error("--backends: one or more of " + ", ".join(BACKENDS))
 
@@ -393,29 +421,38 @@ def main(argv=None) -> int:
         print(msg, file=sys.stderr, flush=True)
 
     work = Path(tempfile.mkdtemp(prefix="taskkb-bench-http-"))
-    out: dict = {}
+    oxi = None
+    kbs: dict[str, Path | str] = {}
+    info: dict[str, dict] = {}
     try:
         if "embedded" in backs:
             say(f"building a KB with {args.tasks:,} tasks in {work} ...")
-            info = build_kb(work / "kb.sqlite3", args.tasks, say)
-            say(f"  {info['triples']:,} triples, {info['kb_mb']:.0f} MB, {info['build_s']:.1f} s")
-            out["embedded"] = {"kb": info, **measure(work / "kb.sqlite3", work, args, levels, say)}
+            info["embedded"] = build_kb(work / "kb.sqlite3", args.tasks, say)
+            i = info["embedded"]
+            say(f"  {i['triples']:,} triples, {i['kb_mb']:.0f} MB, {i['build_s']:.1f} s")
+            kbs["embedded"] = work / "kb.sqlite3"
         if "remote" in backs:
             from service.oxigraph_server import OxigraphServer
 
             # the server's own query limit a little above the service's, so the service's
             # limit is the one a runaway query meets
-            with OxigraphServer(location=work / "oxigraph",
-                                timeout_s=int(RUNAWAY_LIMIT) + 1) as oxi:
-                say(f"filling the Oxigraph server at {oxi.url} with {args.tasks:,} tasks ...")
-                info = build_remote_kb(oxi.url, args.tasks, say)
-                say(f"  {info['triples']:,} triples, {info['build_s']:.1f} s")
-                out["remote"] = {"kb": info, **measure(oxi.url, work, args, levels, say)}
+            oxi = OxigraphServer(location=work / "oxigraph", timeout_s=int(RUNAWAY_LIMIT) + 1)
+            oxi.start()
+            say(f"filling the Oxigraph server at {oxi.url} with {args.tasks:,} tasks ...")
+            info["remote"] = build_remote_kb(oxi.url, args.tasks, say)
+            say(f"  {info['remote']['triples']:,} triples, {info['remote']['build_s']:.1f} s")
+            kbs["remote"] = oxi.url
+        out = measure(kbs, work, args, levels, say)
     finally:
+        if oxi is not None:
+            oxi.stop()
         shutil.rmtree(work, ignore_errors=True)
+    for b in out:
+        out[b] = {"kb": info[b], **out[b]}
     res = {"machine": machine(), "backends": out,
            "settings": {"count": args.count, "seconds": args.seconds, "concurrency": levels,
-                        "tasks": args.tasks}}
+                        "rounds": args.rounds, "tasks": args.tasks}}
+    res["machine"]["loadavg_1min_at_end"] = os.getloadavg()[0]
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(res, indent=1))
     print(markdown(res))

@@ -380,7 +380,11 @@ def worker_engine(args) -> None:
         return call
 
     for name in steps:
-        if name in QUERIES:
+        if name in ROUND_TRIPS and engine == "remote":
+            emit({"event": "start", "step": name})
+            stats, _ = timed_reps(ROUND_TRIPS[name](kb), labels, args.reps, args.budget)
+            emit({"event": "result", "step": name, **stats})
+        elif name in QUERIES:
             emit({"event": "start", "step": name})
             call = runner(name)
             stats, result = timed_reps(call, labels, args.reps, args.budget)
@@ -394,6 +398,51 @@ def worker_engine(args) -> None:
     emit({"event": "result", "step": "memory_end", **rss_mb()})
     if kb is not None:
         kb.close()
+
+
+def _rt_socket(kb):
+    """The label lookup as one raw HTTP/1.1 POST on a kept-alive socket: the server's share
+    (its parsing, evaluation and JSON writing, plus loopback), without any client library."""
+    import socket
+    from urllib.parse import urlencode, urlsplit
+
+    from kb.sparql import _with_prefixes
+    u = urlsplit(kb.url)
+    sock = socket.create_connection((u.hostname, u.port))
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+    def call(label):
+        body = urlencode({"query": _with_prefixes(QUERIES["label"][0].format(
+            label=_literal(label)))}).encode()
+        sock.sendall(b"POST /query HTTP/1.1\r\nHost: x\r\nAccept: application/sparql-results"
+                     b"+json\r\nContent-Type: application/x-www-form-urlencoded\r\n"
+                     b"Content-Length: %d\r\n\r\n%s" % (len(body), body))
+        buf = b""
+        while b"\r\n\r\n" not in buf:
+            buf += sock.recv(65536)
+        head, _, rest = buf.partition(b"\r\n\r\n")
+        length = next(int(v) for k, _, v in (ln.partition(b":") for ln in head.split(b"\r\n"))
+                      if k.strip().lower() == b"content-length")
+        while len(rest) < length:
+            rest += sock.recv(65536)
+        return json.loads(rest)
+    return call
+
+
+def _rt_httpx(kb):
+    """The same POST through the backend's own httpx client, the answer parsed as JSON, no
+    rdflib terms built: what the client library adds over the raw socket."""
+    from kb.sparql import _with_prefixes
+
+    def call(label):
+        return kb._http.post(kb._query_url, data={"query": _with_prefixes(
+            QUERIES["label"][0].format(label=_literal(label)))},
+            headers={"Accept": "application/sparql-results+json"}).json()
+    return call
+
+
+#: for the remote engine only: where a label lookup's time goes (kb.sparql is the ``label`` row)
+ROUND_TRIPS = {"rt_socket": _rt_socket, "rt_httpx": _rt_httpx}
 
 
 def _convert_raw(kb, types: list[str], raw: list) -> list[list[str]]:
@@ -705,6 +754,12 @@ def size_report(n: int, res: dict, markdown: bool) -> str:
         else:
             lines.append(f"Remote {way.removeprefix('load_')} load: {fmt_time(r)} "
                          f"{r.get('error', '')}".rstrip())
+    rt = [rem_eng.get(k) for k in ("rt_socket", "rt_httpx")]
+    if all(r and "median_s" in r for r in rt) and "median_s" in rem_eng.get("label", {}):
+        lines.append(f"Where a remote label lookup's time goes (medians): a raw HTTP POST on a "
+                     f"socket {fmt_time(rt[0])} (the server and loopback); the same through the "
+                     f"backend's httpx client, JSON parsed {fmt_time(rt[1])}; `kb.sparql()` "
+                     f"{fmt_time(rem_eng['label'])} (prefixes, rdflib terms, plain values).")
     if remote.get("server_disk_mb"):
         lines.append(f"Server store on disk (RocksDB) after the run: "
                      f"{remote['server_disk_mb']:.0f} MB.")
@@ -938,6 +993,8 @@ def main(argv=None) -> int:
                 steps = ["load", *QUERIES]
                 if e in ("ours", "remote"):
                     steps += list(WRITE_STEPS)
+                if e == "remote":
+                    steps += list(ROUND_TRIPS)
                 kb_arg = base
                 if e == "remote":
                     server = remote_server(n, args, workdir, res, log, say_for("remote"), started)
