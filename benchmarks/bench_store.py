@@ -421,11 +421,23 @@ def _rt_socket(kb):
         while b"\r\n\r\n" not in buf:
             buf += sock.recv(65536)
         head, _, rest = buf.partition(b"\r\n\r\n")
-        length = next(int(v) for k, _, v in (ln.partition(b":") for ln in head.split(b"\r\n"))
-                      if k.strip().lower() == b"content-length")
-        while len(rest) < length:
-            rest += sock.recv(65536)
-        return json.loads(rest)
+        fields = {k.strip().lower(): v.strip() for k, _, v in
+                  (ln.partition(b":") for ln in head.split(b"\r\n")[1:])}
+        if b"content-length" in fields:
+            while len(rest) < int(fields[b"content-length"]):
+                rest += sock.recv(65536)
+            return json.loads(rest)
+        body = b""  # chunked (what Oxigraph sends for query results)
+        while True:
+            while b"\r\n" not in rest:
+                rest += sock.recv(65536)
+            size_line, _, rest = rest.partition(b"\r\n")
+            size = int(size_line.split(b";")[0], 16)
+            while len(rest) < size + 2:
+                rest += sock.recv(65536)
+            body, rest = body + rest[:size], rest[size + 2:]
+            if size == 0:
+                return json.loads(body)
     return call
 
 
