@@ -420,6 +420,7 @@ def main(argv=None) -> int:
     def say(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
 
+    started = machine()  # the load average as the run begins
     work = Path(tempfile.mkdtemp(prefix="taskkb-bench-http-"))
     oxi = None
     kbs: dict[str, Path | str] = {}
@@ -449,10 +450,13 @@ def main(argv=None) -> int:
         shutil.rmtree(work, ignore_errors=True)
     for b in out:
         out[b] = {"kb": info[b], **out[b]}
-    res = {"machine": machine(), "backends": out,
+    res = {"machine": started, "backends": out,
            "settings": {"count": args.count, "seconds": args.seconds, "concurrency": levels,
                         "rounds": args.rounds, "tasks": args.tasks}}
     res["machine"]["loadavg_1min_at_end"] = os.getloadavg()[0]
+    res["machine"]["git_commit"] = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+        text=True).stdout.strip() or None
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(res, indent=1))
     print(markdown(res))
