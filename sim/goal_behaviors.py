@@ -459,7 +459,9 @@ class Perceiver:
 
     def __init__(self, targets: Iterable[str], seed: int = 0, angle_noise: float = 0.0,
                  distance_noise: float = 0.0) -> None:
-        self.targets = set(targets)
+        # sorted: the tracker draws its noise target by target, so the order must not depend
+        # on string hashing (a set's order changes with PYTHONHASHSEED, and so did the runs)
+        self.targets = tuple(sorted(set(targets)))
         self.tracker = TargetTracker(seed, angle_noise, distance_noise)
         self.released: dict[str, float] = {}
         self.initial: dict[str, tuple[float, float, float]] = {}

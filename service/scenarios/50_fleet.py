@@ -58,8 +58,7 @@ def run(kb, say, output) -> None:
                 f"{len(r.json()['nodes'])} behaviors, {len(r.json()['links'])} links.")
             # ... robot B follows robot A and learns it from the robot (seed 002, section V)
             network = b.app.state.kb.load("visit the targets")  # stored by A, read by B
-            ep = T.robot_teaches(network, arena.VISITING, "visit the targets", seed=1,
-                                 noise=(2.0, 0.03))
+            ep = T.robot_teaches(network, arena.VISITING, "visit the targets", seed=1)
             r = b.post("/networks", json={"label": "visit the targets, from robot A",
                                           "trace": ep.trace, "epsilon": T.ROBOT_EPSILON},
                        headers=auth["B"])

@@ -2,6 +2,7 @@
 and the network executor's registration and lifecycle."""
 
 import math
+import os
 
 import pytest
 
@@ -133,3 +134,23 @@ def test_goal_behaviors_are_primitives_by_their_tbox_labels(kb):
                       Command())
     assert status == Status.SUCCESS and cmd.events[-1]["event"] == "track_end"
     assert Resolver(kb)("pick up", {"object": "box"}).behavior_id == "PickUp(box)"
+
+
+def test_noisy_perception_does_not_depend_on_string_hashing():
+    """The tracker draws its noise target by target; the order must not be a set's, which
+    changes with PYTHONHASHSEED, or a seeded run differs from process to process (found: the
+    fleet demo's robot-taught run succeeded or timed out depending on the process)."""
+    import subprocess
+    import sys
+    code = ("from sim.activity import Sensors\n"
+            "from sim.goal_behaviors import Perceiver\n"
+            "names = [f'target-{i}' for i in range(8)]\n"
+            "objects = {n: (1.0 + i / 4, 0.1 * i - 0.3, 0.0) for i, n in enumerate(names)}\n"
+            "p = Perceiver(set(names), seed=7, angle_noise=2.0, distance_noise=0.05)\n"
+            "obs = p.observe(Sensors(pose=(0.0, 0.0, 0.0), objects=objects))\n"
+            "print(sorted((n, round(pc.angle, 9), round(pc.distance, 9))"
+            " for n, pc in obs.targets.items()))\n")
+    outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env={**os.environ, "PYTHONHASHSEED": str(h)}, check=True).stdout
+            for h in (1, 2, 3)}
+    assert len(outs) == 1, outs
