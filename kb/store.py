@@ -638,11 +638,11 @@ class KnowledgeBase:
 
     def class_name(self, iri: str) -> str:
         """The name :meth:`classes` uses for the class ``iri`` (its IRI if it has none)."""
-        self.classes()
+        classes = self.classes()  # kept: another thread may invalidate self._classes meanwhile
         info = self._class_by_iri.get(iri)
         if info is None:
             return iri
-        named = self._classes.get(info.name)
+        named = classes.get(info.name)
         return info.name if named is info else iri
 
     # ------------------------------------------------------------------ SPARQL
