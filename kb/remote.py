@@ -672,8 +672,10 @@ class RemoteKnowledgeBase(KnowledgeBase):
         return int(rows[0]["n"]["value"])
 
     def rdflib_graph(self) -> Graph:
-        """A snapshot of the whole KB (every graph merged) as an rdflib Graph."""
-        r = self._post_query("CONSTRUCT { ?s ?p ?o } WHERE { ?s ?p ?o }", "application/n-triples")
+        """A snapshot of the whole KB (every graph merged) as an rdflib Graph; the meta graph's
+        change marks are the store's bookkeeping, not knowledge, and stay out of it."""
+        r = self._post_query(f"CONSTRUCT {{ ?s ?p ?o }} WHERE {{ ?s ?p ?o "
+                             f"FILTER(?s != <{META_GRAPH}>) }}", "application/n-triples")
         g = Graph()
         g.parse(data=r.text, format="nt")
         return g

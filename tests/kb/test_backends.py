@@ -156,6 +156,7 @@ def test_export_import_round_trip(location, tmp_path):
     with KnowledgeBase.open(tmp_path / "fresh.sqlite3") as fresh:
         fresh.import_file(dump)
         assert fresh.load("patrol the lab") == examples.patrol_the_lab()
+    assert b"kb/meta" not in dump.read_bytes()  # the remote store's bookkeeping stays out
 
 
 def test_extension_ontology_is_kept(location):
