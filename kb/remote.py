@@ -425,33 +425,28 @@ class RemoteKnowledgeBase(KnowledgeBase):
         return rows[0]["l"]["value"] if rows else ""
 
     # ------------------------------------------------------------------ structures
+    def _stored(self, label: str, kind: str | None) -> tuple[str, list[Triple]]:
+        """The root and triples of the structure with ``label`` in one query, its kind read
+        from them rather than asked for first (NotFoundError as the embedded store's)."""
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = root_iri(kind or "task", label)
+        triples = self._triples_of(root)
+        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
+        found = next((k for t, k in CLASS_KIND.items() if t in types), None)
+        if found is None or (kind is not None and found != kind):
+            what = "graph" if kind == "graph" else (kind or "activity")
+            raise NotFoundError(f"no stored {what} with label {label!r}")
+        return root, triples
+
     def load(self, label: str, kind: str | None = None) -> Structure:
         """The stored structure with ``label``: one query for the whole of its graph."""
-        if kind is not None and kind not in KINDS:
-            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
-        root = root_iri(kind or "task", label)
-        triples = self._triples_of(root)
-        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
-        found = next((k for t, k in CLASS_KIND.items() if t in types), None)
-        if found is None or (kind is not None and found != kind):
-            what = "graph" if kind == "graph" else (kind or "activity")
-            raise NotFoundError(f"no stored {what} with label {label!r}")
-        return decode(root, triples, self.class_name)
+        return decode(*self._stored(label, kind), self.class_name)
 
     def provenance(self, label: str, kind: str | None = None):
-        """As the embedded store's, in one query: the structure's graph, its kind read from it
-        (as :meth:`load` does) rather than asked for first."""
+        """As the embedded store's, in one query (see :meth:`_stored`)."""
         from kb import provenance
-        if kind is not None and kind not in KINDS:
-            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
-        root = root_iri(kind or "task", label)
-        triples = self._triples_of(root)
-        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
-        found = next((k for t, k in CLASS_KIND.items() if t in types), None)
-        if found is None or (kind is not None and found != kind):
-            what = "graph" if kind == "graph" else (kind or "activity")
-            raise NotFoundError(f"no stored {what} with label {label!r}")
-        return provenance.read(root, triples)
+        return provenance.read(*self._stored(label, kind))
 
     @contextmanager
     def _read(self) -> Iterator[None]:
