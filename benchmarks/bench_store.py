@@ -615,15 +615,8 @@ def run_steps(argv: list[str], steps: list[str], limits: dict[str, float], log: 
 def machine_info() -> dict:
     import importlib.metadata as md
     import sqlite3
-    cpu = "unknown"
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
+    from results_io import cpu_model
+    cpu = cpu_model("unknown")
     mem = None
     try:
         with open("/proc/meminfo") as fh:

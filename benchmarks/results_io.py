@@ -20,17 +20,21 @@ from typing import Any, Callable
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def machine() -> dict[str, Any]:
-    """The machine as the docs name it: cores, CPU model, Python, load when the run began."""
-    cpu = platform.processor()
+def cpu_model(default: str | None = None) -> str:
+    """The CPU's model name from /proc/cpuinfo (``default``, else platform's, elsewhere)."""
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:
                 if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
+                    return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    return default if default is not None else platform.processor()
+
+
+def machine() -> dict[str, Any]:
+    """The machine as the docs name it: cores, CPU model, Python, load when the run began."""
+    cpu = cpu_model()
     try:
         load = os.getloadavg()[0]
     except OSError:
