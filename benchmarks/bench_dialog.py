@@ -46,7 +46,7 @@ def filler(kb, n: int) -> None:
 
 
 def run_transcripts(kb, locations, store: bool) -> list[float]:
-    from service.routes.dialog import apply_turn
+    from reasoning.dialog import apply_turn
     times = []
     for _, _, lines in transcripts():
         s = Session(kb, locations)

@@ -88,6 +88,16 @@ class Turn:
     run: dict | None = None
 
 
+def apply_turn(kb, turn: Turn) -> None:
+    """Store what a turn taught and forget what it undid (what every caller of
+    :meth:`Session.hear` does with its effects)."""
+    for structure in turn.saves:
+        kb.save(structure)
+    for label in turn.deletes:
+        if kb.exists(label):
+            kb.delete(label)
+
+
 class _Refuse(Exception):
     """An utterance the robot cannot act on: its message is the reply, nothing changes."""
 

@@ -198,7 +198,8 @@ def teach(kb: Optional[str] = KbOption,
     name is run on the simulated robot in the built-in lab (nobody else there).
     """
     from reasoning.dialog import Session
-    from service.routes.dialog import apply_turn, world_locations
+    from reasoning.dialog import apply_turn
+    from service.routes.dialog import world_locations
 
     def where(words: str):
         parts = words.replace(",", " ").split()

@@ -31,7 +31,7 @@ def train_following(kb, script: list[tuple[float, str]], world: Any, teacher: st
                     max_time: float | None = None) -> RunResult:
     """Run the training ``script`` ([(sim time, utterance)]) while the robot follows
     ``teacher``; return the run (status ``success`` when every utterance was heard)."""
-    from reasoning.dialog import Session
+    from reasoning.dialog import Session, apply_turn
 
     limit = check_max_time(max_time if max_time is not None else
                            (max((t for t, _ in script), default=0.0) + 5.0))
@@ -55,11 +55,7 @@ def train_following(kb, script: list[tuple[float, str]], world: Any, teacher: st
                            None)
                 at = [round(who.xy[0], 2), round(who.xy[1], 2)] if who else None
                 turn = session.hear(text, teacher_at=at)
-                for s in turn.saves:
-                    kb.save(s)
-                for label in turn.deletes:
-                    if kb.exists(label):
-                        kb.delete(label)
+                apply_turn(kb, turn)
                 transcript.append({"t": round(sensors.t, 1), "event": "hear", "text": text,
                                    "teacher_at": at, "replies": turn.replies})
                 for reply in turn.replies:

@@ -28,7 +28,7 @@ from typing import Any, Callable
 from fastapi import APIRouter, Body, Request, Response
 
 from ontology.errors import NotFoundError, ValidationError
-from reasoning.dialog import MAX_UTTERANCE, Session, Turn
+from reasoning.dialog import MAX_UTTERANCE, Session, apply_turn
 from service.openapi import errors
 from service.deps import KB, Writer
 
@@ -43,15 +43,6 @@ def world_locations(world: Any = "lab") -> dict | None:
     """The semantic map {label: [x, y]} of a built-in world name or SCENARIO object."""
     from sim.scenario import scenario_from
     return {k: list(v) for k, v in scenario_from(world).locations.items()} or None
-
-
-def apply_turn(kb, turn: Turn) -> None:
-    """Store what a turn taught and forget what it undid."""
-    for structure in turn.saves:
-        kb.save(structure)
-    for label in turn.deletes:
-        if kb.exists(label):
-            kb.delete(label)
 
 
 class SessionStore:

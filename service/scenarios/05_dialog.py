@@ -130,7 +130,8 @@ def _pictures(kb, labels, output, say) -> None:
 def run(kb, say, output) -> None:
     from reasoning.describe import describe_label
     from reasoning.dialog import Session
-    from service.routes.dialog import apply_turn, world_locations
+    from reasoning.dialog import apply_turn
+    from service.routes.dialog import world_locations
 
     locations = world_locations("lab")
     say("Each transcript is its own session; \"quoted\" lines are the teacher's, <> the "

@@ -72,15 +72,10 @@ def _taught_as_in_the_paper(kb) -> list[str]:
 
 
 def _dialog(kb, lines) -> None:
-    from reasoning.dialog import Session
+    from reasoning.dialog import Session, apply_turn
     session = Session(kb, locations=lab.SCENARIO["locations"])
     for text, at in lines:
-        turn = session.hear(text, teacher_at=at)
-        for s in turn.saves:
-            kb.save(s)
-        for label in turn.deletes:
-            if kb.exists(label):
-                kb.delete(label)
+        apply_turn(kb, session.hear(text, teacher_at=at))
 
 
 def teach(kb, say, output=None) -> str:

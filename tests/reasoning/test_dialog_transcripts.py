@@ -13,7 +13,7 @@ from __future__ import annotations
 import pytest
 
 from kb import KnowledgeBase, examples
-from reasoning.dialog import Session
+from reasoning.dialog import Session, apply_turn
 from sim.worlds.lab import SCENARIO, give_the_aibo_tour, give_the_lab_tour
 
 LAB = SCENARIO["locations"]
@@ -101,11 +101,7 @@ class Teacher:
 
     def say(self, text, teacher_at=None):
         turn = self.session.hear(text, teacher_at)
-        for s in turn.saves:
-            self.kb.save(s)
-        for label in turn.deletes:
-            if self.kb.exists(label):
-                self.kb.delete(label)
+        apply_turn(self.kb, turn)
         self.turn = turn
         return turn.replies
 
