@@ -414,21 +414,11 @@ class Monitor:
                            f"{self.replans} replans")
             return "fail"
         self.replans += 1
-        try:
-            if holding is not None:
-                # the hand is not empty (a Place failed but the object is held): finish it
-                plan_state = copy.deepcopy(observed)
-                self.steps = self._replan_holding(plan_state, holding, step)
-            else:
-                self.steps = self._plan(observed)
-        except ValidationError as exc:
-            self.reason = str(exc)
-            return "fail"
-        self.index = 0
-        self.tries = 0
-        self.events.append({"event": "replan", "after": f"{step.primitive} {step.object}",
-                            "steps": [s.to_dict() for s in self.steps]})
-        return "replan" if self.steps else "done"
+        if holding is not None:
+            # the hand is not empty (a Place failed but the object is held): finish it
+            return self._replan(f"{step.primitive} {step.object}", lambda: self._replan_holding(
+                copy.deepcopy(observed), holding, step))
+        return self._replan(f"{step.primitive} {step.object}", lambda: self._plan(observed))
 
     def report_final(self, observed: Zones, holding: str | None) -> str:
         """The map ran out but the final state does not hold (a place drifted, an object was
@@ -437,14 +427,18 @@ class Monitor:
             self.reason = (f"the final state was not reached after {self.replans} replans")
             return "fail"
         self.replans += 1
+        return self._replan("the final check", lambda: self._plan(observed))
+
+    def _replan(self, after: str, plan) -> str:
+        """Start over on the steps ``plan()`` makes (``fail`` when it cannot plan)."""
         try:
-            self.steps = self._plan(observed)
+            self.steps = plan()
         except ValidationError as exc:
             self.reason = str(exc)
             return "fail"
         self.index = 0
         self.tries = 0
-        self.events.append({"event": "replan", "after": "the final check",
+        self.events.append({"event": "replan", "after": after,
                             "steps": [s.to_dict() for s in self.steps]})
         return "replan" if self.steps else "done"
 
