@@ -15,6 +15,13 @@ import pkgutil
 from ontology.errors import ValidationError
 
 
+def room(x0: float, y0: float, x1: float, y1: float) -> list[dict]:
+    """The four walls of a rectangular room, counter-clockwise from the lower-left corner, as
+    SCENARIO obstacles."""
+    corners = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+    return [{"from": a, "to": b} for a, b in zip(corners, corners[1:] + corners[:1])]
+
+
 def names() -> list[str]:
     """The built-in worlds' names, sorted."""
     return sorted(info.name for info in pkgutil.iter_modules(__path__)

@@ -16,14 +16,11 @@ yellow and light orange, the light green target to visit, a return gate of pink 
 and two distractors (green at the top, yellow at the bottom right).
 """
 
+from sim.worlds import room
+
 W, H = 5.4, 6.6
 
-WALLS = [
-    {"from": [0.0, 0.0], "to": [W, 0.0]},
-    {"from": [W, 0.0], "to": [W, H]},
-    {"from": [W, H], "to": [0.0, H]},
-    {"from": [0.0, H], "to": [0.0, 0.0]},
-]
+WALLS = room(0.0, 0.0, W, H)
 
 SCENARIO = {
     "locations": {

@@ -10,18 +10,15 @@ sink at the printed positions (section V-A), the table empty. The room is 6 m x 
 
 import math
 
+from sim.worlds import room
+
 SCENARIO = {
     "locations": {
         "start": [0.0, 0.0],
         "table": [1.25, 0.0],  # where the robot stands to look at the table
         "sink": [0.0, 1.25],
     },
-    "obstacles": [
-        {"from": [-1.5, -1.5], "to": [4.5, -1.5]},
-        {"from": [4.5, -1.5], "to": [4.5, 4.5]},
-        {"from": [4.5, 4.5], "to": [-1.5, 4.5]},
-        {"from": [-1.5, 4.5], "to": [-1.5, -1.5]},
-    ],
+    "obstacles": room(-1.5, -1.5, 4.5, 4.5),
     "robot": {"at": "start", "yaw": 0.0},
     "people": [],
     "targets": [],

@@ -9,15 +9,12 @@ An orange is good (rigid when squeezed) unless its id says ``bad`` or ``soft``.
 
 import math
 
+from sim.worlds import room
+
 SCENARIO = {
     "locations": {"start": [0.0, 0.0], "table": [1.25, 0.0], "box": [0.0, 1.25],
                   "trash": [0.0, -1.25], "squeeze area": [-1.25, 0.0]},
-    "obstacles": [
-        {"from": [-4.0, -4.0], "to": [4.0, -4.0]},
-        {"from": [4.0, -4.0], "to": [4.0, 4.0]},
-        {"from": [4.0, 4.0], "to": [-4.0, 4.0]},
-        {"from": [-4.0, 4.0], "to": [-4.0, -4.0]},
-    ],
+    "obstacles": room(-4.0, -4.0, 4.0, 4.0),
     "robot": {"at": "start", "yaw": 0.0},
     "people": [],
     "targets": [],
