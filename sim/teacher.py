@@ -510,6 +510,17 @@ def transfer_chain(reference: BehaviorNetwork, scenario_dict: dict, seed: int,
     return Chain(max_links + 1, episodes, "no failure")
 
 
+def _root(f, lo: float = 0.0, hi: float = 1.0) -> float:
+    """Where the increasing ``f`` crosses 0 on [lo, hi], by 100 bisections."""
+    for _ in range(100):
+        mid = (lo + hi) / 2
+        if f(mid) > 0:
+            hi = mid
+        else:
+            lo = mid
+    return (lo + hi) / 2
+
+
 def binomial_ci(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """Exact (Clopper-Pearson) confidence limits for a success rate. For 9 of 10 at 95% this
     gives [0.5550, 0.9975]; seed 002's Paulson-Camp-Pratt approximation gave [0.5552, 0.9975]."""
@@ -518,19 +529,9 @@ def binomial_ci(successes: int, n: int, confidence: float = 0.95) -> tuple[float
     def tail_ge(k: int, q: float) -> float:  # P(Bin(n, q) >= k)
         return sum(math.comb(n, i) * q ** i * (1 - q) ** (n - i) for i in range(k, n + 1))
 
-    def solve(f):
-        lo, hi = 0.0, 1.0
-        for _ in range(100):
-            mid = (lo + hi) / 2
-            if f(mid) > 0:
-                hi = mid
-            else:
-                lo = mid
-        return (lo + hi) / 2
-
-    low = 0.0 if successes == 0 else solve(lambda q: tail_ge(successes, q) - a)
+    low = 0.0 if successes == 0 else _root(lambda q: tail_ge(successes, q) - a)
     # upper limit: P(Bin(n, q) <= successes) = a
-    high = 1.0 if successes == n else solve(lambda q: a - (1 - tail_ge(successes + 1, q)))
+    high = 1.0 if successes == n else _root(lambda q: a - (1 - tail_ge(successes + 1, q)))
     return low, high
 
 
@@ -547,14 +548,8 @@ def geometric_ci(ttrs: list[int], confidence: float = 0.98) -> tuple[float, floa
     def binom_cdf(k: int, m: int, q: float) -> float:
         return sum(math.comb(m, i) * q ** i * (1 - q) ** (m - i) for i in range(0, k + 1))
 
-    def solve(f, lo=1e-9, hi=1 - 1e-9):
-        for _ in range(100):
-            mid = (lo + hi) / 2
-            if f(mid) > 0:
-                hi = mid
-            else:
-                lo = mid
-        return (lo + hi) / 2
+    def solve(f):
+        return _root(f, 1e-9, 1 - 1e-9)
 
     # large p makes S small. Upper limit: P(S >= s | p_up) = a; lower: P(S <= s | p_lo) = a
     p_up = 1.0 if s == n else solve(lambda q: a - binom_cdf(n - 1, s - 1, q))
