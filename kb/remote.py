@@ -248,8 +248,11 @@ class RemoteKnowledgeBase(KnowledgeBase):
                     if time.monotonic() > deadline:
                         raise too_slow()
                     if size > MAX_ANSWER:
-                        raise SparqlError(f"the answer is over {MAX_ANSWER >> 20} MiB; narrow "
-                                          "the query (e.g. with LIMIT)")
+                        # a runaway like one past the time limit, not a malformed query: 503
+                        raise SparqlTimeout(
+                            f"the query was stopped: its answer passed {MAX_ANSWER >> 20} MiB "
+                            f"before the time limit of {limit:g} s ran out; nothing was "
+                            "changed (narrow it, e.g. with LIMIT or more bound terms)")
         except httpx.TimeoutException:
             raise too_slow() from None
         except httpx.HTTPError as exc:
