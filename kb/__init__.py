@@ -1,4 +1,5 @@
-"""The store: an embedded owlready2 World (SQLite quadstore) holding everything the robot learns.
+"""The store: one RDF dataset in Oxigraph (embedded on disk, or a SPARQL 1.1 server) holding
+everything the robot learns.
 
 ``KnowledgeBase.open(path=None, ontology=None)`` is the entry point; the structures it stores are
 the plain dataclasses of :mod:`kb.structures`.

@@ -1,45 +1,58 @@
-"""The embedded knowledge base: one owlready2 World in a SQLite quadstore file.
+"""The knowledge base: one implementation over a small backend (:mod:`kb.backend`).
 
-This is the only module that imports owlready2. It hands plain data upward (dataclasses from
-``kb/structures.py``, IRIs as strings, Python literals), never owlready2 entities, and does all
-writes under one lock, each as one SQLite transaction: a structure is stored whole or not at all,
-and a crash before the commit leaves the previous state on disk.
+Everything the robot learns is kept in one RDF dataset, laid out the same on every backend
+(docs/ontology.md, "The dataset"):
 
-The TBox (``ontology/taskkb.owl``) is loaded into the World when the KB is created and reloaded
-when the shipped file changes; an extra ontology given at open time is loaded beside it (and
-kept, so the KB remembers the vocabulary its structures use). Both are parsed with rdflib first,
-so a malformed file is reported with its name and line before anything is touched.
+* the TBox in the named graph ``<http://taskkb.org/ontology>``, each extension ontology in the
+  graph named by its ontology IRI;
+* each stored structure in its own named graph, named by its root IRI
+  (``<http://taskkb.org/kb/activity/patrol-the-lab>``), so a save, replace or delete is one
+  atomic write (``DROP SILENT GRAPH`` + ``INSERT DATA`` in one update request);
+* other KB individuals (version records, agents) in a graph per their first two IRI segments;
+* bookkeeping -- the format mark, which ontology files are loaded, change marks -- in
+  ``<http://taskkb.org/kb/meta>``.
+
+A query with no dataset of its own sees the union of all graphs; ``FROM``, ``FROM NAMED``, the
+protocol's ``default-graph-uri``/``named-graph-uri`` and an update's ``WITH``/``USING`` keep
+their standard meaning, and an update without ``GRAPH``/``WITH`` writes the default graph.
+
+The backend is an on-disk Oxigraph store in this process (:mod:`kb.embedded`) or a SPARQL 1.1
+server (:mod:`kb.remote`), which is also how a KB directory held by a running ``taskkb serve``
+is reached (:mod:`kb.store_process`). Nothing above ``kb/`` sees which.
 """
 
 from __future__ import annotations
 
 import collections
 import functools
-import hashlib
-import io
 import shutil
-import sqlite3
 import tempfile
 import threading
+import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Callable, Iterable, Iterator
+from urllib.parse import quote
 
-import owlready2
-from rdflib import Graph
-
+from kb.backend import RDF_MEDIA, Backend, term_text
 from kb.codec import CLASS_KIND, IRI, KIND_CLASS, Triple, decode, encode, root_iri
+from kb.sparql import SparqlResult, has_dataset, query_form, with_prefixes, with_using
 from kb.structures import KINDS, Structure, normalize_label
 from ontology import TBOX_PATH
-from ontology.errors import (ConflictError, KBFileError, NotFoundError, OntologyError,
-                             UnknownTermError)
-from ontology.loader import ontology_iri, parse_ontology_file
+from ontology.errors import (ConflictError, KBFileError, NotFoundError, SparqlError,
+                             UnknownTermError, ValidationError)
+from ontology.loader import file_digest, ontology_document
 from ontology.vocab import (KB_NAMESPACE, NAMESPACE, ONTOLOGY_IRI, OWL_CLASS, OWL_THING,
                             RDF_TYPE, RDFS_COMMENT, RDFS_LABEL, RDFS_SUBCLASSOF)
 
-FORMAT_MARK = "taskkb-kb-1"
-_OWLREADY_TABLES = {"quads", "objs", "datas", "resources", "ontologies", "store"}
+FORMAT_MARK = "taskkb-kb-2"
+META_GRAPH = KB_NAMESPACE + "meta"
+_M = KB_NAMESPACE + "meta#"
+TBOX_GRAPH = ONTOLOGY_IRI
+#: how long a version counter may trust the last look at a shared server's change marks (s):
+#: reads of structures always go to the store; this bounds only how stale a cache may be
+FRESHNESS = 0.05
 
 
 @dataclass(frozen=True)
@@ -62,158 +75,209 @@ class ActivityInfo:
     iri: str
 
 
-def _check_kb_file(path: Path) -> dict[str, str] | None:
-    """The ``taskkb_meta`` of the existing taskkb KB at ``path`` (None when there is none yet);
-    raise :class:`KBFileError` if the file is foreign or corrupt.
-
-    Opened read-only, so a file that is not ours is never written to.
-    """
-    if not path.exists():
-        return None
-    if path.is_dir():
-        raise KBFileError(f"{path}: is a directory, not a knowledge-base file")
-    size = path.stat().st_size
-    if size == 0:
-        return None
-    with open(path, "rb") as fh:
-        head = fh.read(16)
-    if head != b"SQLite format 3\x00":
-        raise KBFileError(f"{path}: not a taskkb knowledge base (not an SQLite file)")
-    try:
-        # immutable: do not leave -wal/-shm files beside a file we refuse; only when there is
-        # no -wal of a crashed session whose content must be read
-        wal = path.with_name(path.name + "-wal").exists()
-        con = sqlite3.connect(f"file:{path}?mode=ro" + ("" if wal else "&immutable=1"),
-                              uri=True)
-        try:
-            tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type IN ('table', 'view')")}
-            if not _OWLREADY_TABLES <= tables:
-                raise KBFileError(f"{path}: an SQLite file, but not a taskkb knowledge base "
-                                  "(no owlready2 quadstore tables)")
-            if "taskkb_meta" not in tables:
-                raise KBFileError(f"{path}: an owlready2 quadstore, but not a taskkb knowledge "
-                                  "base (no taskkb_meta table)")
-            meta = dict(con.execute("SELECT key, value FROM taskkb_meta").fetchall())
-            if meta.get("format") != FORMAT_MARK:
-                raise KBFileError(f"{path}: unknown taskkb KB format {meta.get('format')!r}")
-            # no PRAGMA quick_check: it reads the whole file (0.5 s at 100k tasks); damage
-            # found later surfaces as KBFileError from the queries that meet it
-        finally:
-            con.close()
-    except sqlite3.DatabaseError as exc:
-        raise KBFileError(f"{path}: corrupt knowledge base ({exc})") from None
-    return meta
+def graph_of(iri: str) -> str:
+    """The named graph a KB subject lives in: its structure's root for a structure part (the
+    root IRI itself), else the first two segments below the KB namespace."""
+    if not iri.startswith(KB_NAMESPACE):
+        return KB_NAMESPACE + "data"
+    parts = iri[len(KB_NAMESPACE):].split("/")
+    return KB_NAMESPACE + "/".join(parts[:2])
 
 
-def _file_hash(path: Path) -> str:
-    """What decides whether a stored ontology is current: the source file's bytes (a parsed
-    graph's blank nodes get new ids on every parse, so its serialisation would never match)."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def is_structure_part(iri: str) -> bool:
+    rest = iri[len(KB_NAMESPACE):] if iri.startswith(KB_NAMESPACE) else ""
+    return rest.split("/")[0] in ("activity", "graph")
+
+
+def local_name(iri: str) -> str:
+    for sep in ("#", "/"):
+        if sep in iri:
+            iri = iri.rsplit(sep, 1)[1] or iri
+    return iri
+
+
+def _meta_op(key: str, value: str) -> str:
+    p = f"<{_M}{quote(key, safe=':')}>"
+    return (f"DELETE WHERE {{ GRAPH <{META_GRAPH}> {{ <{META_GRAPH}> {p} ?o }} }};\n"
+            f"INSERT DATA {{ GRAPH <{META_GRAPH}> {{ <{META_GRAPH}> {p} "
+            f"{term_text(value)} }} }}")
+
+
+def _insert_ops(triples: Iterable[Triple], graph_for: Callable[[str], str] = graph_of
+                ) -> list[str]:
+    by_graph: dict[str, list[str]] = collections.defaultdict(list)
+    for s, p, o in triples:
+        by_graph[graph_for(s)].append(f"<{s}> <{p}> {term_text(o)} .")
+    return [f"INSERT DATA {{ GRAPH <{g}> {{\n" + "\n".join(lines) + "\n} }"
+            for g, lines in by_graph.items()]
 
 
 class KnowledgeBase:
-    """The embedded store. Open with :meth:`open`; use as a context manager.
+    """Everything the robot learns, in one RDF dataset. Open with :meth:`open`; use as a
+    context manager.
 
     >>> with KnowledgeBase.open() as kb:
     ...     kb.sparql("ASK { tk:Wipe rdfs:subClassOf tk:Clean }")
     True
     """
 
-    def __init__(self, world: owlready2.World, path: Path, tmpdir: str | None) -> None:
-        self._world = world
+    def __init__(self, backend: Backend, path: Path | None = None,
+                 tmpdir: str | None = None, owner: Any = None) -> None:
+        self._backend = backend
         self.path = path
+        self.url = getattr(backend, "url", None)
         self._tmpdir = tmpdir
+        self._owner = owner  # a store process this KB started and stops at close
         self._lock = threading.RLock()
-        self._tbox_version = 0
-        self._data_version = 0
-        # label changes for the repertoire's incremental index: (version, op, label, kind)
-        self._label_version = 0
+        self._tbox_version = self._data_version = self._label_version = 0
         self._label_log: collections.deque = collections.deque(maxlen=10000)
         self._pending_labels: list[tuple[str, str, str]] = []
+        self._ops: list[str] | None = None  # the update being built inside _write
+        self._tbox_changed = False
         self._classes: dict[str, ClassInfo] | None = None
         self._class_by_iri: dict[str, ClassInfo] = {}
-        self._abox = world.get_ontology(KB_NAMESPACE)
-        self._rdflib_graph = None
+        self._seen: tuple[str | None, str | None] = (None, None)  # (change id, tbox id)
+        self._synced_at = 0.0
         self._closed = False
-        from kb.sparql import SparqlEngine  # late import: sparql.py needs this class's world
-        self._sparql = SparqlEngine(self)
+
+    def __repr__(self) -> str:
+        return f"KnowledgeBase({self._backend.location!r})"
+
+    @property
+    def backend(self) -> Backend:
+        """The engine under this KB (read-only use: its ``location``, ``shared``)."""
+        return self._backend
 
     # ------------------------------------------------------------------ opening and closing
     @classmethod
-    def open(cls, path: str | Path | None = None,
-             ontology: str | Path | None = None) -> KnowledgeBase:
+    def open(cls, path: str | Path | None = None, ontology: str | Path | None = None, *,
+             timeout: float = 30.0, **server: Any) -> KnowledgeBase:
         """Open (creating if needed) the KB at ``path``; ``None`` gives a private temporary one.
 
-        A ``path`` that is an ``http://`` or ``https://`` URL opens the remote backend instead
-        (:class:`kb.remote.RemoteKnowledgeBase`): the KB kept in a SPARQL 1.1 server.
+        ``path`` is a directory (an Oxigraph store); an ``http://``/``https://`` URL opens the
+        KB kept in that SPARQL 1.1 server instead (``server`` keywords: ``query_url``,
+        ``update_url``, ``store_url``, ``auth``). A directory that a running ``taskkb serve``
+        holds is reached through its store server.
 
-        ``ontology`` is an extra OWL file (RDF/XML or Turtle) that extends the TBox. Raises
-        :class:`KBFileError` for a corrupt or foreign KB file and :class:`OntologyError` for a
-        malformed or inconsistent OWL file; in both cases nothing on disk is modified.
+        ``ontology`` is an extra OWL file (RDF/XML, OWL/XML or Turtle) that extends the TBox;
+        HermiT checks it first. Raises :class:`KBFileError` for what is not a taskkb KB (an
+        earlier-format file names ``taskkb migrate``; a directory in use names its process)
+        and :class:`OntologyError` for a malformed or inconsistent OWL file; in both cases
+        nothing is modified.
         """
-        if isinstance(path, str) and path.startswith(("http://", "https://")):
-            from kb.remote import RemoteKnowledgeBase  # the fleet backend (docs/service.md)
-            return RemoteKnowledgeBase.open(path, ontology=ontology)
-        tmpdir = None
-        if path is None:
-            tmpdir = tempfile.mkdtemp(prefix="taskkb-")
-            path = Path(tmpdir) / "kb.sqlite3"
-        path = Path(path).expanduser()
-        meta = _check_kb_file(path)
-        existing = meta is not None
-        tbox_cache: list[Graph] = []
-
-        def tbox() -> Graph:  # parsed only when needed: a current KB skips it
-            if not tbox_cache:
-                tbox_cache.append(parse_ontology_file(TBOX_PATH))
-            return tbox_cache[0]
         extra = None
         if ontology is not None:
             ext_path = Path(ontology)
-            extra = (ext_path, parse_ontology_file(ext_path))
-        if not existing and not path.parent.exists():
-            raise KBFileError(f"{path}: directory {path.parent} does not exist")
-        if extra is not None and (meta or {}).get(f"ontology:extra:{extra[0].name}") != \
-                _file_hash(extra[0]):  # a file already checked and loaded is not classified again
-            _check_consistent(tbox(), *extra)
+            extra = (ext_path,) + ontology_document(ext_path)[:2]  # malformed: nothing touched
+        if isinstance(path, str) and path.startswith(("http://", "https://")):
+            from kb.remote import ServerBackend
+            backend: Backend = ServerBackend(path, timeout=timeout, **server)
+            return cls._start(backend, None, None, extra, created=False)
+        from kb import embedded
+        tmpdir = None
+        if path is None:
+            tmpdir = tempfile.mkdtemp(prefix="taskkb-")
+            path = Path(tmpdir) / "kb"
+        path = Path(path).expanduser()
+        embedded.check_location(path)
+        created = not path.exists()
         try:
-            world = owlready2.World(filename=str(path), exclusive=False)
-        except sqlite3.DatabaseError as exc:
-            raise KBFileError(f"{path}: cannot open ({exc})") from None
-        # WAL with synchronous=NORMAL: a commit survives a crash of the process (kill -9) and
-        # costs ~1.5 ms instead of ~20 ms of fsync; a power cut may lose the last commits but
-        # never tears one (docs/decisions.md)
+            backend = embedded.EmbeddedBackend(path)
+        except embedded.StoreHeld as held:
+            url = held.holder.get("url")
+            if url and embedded.pid_alive(held.holder.get("pid")):
+                from kb.remote import ServerBackend
+                try:
+                    return cls._start(ServerBackend(url, timeout=timeout), path, None, extra,
+                                      created=False)
+                except KBFileError:
+                    raise
+                except Exception:
+                    pass
+            raise KBFileError(str(held)) from None
+        return cls._start(backend, path, tmpdir, extra, created)
+
+    @classmethod
+    def _start(cls, backend: Backend, path: Path | None, tmpdir: str | None, extra,
+               created: bool, owner: Any = None) -> KnowledgeBase:
+        kb = cls(backend, path, tmpdir, owner)
         try:
-            world.graph.db.commit()
-            world.graph.db.execute("PRAGMA journal_mode=WAL")
-            world.graph.db.execute("PRAGMA synchronous=NORMAL")
-        except sqlite3.DatabaseError as exc:
-            world.close()
-            raise KBFileError(f"{path}: cannot open ({exc})") from None
-        kb = cls(world, path, tmpdir)
-        try:
-            with kb._write():
-                kb._ensure_meta()
-                kb._load_ontology(ONTOLOGY_IRI, "tbox", tbox, _file_hash(TBOX_PATH))
-                if extra is not None:
-                    kb._load_ontology(ontology_iri(extra[1], extra[0]), f"extra:{extra[0].name}",
-                                      lambda: extra[1], _file_hash(extra[0]))
+            kb._prepare(extra)
         except BaseException:
             kb.close()
-            if not existing:  # do not leave a half-made new KB behind
-                path.unlink(missing_ok=True)
+            if created and path is not None and tmpdir is None:
+                shutil.rmtree(path, ignore_errors=True)  # do not leave a half-made KB behind
             raise
         return kb
+
+    def _prepare(self, extra) -> None:
+        """Check the dataset is a taskkb KB (or make it one) and load the ontologies unless
+        the same files are loaded already."""
+        meta = self._read_meta()
+        fmt = meta.get("format")
+        if fmt is None and self._has_data():
+            raise KBFileError(f"{self._backend.location}: holds RDF data but not a taskkb "
+                              "knowledge base (no taskkb format mark); open an empty store, or "
+                              "import the data into a KB with `taskkb import`")
+        if fmt not in (None, FORMAT_MARK):
+            raise KBFileError(f"{self._backend.location}: holds a taskkb KB of unknown format "
+                              f"{fmt!r}")
+        if extra is not None:
+            ext_path, ext_iri, ext_nt = extra
+            if meta.get(f"ontology:extra:{ext_path.name}") != file_digest(ext_path):
+                from ontology.consistency import check_consistent
+                check_consistent(ontology_document(TBOX_PATH)[1], ext_path, ext_iri, ext_nt)
+        with self._write(tbox=fmt is None):
+            if fmt is None:
+                self._ops.append(_meta_op("format", FORMAT_MARK))
+            self._load_ontology(TBOX_GRAPH, "tbox", TBOX_PATH, meta)
+            if extra is not None:
+                self._load_ontology(extra[1], f"extra:{extra[0].name}", extra[0], meta)
+        if self._backend.shared:
+            self._check_server()
+        self._sync(force=True)
+        self._invalidate()
+
+    def _has_data(self) -> bool:
+        return self._backend.ask("ASK { ?s ?p ?o }")
+
+    def _check_server(self) -> None:
+        """A shared server must give the union default graph (taskkb's reads need it) and keep
+        ``FROM`` (users' queries need it); say which it does not."""
+        probe = f"ASK {{ <{META_GRAPH}> <{_M}format> ?f }}"
+        if not self._backend.ask(probe):
+            raise KBFileError(
+                f"{self._backend.location}: the server's default graph is not the union of its "
+                "named graphs, which taskkb's queries need (Oxigraph gives it per request; for "
+                "Fuseki set tdb2:unionDefaultGraph true)")
+        ignored = self._backend.execute(
+            f"ASK FROM <urn:taskkb:nothing> {{ <{META_GRAPH}> ?p ?o }}", "ASK", union=False)
+        if ignored.boolean:
+            raise KBFileError(
+                f"{self._backend.location}: the server ignores FROM (an Oxigraph server "
+                "started with --union-default-graph, which also refuses WITH and USING); "
+                "restart it without that flag: taskkb asks for the union per request")
+
+    def _load_ontology(self, graph: str, key: str, source: Path, meta: dict[str, str]) -> None:
+        """Replace ``graph`` with the ontology file ``source`` unless the same file content is
+        loaded already (inside the opening write, so a crash leaves the previous one)."""
+        digest = file_digest(source)
+        if meta.get(f"ontology:{key}") == digest:
+            return
+        _iri, nt, _n = ontology_document(source)
+        self._ops.append(f"DROP SILENT GRAPH <{graph}>")
+        self._ops.append(f"INSERT DATA {{ GRAPH <{graph}> {{\n{nt.decode()}\n}} }}")
+        self._ops.append(_meta_op(f"ontology:{key}", digest))
+        self._tbox_changed = True
 
     def close(self) -> None:
         if self._closed:
             return
         self._closed = True
         with self._lock:
-            try:
-                self._world.close()
-            except Exception:  # already closed by owlready2
-                pass
+            self._backend.close()
+        if self._owner is not None:
+            self._owner.stop()
         if self._tmpdir:
             shutil.rmtree(self._tmpdir, ignore_errors=True)
 
@@ -223,44 +287,51 @@ class KnowledgeBase:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    # ------------------------------------------------------------------ transactions
-    @contextmanager
-    def _write(self) -> Iterator[None]:
-        """One serialized, atomic write: commit on success, roll back on any error."""
+    # ------------------------------------------------------------------ change marks
+    def _read_meta(self) -> dict[str, str]:
+        _, rows = self._backend.select(f"SELECT ?p ?o WHERE {{ GRAPH <{META_GRAPH}> "
+                                       f"{{ <{META_GRAPH}> ?p ?o }} }}")
+        return {str(p)[len(_M):]: str(o) for p, o in rows if str(p).startswith(_M)}
+
+    def _sync(self, force: bool = False) -> None:
+        """Follow writes by other processes on a shared server: when its change marks differ
+        from the last ones seen (or written) here, bump the counters the caches key on."""
+        if not self._backend.shared:
+            return
+        import time
+        now = time.monotonic()
+        if not force and now - self._synced_at < FRESHNESS:
+            return
         with self._lock:
-            try:
-                yield
-            except BaseException:
-                self._world.graph.db.rollback()
-                self._pending_labels.clear()
+            if not force and time.monotonic() - self._synced_at < FRESHNESS:
+                return  # another thread looked while this one waited: one round trip
+            meta = self._read_meta()
+            self._synced_at = time.monotonic()
+            seen = (meta.get("change"), meta.get("tbox"))
+            if seen == self._seen:
+                return
+            if seen[1] != self._seen[1]:
                 self._invalidate()
-                raise
-            else:
-                self._world.graph.commit()
+            if seen[0] != self._seen[0]:
                 self._data_version += 1
-                for op, label, kind in self._pending_labels:
-                    self._label_version += 1
-                    self._label_log.append((self._label_version, op, label, kind))
-                self._pending_labels.clear()
+                self._label_version += 1
+                self._label_log.append((self._label_version, "reset", "", ""))
+            self._seen = seen
 
-    @contextmanager
-    def _read(self) -> Iterator[None]:
-        with self._lock:
-            yield
-
-    def _invalidate(self, tbox: bool = True) -> None:
-        if tbox:
-            self._tbox_version += 1
-            self._classes = None
+    def _invalidate(self) -> None:
+        self._tbox_version += 1
+        self._classes = None
 
     @property
     def tbox_version(self) -> int:
         """Grows whenever the TBox may have changed (open, import, SPARQL update); caches key on it."""
+        self._sync()
         return self._tbox_version
 
     @property
     def label_version(self) -> int:
         """Grows whenever an activity label is added or removed (see :meth:`label_changes`)."""
+        self._sync()
         return self._label_version
 
     def label_changes(self, since: int) -> list[tuple[str, str, str]] | None:
@@ -277,120 +348,88 @@ class KnowledgeBase:
     @property
     def data_version(self) -> int:
         """Grows with every committed write; caches of stored structures key on it."""
+        self._sync()
         return self._data_version
 
-    def _ensure_meta(self) -> None:
-        db = self._world.graph.db
-        db.execute("CREATE TABLE IF NOT EXISTS taskkb_meta (key TEXT PRIMARY KEY, value TEXT)")
-        db.execute("INSERT OR IGNORE INTO taskkb_meta VALUES ('format', ?)", (FORMAT_MARK,))
-
-    def _meta(self, key: str) -> str | None:
-        row = self._world.graph.db.execute("SELECT value FROM taskkb_meta WHERE key=?",
-                                           (key,)).fetchone()
-        return row[0] if row else None
-
-    def _set_meta(self, key: str, value: str) -> None:
-        self._world.graph.db.execute("INSERT OR REPLACE INTO taskkb_meta VALUES (?, ?)",
-                                     (key, value))
-
-    def _load_ontology(self, iri: str, key: str, graph: Callable[[], Graph],
-                       digest: str) -> None:
-        """Load ``graph()`` as ontology ``iri`` unless the same file content is already
-        stored."""
-        base = iri if iri.endswith(("#", "/")) else iri + "#"
-        stored = base in set(self._world.graph.ontologies_iris())
-        if stored and self._meta(f"ontology:{key}") == digest:
-            self._invalidate()
-            return
-        onto = self._world.get_ontology(base)
-        if stored:
-            onto.destroy()
-            onto = self._world.get_ontology(base)
-        nt = graph().serialize(format="nt", encoding="utf-8")
-        onto.load(fileobj=io.BytesIO(nt), format="ntriples", reload=True)
-        self._set_meta(f"ontology:{key}", digest)
-        self._invalidate()
+    # ------------------------------------------------------------------ transactions
+    @contextmanager
+    def _write(self, tbox: bool = False) -> Iterator[None]:
+        """Collect the body's operations and apply them as one update request (one
+        transaction on every backend), with a new change mark on a shared server; nothing is
+        written when the body fails."""
+        with self._lock:
+            if self._ops is not None:  # nested: part of the enclosing request
+                if tbox:
+                    self._tbox_changed = True
+                yield
+                return
+            self._ops, self._tbox_changed = [], tbox
+            ops: list[str] = []
+            try:
+                yield
+                ops = self._ops
+                if ops:
+                    tbox_id = self._seen[1]
+                    if self._backend.shared:
+                        change = uuid.uuid4().hex
+                        ops.append(_meta_op("change", change))
+                        if self._tbox_changed:
+                            tbox_id = uuid.uuid4().hex
+                            ops.append(_meta_op("tbox", tbox_id))
+                    self._backend.update(" ;\n".join(ops))
+                    if self._backend.shared:
+                        self._seen = (change, tbox_id)
+                    if self._tbox_changed:
+                        self._invalidate()
+            except BaseException:
+                self._pending_labels.clear()
+                raise
+            finally:
+                self._ops = None
+            if ops:
+                self._data_version += 1
+                for op, label, kind in self._pending_labels:
+                    self._label_version += 1
+                    self._label_log.append((self._label_version, op, label, kind))
+            self._pending_labels.clear()
 
     # ------------------------------------------------------------------ low-level triples
-    def _abbrev(self, iri: str, create: bool = True) -> int | None:
-        return self._world._abbreviate(iri, create)
+    def _select(self, query: str) -> list[list]:
+        return self._backend.select(query)[1]
 
-    def _subgraph(self):
-        return self._abox.graph
+    def _insert(self, triples: Iterable[Triple]) -> None:
+        self._ops.extend(_insert_ops(triples))
 
-    def _insert(self, triples: list[Triple]) -> None:
-        """Insert into the KB's own graph in two batched statements (owlready2's per-triple
-        path also re-runs ANALYZE every thousand triples)."""
-        c = self._subgraph().c
-        ab = self._world._abbreviate
-        to_rdf = self._world._to_rdf
-        ids: dict[str, int] = {}
-
-        def sid_of(iri: str) -> int:
-            sid = ids.get(iri)
-            if sid is None:
-                sid = ids[iri] = ab(iri)
-            return sid
-
-        objs, datas = [], []
-        for s, p, o in triples:
-            if isinstance(o, IRI):
-                objs.append((c, sid_of(s), sid_of(p), sid_of(o)))
-            else:
-                value, datatype = to_rdf(o)
-                datas.append((c, sid_of(s), sid_of(p), value, datatype))
-        db = self._world.graph.db
-        db.executemany("INSERT OR IGNORE INTO objs VALUES (?, ?, ?, ?)", objs)
-        db.executemany("INSERT OR IGNORE INTO datas VALUES (?, ?, ?, ?, ?)", datas)
-
-    def _subject_triples(self, sid: int) -> list[tuple[str, Any]]:
-        w = self._world
-        out: list[tuple[str, Any]] = []
-        for p, o in w._get_obj_triples_s_po(sid):
-            out.append((w._unabbreviate(p), IRI(w._unabbreviate(o)) if o > 0 else IRI(f"_:b{-o}")))
-        for p, o, d in w._get_data_triples_s_pod(sid):
-            out.append((w._unabbreviate(p), w._to_python(o, d)))
-        return out
-
-    def _structure_subjects(self, root: str) -> list[int]:
-        """The storids of ``root`` and every part reachable from it inside the KB namespace."""
-        rid = self._abbrev(root, create=False)
-        if rid is None:
-            return []
-        w = self._world
-        seen, todo = {rid}, [rid]
-        while todo:
-            sid = todo.pop()
-            for _p, o in w._get_obj_triples_s_po(sid):
-                if o > 0 and o not in seen and w._unabbreviate(o).startswith(root + "/"):
-                    seen.add(o)
-                    todo.append(o)
-        return list(seen)
-
-    def _delete_subjects(self, sids: list[int]) -> None:
-        db = self._world.graph.db
-        for sid in sids:
-            db.execute("DELETE FROM objs WHERE s=?", (sid,))
-            db.execute("DELETE FROM datas WHERE s=?", (sid,))
+    def _drop(self, root: str) -> None:
+        self._ops.append(f"DROP SILENT GRAPH <{root}>")
 
     def _triples_of(self, root: str) -> list[Triple]:
-        w = self._world
-        out: list[Triple] = []
-        for sid in self._structure_subjects(root):
-            s = w._unabbreviate(sid)
-            out.extend((s, p, o) for p, o in self._subject_triples(sid))
-        return out
+        rows = self._select(f"SELECT ?s ?p ?o WHERE {{ GRAPH <{root}> {{ ?s ?p ?o }} }}")
+        return [(str(s), str(p), o) for s, p, o in rows]
 
     def _kind_at(self, root: str) -> str | None:
-        rid = self._abbrev(root, create=False)
-        if rid is None:
-            return None
-        types = {self._world._unabbreviate(o) for o in
-                 self._world._get_obj_triples_sp_o(rid, self._abbrev(RDF_TYPE))}
-        for t, kind in CLASS_KIND.items():
-            if t in types:
-                return kind
-        return None
+        rows = self._select(f"SELECT ?t WHERE {{ GRAPH <{root}> {{ <{root}> a ?t }} }}")
+        types = {str(r[0]) for r in rows}
+        return next((kind for t, kind in CLASS_KIND.items() if t in types), None)
+
+    def _label_at(self, root: str) -> str:
+        rows = self._select(f"SELECT ?l WHERE {{ GRAPH <{root}> {{ <{root}> <{RDFS_LABEL}> ?l "
+                            "} } LIMIT 1")
+        return str(rows[0][0]) if rows else ""
+
+    def _stored(self, label: str, kind: str | None) -> tuple[str, list[Triple]]:
+        """The root and triples of the structure with ``label`` in one query, its kind read
+        from them rather than asked for first."""
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = root_iri(kind or "task", label)
+        triples = self._triples_of(root)
+        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
+        found = next((k for t, k in CLASS_KIND.items() if t in types), None)
+        if found is None or (kind is not None and found != kind):
+            what = "graph" if kind == "graph" else (kind or "activity")
+            raise NotFoundError(f"no stored {what} with label {label!r}")
+        return root, triples
 
     # ------------------------------------------------------------------ structures
     def save(self, structure: Structure) -> str:
@@ -402,158 +441,165 @@ class KnowledgeBase:
         """
         with self._write():
             root, triples = encode(structure, functools.lru_cache(maxsize=None)(self.class_iri))
-            existing = self._kind_at(root)
+            old = self._triples_of(root)
+            types = {o for s, p, o in old if s == root and p == RDF_TYPE}
+            existing = next((k for t, k in CLASS_KIND.items() if t in types), None)
             if existing is not None and existing != structure.kind:
                 raise ConflictError(f"label {structure.label!r} is already used by a stored "
                                     f"{existing}; delete it first or choose another label")
             if existing is not None:
-                self._pending_labels.append(("remove", self._label_at(root), existing))
-                self._archive(root, "replaced")  # the old version stays retrievable
-            self._delete_subjects(self._structure_subjects(root))
+                label = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL), "")
+                self._pending_labels.append(("remove", label, existing))
+                self._archive(root, "replaced", old)  # the old version stays retrievable
+            self._drop(root)
             self._insert(triples)
             self._pending_labels.append(("add", structure.label, structure.kind))
             return root
-
-    def _label_at(self, root: str) -> str:
-        w = self._world
-        rid, lp = self._abbrev(root, False), self._abbrev(RDFS_LABEL)
-        for o, d in (w._get_data_triples_sp_od(rid, lp) if rid is not None else ()):
-            return str(w._to_python(o, d))
-        return ""
 
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
         """Store a task graph incrementally: rewrite only the named vertices and transition
         indices (plus the graph's own counts), so learning one demonstration into a large graph
         costs what the demonstration touched (seed 003, Algorithm 1 updates edges in place).
-        ``weights`` are transitions whose weight alone changed: one UPDATE each. Falls back
-        to a whole save when the graph is not stored yet."""
+        ``weights`` are transitions whose weight alone changed. Falls back to a whole save when
+        the graph is not stored yet. One update request."""
         from kb import codec
         root = root_iri("graph", graph.name)
         class_iri = functools.lru_cache(maxsize=None)(self.class_iri)
         with self._write():
-            found = self._kind_at(root)
+            rows = self._select(f"SELECT ?t ?n WHERE {{ GRAPH <{root}> {{ <{root}> a ?t "
+                                f"OPTIONAL {{ <{root}> <{codec.TK.demonstrations}> ?n }} }} }}")
+            types = {str(r[0]) for r in rows}
+            found = next((kind for t, kind in CLASS_KIND.items() if t in types), None)
             if found is None:
-                _, triples = encode(graph, class_iri)
-                self._insert(triples)
+                self._insert(encode(graph, class_iri)[1])
+                self._pending_labels.append(("add", graph.name, "graph"))
                 return root
             if found != "graph":  # pragma: no cover - graphs have their own label space
                 raise ConflictError(f"{root} is not a task graph")
-            db = self._world.graph.db
-            rid = self._abbrev(root)
-            stored = db.execute("SELECT o FROM datas WHERE s=? AND p=?",
-                                (rid, self._abbrev(codec.TK.demonstrations))).fetchone()
+            stored = next((int(r[1]) for r in rows if r[1] is not None), 0)
             for pred in (codec.TK.demonstrations, codec.TK.graphProperty):
-                pid = self._abbrev(pred)
-                db.execute("DELETE FROM datas WHERE s=? AND p=?", (rid, pid))
-                db.execute("DELETE FROM objs WHERE s=? AND p=?", (rid, pid))
+                self._ops.append(f"DELETE WHERE {{ GRAPH <{root}> {{ <{root}> <{pred}> ?o }} }}")
             w = codec._Writer()
             # demonstration records only for the demonstrations this update adds
-            codec.graph_root_triples(w, root, graph, class_iri,
-                                     since=int(stored[0]) if stored else 0)
+            codec.graph_root_triples(w, root, graph, class_iri, since=stored)
             position = {name: n for n, name in enumerate(graph.vertices)}
+            parts = [codec.vertex_iri(root, name) for name in vertices]
+            parts += [codec.transition_iri(root, n) for n in transitions]
             for name in vertices:
-                self._delete_subjects(self._structure_subjects(codec.vertex_iri(root, name)))
                 codec.graph_vertex_triples(w, root, position[name], name, class_iri)
             for n in transitions:
-                self._delete_subjects(self._structure_subjects(codec.transition_iri(root, n)))
                 codec.graph_transition_triples(w, root, n, graph.transitions[n], class_iri)
-            weight_p = self._abbrev(codec.TK.weight)
+            if parts:  # each rewritten part and everything below it
+                listed = ", ".join(f"<{p}>" for p in parts)
+                below = " || ".join(f'STRSTARTS(STR(?s), "{p}/")' for p in parts)
+                self._ops.append(
+                    f"DELETE {{ GRAPH <{root}> {{ ?s ?p ?o }} }} WHERE {{ GRAPH <{root}> "
+                    f"{{ ?s ?p ?o FILTER(?s IN ({listed}) || {below}) }} }}")
             for n in weights:
-                tid = self._abbrev(codec.transition_iri(root, n), False)
-                if tid is None:  # not stored yet after all: write it whole
-                    codec.graph_transition_triples(w, root, n, graph.transitions[n], class_iri)
-                    continue
-                db.execute("UPDATE datas SET o=? WHERE s=? AND p=?",
-                           (graph.transitions[n].weight, tid, weight_p))
+                t = codec.transition_iri(root, n)
+                self._ops.append(f"DELETE WHERE {{ GRAPH <{root}> {{ <{t}> <{codec.TK.weight}> "
+                                 "?w } }")
+                w.add(t, codec.TK.weight, graph.transitions[n].weight)
             self._insert(w.triples)
             return root
 
     def load(self, label: str, kind: str | None = None) -> Structure:
         """The stored structure with ``label`` (any activity kind, or ``kind='graph'``)."""
-        with self._read():
-            root, found = self._find(label, kind)
-            return decode(root, self._triples_of(root), self.class_name)
+        return decode(*self._stored(label, kind), self.class_name)
 
-    def _find(self, label: str, kind: str | None) -> tuple[str, str]:
-        if kind is not None and kind not in KINDS:
-            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
-        root = root_iri(kind or "task", label)
-        found = self._kind_at(root)
-        if found is None or (kind is not None and found != kind):
-            what = "graph" if kind == "graph" else (kind or "activity")
-            raise NotFoundError(f"no stored {what} with label {label!r}")
-        return root, found
+    def structure_triples(self, label: str, kind: str | None = None) -> tuple[str, list[Triple]]:
+        """The root IRI and every triple of the stored structure ``label`` (its named graph),
+        as plain values: what shape checks and tools that read the raw layout need."""
+        return self._stored(label, kind)
 
     def exists(self, label: str, kind: str | None = None) -> bool:
-        with self._read():
-            try:
-                self._find(label, kind)
-                return True
-            except NotFoundError:
+        try:
+            root = root_iri(kind or "task", label)
+            if kind is not None and kind not in KINDS:
                 return False
+            found = self._kind_at(root)
+            return found is not None and (kind is None or found == kind)
+        except NotFoundError:
+            return False
 
     def delete(self, label: str, kind: str | None = None) -> None:
         """Remove a stored structure and all its parts (NotFoundError if there is none)."""
         with self._write():
-            root, found = self._find(label, kind)
-            self._pending_labels.append(("remove", self._label_at(root), found))
-            self._archive(root, "deleted")  # kept as an earlier version (versions())
-            self._delete_subjects(self._structure_subjects(root))
+            root, old = self._stored(label, kind)
+            types = {o for s, p, o in old if s == root and p == RDF_TYPE}
+            found = next(k for t, k in CLASS_KIND.items() if t in types)
+            label_now = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL), label)
+            self._pending_labels.append(("remove", label_now, found))
+            self._archive(root, "deleted", old)  # kept as an earlier version (versions())
+            self._drop(root)
 
     def structures(self, kind: str | None = None) -> list[ActivityInfo]:
-        """Every stored structure (optionally of one kind), sorted by label."""
+        """Every stored structure (optionally of one kind), sorted by label: one query."""
         kinds = [kind] if kind else list(KIND_CLASS)
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        values = " ".join(f"<{c}>" for c in CLASS_KIND)
+        rows = self._select(
+            f"SELECT ?g ?t ?l WHERE {{ GRAPH ?g {{ ?g a ?t . OPTIONAL {{ ?g <{RDFS_LABEL}> ?l }} "
+            f"}} VALUES ?t {{ {values} }} }}")
+        types: dict[str, set] = collections.defaultdict(set)
+        labels: dict[str, str] = {}
+        for g, t, lab in rows:
+            types[str(g)].add(str(t))
+            if lab is not None:
+                labels.setdefault(str(g), str(lab))
         out = []
-        with self._read():
-            w = self._world
-            rdf_type, label_p = self._abbrev(RDF_TYPE), self._abbrev(RDFS_LABEL)
-            for k in kinds:
-                cid = self._abbrev(KIND_CLASS[k], create=False)
-                if cid is None:
-                    continue
-                for sid in w._get_obj_triples_po_s(rdf_type, cid):
-                    iri = w._unabbreviate(sid)
-                    if not iri.startswith(KB_NAMESPACE) or self._kind_at(iri) != k:
-                        continue  # e.g. an inferred task is also typed tk:Task
-                    labels = [w._to_python(o, d) for o, d in w._get_data_triples_sp_od(sid, label_p)]
-                    out.append(ActivityInfo(str(labels[0]) if labels else iri, k, iri))
+        for g, ts in types.items():
+            if not is_structure_part(g):
+                continue
+            found = next((k for t, k in CLASS_KIND.items() if t in ts), None)
+            if found in kinds:
+                out.append(ActivityInfo(labels.get(g, g), found, g))
         return sorted(out, key=lambda a: normalize_label(a.label))
 
     # ------------------------------------------------------------------ the TBox as plain data
     def classes(self) -> dict[str, ClassInfo]:
-        """Every named class of every ontology in the KB, by local name (rebuilt on TBox change).
+        """Every named class of every ontology in the KB, by local name; read once per TBox
+        version (one query), whatever the backend.
 
         Local names of tk: classes win over same-named classes of extension ontologies, which
         stay reachable by full IRI.
         """
-        with self._read():
-            if self._classes is None:
-                self._classes = self._read_classes()
-                self._class_by_iri = {c.iri: c for c in self._classes.values()}
-            return self._classes
+        self._sync()
+        classes = self._classes
+        if classes is None:
+            with self._lock:
+                if self._classes is None:
+                    by_iri = self._class_table()
+                    self._classes = self._named(by_iri)
+                    self._class_by_iri = {c.iri: c for c in self._classes.values()}
+                    self._class_by_iri.update({i: c for i, c in by_iri.items()
+                                               if i not in self._class_by_iri})
+                classes = self._classes
+        return classes
 
     def _class_table(self) -> dict[str, ClassInfo]:
-        """Every named class by IRI, parents as IRIs (the backend-specific half of
-        :meth:`_read_classes`)."""
-        w = self._world
-        rdf_type, owl_class = self._abbrev(RDF_TYPE), self._abbrev(OWL_CLASS)
-        sub, thing = self._abbrev(RDFS_SUBCLASSOF), self._abbrev(OWL_THING)
-        label_p, comment_p = self._abbrev(RDFS_LABEL), self._abbrev(RDFS_COMMENT)
-        by_iri: dict[str, ClassInfo] = {}
-        for sid in set(w._get_obj_triples_po_s(rdf_type, owl_class)):
-            if sid < 0:
-                continue
-            iri = w._unabbreviate(sid)
-            parents = tuple(sorted(w._unabbreviate(o) for o in w._get_obj_triples_sp_o(sid, sub)
-                                   if o > 0 and o != thing))
-            label = next((str(w._to_python(o, d)) for o, d in w._get_data_triples_sp_od(sid, label_p)), "")
-            comment = next((str(w._to_python(o, d)) for o, d in w._get_data_triples_sp_od(sid, comment_p)), "")
-            by_iri[iri] = ClassInfo(_local_name(iri), iri, parents, label, comment)
-        return by_iri
+        rows = self._select(
+            f"SELECT ?c ?p ?l ?m WHERE {{ ?c a <{OWL_CLASS}> FILTER(isIRI(?c)) "
+            f"OPTIONAL {{ ?c <{RDFS_SUBCLASSOF}> ?p FILTER(isIRI(?p) && ?p != <{OWL_THING}>) }} "
+            f"OPTIONAL {{ ?c <{RDFS_LABEL}> ?l }} OPTIONAL {{ ?c <{RDFS_COMMENT}> ?m }} }}")
+        parents: dict[str, set] = collections.defaultdict(set)
+        label: dict[str, str] = {}
+        comment: dict[str, str] = {}
+        for c, p, lab, m in rows:
+            c = str(c)
+            parents[c]
+            if p is not None:
+                parents[c].add(str(p))
+            if lab is not None:
+                label.setdefault(c, str(lab))
+            if m is not None:
+                comment.setdefault(c, str(m))
+        return {c: ClassInfo(local_name(c), c, tuple(sorted(ps)), label.get(c, ""),
+                             comment.get(c, "")) for c, ps in parents.items()}
 
-    def _read_classes(self) -> dict[str, ClassInfo]:
-        by_iri = self._class_table()
-        # parents as local names, resolved through the same table
+    @staticmethod
+    def _named(by_iri: dict[str, ClassInfo]) -> dict[str, ClassInfo]:
         names: dict[str, ClassInfo] = {}
         order = sorted(by_iri.values(), key=lambda c: (not c.iri.startswith(NAMESPACE), c.iri))
         for c in order:
@@ -568,56 +614,40 @@ class KnowledgeBase:
     def class_annotations(self, name: str, prop: str) -> list[str]:
         """Class names (or IRIs) a class points to through annotation ``prop`` (e.g.
         ``tk:valueClass``)."""
-        info = self.class_info(name)
-        with self._read():
-            w = self._world
-            sid, pid = self._abbrev(info.iri, False), self._abbrev(prop, False)
-            if sid is None or pid is None:
-                return []
-            return sorted(self.class_name(w._unabbreviate(o))
-                          for o in w._get_obj_triples_sp_o(sid, pid) if o > 0)
+        iri = self.class_info(name).iri
+        rows = self._select(f"SELECT DISTINCT ?o WHERE {{ <{iri}> <{prop}> ?o FILTER isIRI(?o) }}")
+        return sorted(self.class_name(str(r[0])) for r in rows)
 
     def individual_class(self, name: str) -> str | None:
         """The class of the individual named ``name`` (``kb:<name>``, or by ``rdfs:label``), if
         the KB has one outside its stored structures; None otherwise."""
         classes = self.classes()
         by_iri = {c.iri: c.name for c in classes.values()}
-        with self._read():
-            w = self._world
-            rdf_type = self._abbrev(RDF_TYPE)
-            sids = []
-            sid = self._abbrev(KB_NAMESPACE + name, False)
-            if sid is not None:
-                sids.append(sid)
-            label_p = self._abbrev(RDFS_LABEL)
-            sids += [r[0] for r in w.graph.db.execute(
-                "SELECT s FROM datas WHERE p=? AND o=? LIMIT 20", (label_p, name))]
-            for sid in sids:
-                iri = w._unabbreviate(sid)
-                if _is_structure_part(iri):
-                    continue
-                for oid in w._get_obj_triples_sp_o(sid, rdf_type):
-                    cls = by_iri.get(w._unabbreviate(oid)) if oid > 0 else None
-                    if cls and w._unabbreviate(oid) not in CLASS_KIND:
-                        return cls
+        rows = self._select(
+            f"SELECT ?s ?t WHERE {{ {{ BIND(<{KB_NAMESPACE}{quote(name, safe='')}> AS ?s) "
+            f"?s a ?t }} UNION {{ ?s <{RDFS_LABEL}> {term_text(name)} . ?s a ?t }} }} LIMIT 200")
+        for s, t in rows:
+            s, t = str(s), str(t)
+            if not s.startswith("_:") and not is_structure_part(s) and t in by_iri \
+                    and t not in CLASS_KIND:
+                return by_iri[t]
         return None
 
     def instances_of(self, class_names) -> dict[str, str]:
         """Named individuals (outside stored structures) typed with one of ``class_names``
         exactly, as ``name -> class``; callers pass a whole subtree to get its members."""
+        iris = {self.class_iri(n): n for n in class_names}
+        if not iris:
+            return {}
+        values = " ".join(f"<{i}>" for i in iris)
+        rows = self._select(f"SELECT DISTINCT ?s ?t WHERE {{ VALUES ?t {{ {values} }} "
+                            "?s a ?t FILTER isIRI(?s) }")
+        order = list(iris)
         out: dict[str, str] = {}
-        with self._read():
-            w = self._world
-            rdf_type = self._abbrev(RDF_TYPE)
-            for name in class_names:
-                cid = self._abbrev(self.class_iri(name), False)
-                if cid is None:
-                    continue
-                for sid in w._get_obj_triples_po_s(rdf_type, cid):
-                    if sid > 0:
-                        iri = w._unabbreviate(sid)
-                        if not _is_structure_part(iri):
-                            out[_local_name(iri)] = name
+        for s, t in sorted(rows, key=lambda r: order.index(str(r[1]))):
+            s = str(s)
+            if not is_structure_part(s):
+                out[local_name(s)] = iris[str(t)]
         return out
 
     def class_iri(self, name: str) -> str:
@@ -629,8 +659,9 @@ class KnowledgeBase:
         key = name[3:] if name.startswith("tk:") else name
         if key in classes:
             return classes[key]
-        if name in self._class_by_iri:
-            return self._class_by_iri[name]
+        info = self._class_by_iri.get(name)
+        if info is not None:
+            return info
         import difflib
         near = difflib.get_close_matches(key, list(classes), n=3)
         hint = f"; did you mean {', '.join(near)}?" if near else ""
@@ -643,77 +674,233 @@ class KnowledgeBase:
         if info is None:
             return iri
         named = classes.get(info.name)
-        return info.name if named is info else iri
+        return info.name if named is not None and named.iri == iri else iri
 
     # ------------------------------------------------------------------ SPARQL
-    def sparql(self, query: str) -> Any:
-        """Run a SPARQL 1.1 query or update.
+    def sparql(self, query: str, *, default_graph_uri: Iterable[str] | None = None,
+               named_graph_uri: Iterable[str] | None = None,
+               using_graph_uri: Iterable[str] = (), using_named_graph_uri: Iterable[str] = ()
+               ) -> Any:
+        """Run a SPARQL 1.1 query or update with standard semantics.
 
-        SELECT answers a list of rows (lists of values: IRIs as :class:`kb.codec.IRI`, a ``str``
-        subclass, literals as Python values), ASK a bool, CONSTRUCT/DESCRIBE an rdflib Graph;
-        an update is applied and committed, and answers None. The prefixes ``tk:``, ``kb:``,
-        ``rdf:``, ``rdfs:``, ``owl:``, ``xsd:`` need no declaration.
+        SELECT answers a list of rows, each a list of rdflib terms (``URIRef``, ``BNode``,
+        ``Literal`` with datatype and language kept; None where unbound; ``term.toPython()``
+        for the plain value); ASK a bool; CONSTRUCT/DESCRIBE an rdflib Graph; an update is
+        applied atomically and persisted, and answers None. A query without a dataset of its
+        own sees the union of all graphs; the keywords are the SPARQL 1.1 Protocol's dataset
+        parameters. The prefixes ``tk:``, ``kb:``, ``rdf:``, ``rdfs:``, ``owl:``, ``xsd:``,
+        ``prov:`` need no declaration.
         """
-        return self._sparql.run(query)
+        result = self.execute(query, default_graph_uri=default_graph_uri,
+                              named_graph_uri=named_graph_uri, using_graph_uri=using_graph_uri,
+                              using_named_graph_uri=using_named_graph_uri)
+        if result.form == "SELECT":
+            return result.rows
+        if result.form == "ASK":
+            return result.boolean
+        if result.form == "UPDATE":
+            return None
+        return result.graph
+
+    def values(self, query: str, **dataset: Any) -> list[list]:
+        """A SELECT's rows as plain Python values (the plain view beside :meth:`sparql`): IRIs
+        and blank nodes as :class:`kb.codec.IRI` (a ``str``), literals as ``toPython()``
+        values (str, int, float, bool, datetime)."""
+        result = self.execute(query, **dataset)
+        if result.form != "SELECT":
+            raise SparqlError(f"expected a SELECT query, got {result.form}")
+        return [[_plain(t) for t in row] for row in result.rows]
 
     def sparql_select(self, query: str) -> tuple[list[str], list[list]]:
-        """A SELECT's variable names and rows (what the CLI and the HTTP endpoint print)."""
-        return self._sparql.select(query)
+        """A SELECT's variable names and rows of plain Python values (what the CLI prints)."""
+        result = self.execute(query)
+        if result.form != "SELECT":
+            raise SparqlError(f"expected a SELECT query, got {result.form}")
+        return result.vars, [[_plain(t) for t in row] for row in result.rows]
 
-    def execute(self, query: str, timeout: float | None = None):
-        """Any SPARQL 1.1 query or update with results as rdflib terms, within ``timeout`` s
-        (what the SPARQL 1.1 Protocol endpoint serves): :func:`kb.sparql.execute`."""
-        from kb.sparql import execute
-        return execute(self, query, timeout)
+    def _dataset(self, query: str, default_graph_uri, named_graph_uri) -> dict:
+        default = list(default_graph_uri) if default_graph_uri is not None else None
+        named = list(named_graph_uri) if named_graph_uri is not None else None
+        if default is not None or named is not None:
+            if has_dataset(query):
+                raise SparqlError("the query names its own dataset (FROM); it cannot also take "
+                                  "default-graph-uri or named-graph-uri")
+            if not default and not named:
+                default, named = None, None
+        return {"union": default is None and named is None and not has_dataset(query),
+                "default_graphs": default, "named_graphs": named}
+
+    def execute(self, query: str, timeout: float | None = None, *,
+                default_graph_uri: Iterable[str] | None = None,
+                named_graph_uri: Iterable[str] | None = None,
+                using_graph_uri: Iterable[str] = (),
+                using_named_graph_uri: Iterable[str] = ()) -> SparqlResult:
+        """Any SPARQL 1.1 query or update, results as rdflib terms (:class:`SparqlResult`),
+        within ``timeout`` s where the backend can stop a query (a server; the service keeps its
+        store in one). An update changes anything, so the caches start over after it."""
+        form = query_form(query)
+        text, added = with_prefixes(query)
+        try:
+            if form == "UPDATE":
+                if default_graph_uri or named_graph_uri:
+                    raise SparqlError("default-graph-uri and named-graph-uri are for queries; an "
+                                      "update takes using-graph-uri and using-named-graph-uri")
+                text = with_using(text, using_graph_uri, using_named_graph_uri)
+                with self._write(tbox=True):
+                    self._ops.append(text.rstrip().rstrip(";") + "\n")
+                    self._pending_labels.append(("reset", "", ""))
+                return SparqlResult(form)
+            if using_graph_uri or using_named_graph_uri:
+                raise SparqlError("using-graph-uri and using-named-graph-uri are for updates; a "
+                                  "query takes default-graph-uri and named-graph-uri")
+            return self._backend.execute(text, form, timeout=timeout,
+                                         **self._dataset(query, default_graph_uri,
+                                                         named_graph_uri))
+        except SparqlError as exc:
+            raise _shift(exc, added) from None
+
+    def execute_serialized(self, query: str, media_type: str, timeout: float | None = None, *,
+                           default_graph_uri: Iterable[str] | None = None,
+                           named_graph_uri: Iterable[str] | None = None) -> bytes:
+        """A query's answer serialised by the engine as ``media_type`` (SPARQL results JSON,
+        XML, CSV or TSV; Turtle, N-Triples, RDF/XML for graphs): what the Protocol endpoint
+        sends."""
+        form = query_form(query)
+        if form == "UPDATE":
+            raise SparqlError("an update has no answer to serialise")
+        text, added = with_prefixes(query)
+        try:
+            return self._backend.serialize(text, form, media_type, timeout=timeout,
+                                           **self._dataset(query, default_graph_uri,
+                                                           named_graph_uri))
+        except SparqlError as exc:
+            raise _shift(exc, added) from None
+
+    # ------------------------------------------------------------------ the Graph Store Protocol
+    def graph_get(self, graph: str | None = None) -> Any:
+        """One graph (None: the default graph) as an rdflib Graph (NotFoundError if absent)."""
+        from rdflib import Graph
+        data = self._backend.get_graph(graph)
+        g = Graph()
+        g.parse(data=data, format="nt")
+        return g
+
+    def graph_bytes(self, graph: str | None = None) -> bytes:
+        """One graph (None: the default graph) as N-Triples (NotFoundError if absent)."""
+        return self._backend.get_graph(graph)
+
+    def graph_put(self, graph: str | None, data: bytes, fmt: str = "turtle") -> bool:
+        """Replace one graph with an RDF document (``fmt``: turtle, ntriples, rdfxml or a media
+        type); True when it existed before. Atomic; the caches start over."""
+        return self._graph_write("put", graph, data, fmt)
+
+    def graph_post(self, graph: str | None, data: bytes, fmt: str = "turtle") -> bool:
+        """Merge an RDF document into one graph; True when it existed before."""
+        return self._graph_write("post", graph, data, fmt)
+
+    def graph_delete(self, graph: str | None) -> bool:
+        """Remove one graph (the default graph: empty it); False when there was none."""
+        with self._lock:
+            existed = self._backend.delete_graph(graph)
+            self._after_bulk_change()
+        return existed
+
+    def _graph_write(self, verb: str, graph: str | None, data: bytes, fmt: str) -> bool:
+        media = RDF_MEDIA.get(fmt, fmt)
+        if isinstance(data, str):
+            data = data.encode()
+        with self._lock:
+            write = self._backend.put_graph if verb == "put" else self._backend.post_graph
+            existed = write(graph, data, media)
+            self._after_bulk_change()
+        return existed
+
+    def _after_bulk_change(self) -> None:
+        """After a write that did not go through :meth:`_write`: a change mark for the fleet,
+        and every cache starts over."""
+        with self._write(tbox=True):
+            if self._backend.shared:
+                self._ops.append(_meta_op("bulk", uuid.uuid4().hex))
+            self._pending_labels.append(("reset", "", ""))
+        self._invalidate()
+        self._data_version += 1
+        self._label_version += 1
+        self._label_log.append((self._label_version, "reset", "", ""))
+
+    def graph_names(self) -> list[str]:
+        """The names of the dataset's named graphs, sorted."""
+        rows = self._select("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }")
+        return sorted(str(r[0]) for r in rows if r[0] is not None)
 
     # ------------------------------------------------------------------ import / export
     def triple_count(self) -> int:
-        with self._read():
-            db = self._world.graph.db
-            return (db.execute("SELECT COUNT(*) FROM objs").fetchone()[0]
-                    + db.execute("SELECT COUNT(*) FROM datas").fetchone()[0])
+        """The number of distinct triples in the union of all graphs (the RDF merge: a triple
+        that two ontologies both state counts once), the meta graph's bookkeeping left out."""
+        rows = self._select("SELECT (COUNT(*) AS ?n) WHERE { SELECT DISTINCT ?s ?p ?o "
+                            f"WHERE {{ ?s ?p ?o FILTER(?s != <{META_GRAPH}>) }} }}")
+        return int(rows[0][0]) if rows else 0
 
     def rdflib_graph(self):
-        """An rdflib view of the whole World (owlready2's store adapter); read under the lock."""
-        if self._rdflib_graph is None:
-            self._rdflib_graph = self._world.as_rdflib_graph()
-        return self._rdflib_graph
+        """A snapshot of the whole KB (every graph merged, the meta graph's bookkeeping left
+        out) as an rdflib Graph."""
+        return self.rdflib_dataset(merged=True)
+
+    def rdflib_dataset(self, merged: bool = False):
+        """A snapshot of every graph but the meta graph: an rdflib Dataset (named graphs
+        kept), or one merged Graph."""
+        import pyoxigraph as ox
+        from rdflib import Dataset, Graph, URIRef
+
+        from kb.embedded import _term
+        from ontology.vocab import PREFIXES
+        out = Graph() if merged else Dataset()
+        for prefix, iri in PREFIXES.items():
+            out.bind(prefix, iri)
+        for q in ox.parse(self._backend.dump(), format=ox.RdfFormat.N_QUADS):
+            g = q.graph_name
+            if isinstance(g, ox.NamedNode) and g.value == META_GRAPH:
+                continue
+            triple = (_term(q.subject), _term(q.predicate), _term(q.object))
+            if merged:
+                out.add(triple)
+            else:
+                ctx = None if isinstance(g, ox.DefaultGraph) else URIRef(g.value)
+                out.add(triple + ((ctx,) if ctx is not None else ()))
+        return out
 
     def export(self, fmt: str = "turtle") -> bytes:
-        """The whole KB (TBox, extensions, everything learned) as Turtle or RDF/XML."""
+        """The whole KB (TBox, extensions, everything learned) as Turtle or RDF/XML (one graph),
+        or TriG/N-Quads (the named graphs kept)."""
         from kb.transfer import export_graph
-        with self._read():
-            return export_graph(self, fmt)
+        return export_graph(self, fmt)
 
     def import_file(self, path: str | Path,
                     progress: Callable[[int, int], None] | None = None) -> int:
-        """Merge an RDF file (e.g. an export) into the KB; return the number of triples added.
-
-        Structures in the file replace stored ones with the same root IRI. The file is parsed
-        before anything is written, so a malformed file changes nothing.
-        """
-        from kb.transfer import import_graph
-        graph = parse_ontology_file(path)
-        with self._write():
-            added = import_graph(self, graph, progress)
+        """Merge an RDF file (Turtle, N-Triples, RDF/XML, TriG, N-Quads) into the KB; return
+        the number of triples added. Every triple lands, blank nodes and named graphs
+        included, or nothing does (docs/ontology.md, "Import")."""
+        from kb.transfer import import_file
+        with self._write(tbox=True):
+            added = import_file(self, Path(path), progress)
             self._pending_labels.append(("reset", "", ""))
-            self._invalidate()
-            return added
+        return added
 
-    # hooks for kb.sparql / kb.transfer (same package, so allowed to reach inside)
-    @property
-    def world(self) -> owlready2.World:
-        return self._world
+    def defined(self, iris: list[str]) -> set[str]:
+        """Which of ``iris`` are subjects of some triple in the KB."""
+        out: set[str] = set()
+        for i in range(0, len(iris), 400):
+            values = " ".join(f"<{x}>" for x in iris[i:i + 400])
+            rows = self._select(f"SELECT DISTINCT ?s WHERE {{ VALUES ?s {{ {values} }} ?s ?p ?o }}")
+            out.update(str(r[0]) for r in rows)
+        return out
 
     # ------------------------------------------------------------------ provenance and history
-    # (kb/provenance.py and kb/history.py hold the triple-level logic every backend shares)
+    # (kb/provenance.py and kb/history.py hold the triple-level logic)
     def provenance(self, label: str, kind: str | None = None):
         """Who taught the stored structure ``label``, when, how and from what, as a
         :class:`kb.provenance.Provenance` (None when it was stored without provenance)."""
         from kb import provenance
-        with self._read():
-            root, _found = self._find(label, kind)
-            return provenance.read(root, self._triples_of(root))
+        return provenance.read(*self._stored(label, kind))
 
     def versions(self, label: str, kind: str | None = None) -> list:
         """Every version of the structure with ``label``, oldest first, as
@@ -723,17 +910,17 @@ class KnowledgeBase:
         from kb import history, provenance
         if kind is not None and kind not in KINDS:
             raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
-        root = self._root_of_versions(label, kind)
-        with self._read():
-            out = [history.read_version(rec, triples)
-                   for rec, triples in self._archive_records(root)]
-            live_number = history.next_number(v.number for v in out)
-            if kind is not None:
-                out = [v for v in out if v.kind == kind]
-            live = self._kind_at(root)
-            if live is not None and (kind is None or live == kind):
-                prov = provenance.read(root, self._triples_of(root))
-                out.append(history.current_version(live_number, live, prov))
+        root = root_iri(kind or "task", label)
+        out = [history.read_version(rec, triples) for rec, triples in self._archive_records(root)]
+        live_number = history.next_number(v.number for v in out)
+        if kind is not None:
+            out = [v for v in out if v.kind == kind]
+        triples = self._triples_of(root)
+        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
+        live = next((k for t, k in CLASS_KIND.items() if t in types), None)
+        if live is not None and (kind is None or live == kind):
+            out.append(history.current_version(live_number, live,
+                                               provenance.read(root, triples)))
         if not out:
             what = "graph" if kind == "graph" else (kind or "activity")
             raise NotFoundError(f"no stored {what} and no earlier version with label {label!r}")
@@ -745,15 +932,14 @@ class KnowledgeBase:
         from kb import history
         if kind is not None and kind not in KINDS:
             raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
-        root = self._root_of_versions(label, kind)
-        with self._read():
-            rec = history.record_iri(root, number)
-            triples = self._record_triples(rec)
-            if triples:
-                root, snap = history.structure_triples(triples)
-                structure = decode(root, snap, self.class_name)
-                if kind is None or structure.kind == kind:
-                    return structure
+        root = root_iri(kind or "task", label)
+        rec = history.record_iri(root, number)
+        rows = self._select(f"SELECT ?p ?o WHERE {{ <{rec}> ?p ?o }}")
+        if rows:
+            old_root, snap = history.structure_triples([(rec, str(p), o) for p, o in rows])
+            structure = decode(old_root, snap, self.class_name)
+            if kind is None or structure.kind == kind:
+                return structure
         versions = self.versions(label, kind)
         match = next((v for v in versions if v.number == number), None)
         if match is None or match.iri is not None:
@@ -761,109 +947,60 @@ class KnowledgeBase:
                                 f"{', '.join(str(v.number) for v in versions)}")
         return self.load(label, kind)
 
-    @staticmethod
-    def _root_of_versions(label: str, kind: str | None) -> str:
-        return root_iri(kind or "task", label)
-
-    # The three readers below go to the quadstore directly in this class and through
-    # sparql() in a backend without one (kb/remote.py inherits them that way).
-    def _has_quadstore(self) -> bool:
-        return isinstance(getattr(self, "_world", None), owlready2.World)
-
-    def _record_triples(self, rec: str) -> list[Triple]:
-        """The triples of one archive record (empty when there is none)."""
-        if self._has_quadstore():
-            sid = self._abbrev(rec, create=False)
-            return [] if sid is None else [(rec, p, o) for p, o in self._subject_triples(sid)]
-        rows = self.sparql("SELECT ?p ?o WHERE { <%s> ?p ?o }" % rec)
-        return [(rec, str(p), o) for p, o in rows]
-
     def _archive_records(self, root: str) -> list[tuple[str, list[Triple]]]:
-        """Each archive record of ``root`` with its own triples."""
         from ontology.vocab import TK
-        if self._has_quadstore():
-            rid, pid = self._abbrev(root, create=False), self._abbrev(TK.versionOf, create=False)
-            if rid is None or pid is None:
-                return []
-            recs = [self._world._unabbreviate(sid)
-                    for sid in self._world._get_obj_triples_po_s(pid, rid)]
-            return sorted((rec, self._record_triples(rec)) for rec in recs)
-        rows = self.sparql("SELECT ?rec ?p ?o WHERE { ?rec tk:versionOf <%s> . ?rec ?p ?o }"
-                           % root)
+        rows = self._select(f"SELECT ?rec ?p ?o WHERE {{ ?rec <{TK.versionOf}> <{root}> . "
+                            "?rec ?p ?o }")
         out: dict[str, list[Triple]] = {}
         for rec, p, o in rows:
             out.setdefault(str(rec), []).append((str(rec), str(p), o))
         return sorted(out.items())
 
-    def _version_numbers(self, root: str) -> list[int]:
-        """The numbers of ``root``'s archived versions (without reading their snapshots)."""
-        from ontology.vocab import TK
-        if self._has_quadstore():
-            w = self._world
-            rid, pid = self._abbrev(root, create=False), self._abbrev(TK.versionOf, create=False)
-            nid = self._abbrev(TK.versionNumber, create=False)
-            if rid is None or pid is None or nid is None:
-                return []
-            return [int(w._to_python(o, d)) for sid in w._get_obj_triples_po_s(pid, rid)
-                    for o, d in w._get_data_triples_sp_od(sid, nid)]
-        rows = self.sparql("SELECT ?n WHERE { ?rec tk:versionOf <%s> ; tk:versionNumber ?n }"
-                           % root)
-        return [int(r[0]) for r in rows]
-
-    def _archive(self, root: str, reason: str) -> None:
-        """Store the structure now at ``root`` as its next archived version (inside a write)."""
+    def _archive(self, root: str, reason: str, old: list[Triple]) -> None:
+        """Store ``old`` (the structure now at ``root``) as its next archived version (inside
+        a write)."""
         from kb import history
-        old = self._triples_of(root)
+        from ontology.vocab import TK
         if not old:
             return
-        number = history.next_number(self._version_numbers(root))
+        rows = self._select(f"SELECT ?n WHERE {{ ?rec <{TK.versionOf}> <{root}> ; "
+                            f"<{TK.versionNumber}> ?n }}")
+        number = history.next_number(int(r[0]) for r in rows)
         _rec, triples = history.archive_triples(root, old, number, reason)
         self._insert(triples)
 
-def _is_structure_part(iri: str) -> bool:
-    rest = iri[len(KB_NAMESPACE):] if iri.startswith(KB_NAMESPACE) else ""
-    return rest.split("/")[0] in ("activity", "graph")
+
+def _plain(term: Any) -> Any:
+    """An rdflib term as a plain Python value (IRIs as :class:`kb.codec.IRI`)."""
+    from rdflib import BNode, Literal, URIRef
+    if term is None:
+        return None
+    if isinstance(term, URIRef):
+        return IRI(str(term))
+    if isinstance(term, BNode):
+        return IRI(f"_:{term}")
+    if isinstance(term, Literal):
+        py = term.toPython()
+        if isinstance(py, Literal):
+            return str(py)
+        from decimal import Decimal
+        return float(py) if isinstance(py, Decimal) else py
+    return term
 
 
-def _local_name(iri: str) -> str:
-    for sep in ("#", "/"):
-        if sep in iri:
-            iri = iri.rsplit(sep, 1)[1] or iri
-    return iri
+def _shift(exc: SparqlError, added: int) -> SparqlError:
+    """An engine error whose line counts the prefix lines taskkb put in front, counted in the
+    user's own text instead."""
+    import re
+    msg = str(exc)
+    m = re.search(r"at line (\d+), column", msg)
+    if m is None or not added:
+        return exc
+    line = max(1, int(m.group(1)) - added)
+    new = type(exc)(msg[:m.start(1)] + str(line) + msg[m.end(1):])
+    return new
 
 
-def _check_consistent(tbox: Graph, path: Path, extra: Graph) -> None:
-    """Classify TBox + ``extra`` with HermiT in a scratch World; OntologyError if inconsistent.
-
-    Only classes that become unsatisfiable or an inconsistent ABox count; the KB file is never
-    touched. Needs Java (owlready2 ships HermiT); without it the check is skipped.
-    """
-    if shutil.which("java") is None:
-        return
-    scratch = owlready2.World()
-    try:
-        onto = scratch.get_ontology(ONTOLOGY_IRI + "#")
-        onto.load(fileobj=io.BytesIO(tbox.serialize(format="nt", encoding="utf-8")),
-                  format="ntriples")
-        ext = scratch.get_ontology(ontology_iri(extra, path) + "#extension")
-        ext.load(fileobj=io.BytesIO(extra.serialize(format="nt", encoding="utf-8")),
-                 format="ntriples")
-        try:
-            with ext:
-                owlready2.sync_reasoner_hermit(scratch, infer_property_values=False, debug=0)
-        except owlready2.OwlReadyInconsistentOntologyError:
-            raise OntologyError(f"{path}: inconsistent with the taskkb TBox "
-                                "(HermiT found a contradiction)") from None
-        except Exception as exc:  # the Java side failed for another reason: report, don't crash
-            raise OntologyError(f"{path}: HermiT could not classify it ({_first(exc)})") from None
-        bad = [c.iri for c in scratch.inconsistent_classes() if c is not owlready2.Nothing]
-        if bad:
-            raise OntologyError(f"{path}: makes these classes unsatisfiable: "
-                                f"{', '.join(_local_name(b) for b in bad[:5])}")
-    finally:
-        scratch.close()
-
-
-def _first(exc: Exception) -> str:
-    lines = [ln for ln in str(exc).splitlines() if ln.strip()]
-    return lines[-1][:200] if lines else type(exc).__name__
+__all__ = ["KnowledgeBase", "ClassInfo", "ActivityInfo", "graph_of", "is_structure_part",
+           "local_name", "META_GRAPH", "TBOX_GRAPH", "FORMAT_MARK", "ValidationError",
+           "UnknownTermError"]

@@ -1,160 +1,206 @@
-"""Export and import of the whole KB as Turtle or RDF/XML.
+"""Export and import of the whole KB.
 
-Export writes every triple of the World: the TBox, extension ontologies and all stored
-structures. Import merges a file into the KB with these rules (docs/ontology.md, "Import"):
+Export writes every graph but the meta graph's bookkeeping: the TBox, extension ontologies and
+all stored structures, merged into one graph (Turtle, RDF/XML: what Protégé opens) or with the
+named graphs kept (TriG, N-Quads: an exact copy of the dataset).
 
+Import merges a file into the KB, all or nothing (docs/ontology.md, "Import"):
+
+* the file is parsed whole first; a malformed one is refused with the reason and the line, and
+  nothing changes;
 * a structure in the file (a root individual of a kind class in the KB namespace) replaces the
   stored structure with the same root IRI, so re-importing an export never tears a structure;
-* a term the KB already defines (any IRI subject outside the KB namespace that has triples)
-  keeps its stored definition, together with the blank nodes that hang from it; new terms --
-  e.g. the classes of an extension ontology in the file -- are added;
-* a free-standing blank-node axiom (``owl:AllDisjointClasses``) is added only when it mentions a
-  term that was new.
-
-This module belongs to ``kb/`` and may use the store's owlready2 World.
+  other KB individuals go to their own graphs (:func:`kb.store.graph_of`);
+* a term the KB already defines (an IRI outside the KB namespace with triples) keeps its stored
+  definition, with the blank nodes that hang from it; new terms -- e.g. the classes of an
+  extension ontology in the file -- go to the graph ``kb:imported``;
+* a free-standing blank-node structure (``owl:AllDisjointClasses``, say) lands in
+  ``kb:imported`` unless the KB already holds the same one (re-importing an export);
+* in TriG and N-Quads, each named graph lands in the graph of that name (a structure's graph
+  replacing the stored one), and the default graph follows the rules above.
 """
 
 from __future__ import annotations
 
+import collections
+from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-import owlready2
-from rdflib import BNode, Graph, Literal, URIRef
-from rdflib.namespace import RDF
+import pyoxigraph as ox
+from rdflib import Dataset, Graph
 
 from kb.codec import CLASS_KIND
-from ontology.errors import ValidationError
+from kb.store import META_GRAPH, graph_of
+from ontology.errors import OntologyError, ValidationError
 from ontology.vocab import KB_NAMESPACE, PREFIXES
 
 if TYPE_CHECKING:
     from kb.store import KnowledgeBase
 
-FORMATS = {"turtle": "turtle", "ttl": "turtle", "xml": "pretty-xml", "rdfxml": "pretty-xml",
-           "rdf/xml": "pretty-xml"}
+#: export formats: (rdflib serialiser, keeps named graphs)
+FORMATS = {"turtle": ("turtle", False), "ttl": ("turtle", False), "xml": ("xml", False),
+           "rdfxml": ("xml", False), "rdf/xml": ("xml", False), "trig": ("trig", True),
+           "nquads": ("nquads", True), "nq": ("nquads", True), "ntriples": ("nt", False),
+           "nt": ("nt", False)}
+#: import formats by file extension
+_BY_SUFFIX = {".ttl": ox.RdfFormat.TURTLE, ".turtle": ox.RdfFormat.TURTLE,
+              ".nt": ox.RdfFormat.N_TRIPLES, ".owl": ox.RdfFormat.RDF_XML,
+              ".rdf": ox.RdfFormat.RDF_XML, ".xml": ox.RdfFormat.RDF_XML,
+              ".trig": ox.RdfFormat.TRIG, ".nq": ox.RdfFormat.N_QUADS,
+              ".nquads": ox.RdfFormat.N_QUADS}
+IMPORTED = KB_NAMESPACE + "imported"
+_RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 
 
 def export_graph(kb: KnowledgeBase, fmt: str) -> bytes:
     if fmt not in FORMATS:
-        raise ValidationError(f"format: {fmt!r} is not one of turtle, xml")
-    out = Graph()
-    for prefix, iri in PREFIXES.items():
-        out.bind(prefix, iri)
-    # owlready2 names blank nodes by number, which RDF/XML rejects as nodeIDs: rename them
-    blanks: dict = {}
-
-    def fresh(term):
-        if isinstance(term, BNode):
-            if term not in blanks:
-                blanks[term] = BNode()
-            return blanks[term]
-        return term
-
-    for s, p, o in kb.rdflib_graph().triples((None, None, None)):
-        out.add((fresh(s), p, fresh(o)))
-    rdflib_fmt = FORMATS[fmt]
-    if rdflib_fmt == "pretty-xml":
-        rdflib_fmt = "xml"  # pretty-xml drops list-valued blank nodes' extra triples
-    return out.serialize(format=rdflib_fmt, encoding="utf-8")
+        raise ValidationError(f"format: {fmt!r} is not one of turtle, xml, trig, nquads")
+    name, keeps_graphs = FORMATS[fmt]
+    data = kb.rdflib_dataset(merged=not keeps_graphs)
+    return data.serialize(format=name, encoding="utf-8")
 
 
-def import_plan(graph: Graph, defined: Callable[[list[str]], set[str]]
-                ) -> tuple[set[URIRef], list[tuple]]:
-    """What importing ``graph`` does, decided apart from any store: the structure roots it
-    replaces, and the triples it adds (module docstring: the merge rules).
-
-    ``defined(iris)`` answers which of the given non-KB IRIs the KB already has triples for.
-    """
-    kind_classes = {URIRef(c) for c in CLASS_KIND}
-    roots = {s for s, o in graph.subject_objects(RDF.type)
-             if o in kind_classes and isinstance(s, URIRef) and str(s).startswith(KB_NAMESPACE)}
-    subjects = [s for s in set(graph.subjects()) if isinstance(s, URIRef)]
-    known = defined([str(s) for s in subjects if not str(s).startswith(KB_NAMESPACE)])
-    keep_subject = {s: str(s).startswith(KB_NAMESPACE) or str(s) not in known for s in subjects}
-    # blank nodes follow the node that holds them; a free-standing one (and what hangs from it)
-    # is kept when it mentions a term that this import adds
-    parent: dict = {}
-    for s, _p, o in graph:
-        if isinstance(o, BNode) and o != s:
-            if o not in parent or not isinstance(parent[o], BNode):
-                parent.setdefault(o, s)
-
-    def top(b: BNode):
-        seen = set()
-        while isinstance(b, BNode) and b in parent and b not in seen:
-            seen.add(b)
-            b = parent[b]
-        return b
-
-    def mentions_new(b: BNode, seen: set) -> bool:
-        seen.add(b)
-        for _p, o in graph.predicate_objects(b):
-            if isinstance(o, URIRef) and keep_subject.get(o, False):
-                return True
-            if isinstance(o, BNode) and o not in seen and mentions_new(o, seen):
-                return True
-        return False
-
-    keep_blank: dict = {}
-    decided: dict = {}
-    for b in {t for t in graph.all_nodes() if isinstance(t, BNode)}:
-        root = top(b)
-        if root not in decided:
-            decided[root] = (mentions_new(root, set()) if isinstance(root, BNode)
-                             else keep_subject.get(root, False))
-        keep_blank[b] = decided[root]
-    kept = [(s, p, o) for s, p, o in graph
-            if (keep_blank.get(s, False) if isinstance(s, BNode) else keep_subject.get(s, False))]
-    return roots, kept
+def _file_format(path: Path, head: bytes) -> ox.RdfFormat:
+    fmt = _BY_SUFFIX.get(path.suffix.lower())
+    if fmt is not None:
+        return fmt
+    return ox.RdfFormat.RDF_XML if head.lstrip().startswith(b"<") else ox.RdfFormat.TURTLE
 
 
-def import_graph(kb: KnowledgeBase, graph: Graph,
-                 progress: Callable[[int, int], None] | None = None) -> int:
-    world = kb.world
-    abox = kb._subgraph()
-    ab = world._abbreviate
+def read_quads(path: Path) -> list:
+    """Every quad (or triple, as a default-graph quad) of an RDF file, or OntologyError with
+    the file, line and reason."""
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise OntologyError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise OntologyError(f"{path}: cannot read ({exc.strerror})") from None
+    fmt = _file_format(path, data[:256])
+    try:
+        quads = list(ox.parse(data, format=fmt, base_iri=path.resolve().as_uri()))
+    except SyntaxError as exc:
+        text = " ".join(str(exc).split())
+        raise OntologyError(f"{path}: malformed {fmt.name}: {text[:300]}") from None
+    if not quads:
+        raise OntologyError(f"{path}: holds no RDF triples")
+    return [q if isinstance(q, ox.Quad) else ox.Quad(q.subject, q.predicate, q.object,
+                                                     ox.DefaultGraph()) for q in quads]
 
-    def defined(iris: list[str]) -> set[str]:
-        out = set()
-        for iri in iris:
-            sid = ab(iri, False)
-            if sid is not None and (next(iter(world._get_obj_triples_s_po(sid)), None)
-                                    or next(iter(world._get_data_triples_s_pod(sid)), None)):
-                out.add(iri)
-        return out
 
-    roots, kept = import_plan(graph, defined)
-    for root in roots:  # structures in the file replace stored ones
-        kb._delete_subjects(kb._structure_subjects(str(root)))
-    blank_ids: dict = {}
-
-    def node_id(term) -> int:
-        if isinstance(term, BNode):
-            if term not in blank_ids:
-                blank_ids[term] = world.graph.new_blank_node()
-            return blank_ids[term]
-        return ab(str(term))
-
-    total = len(kept)
-    for n, (s, p, o) in enumerate(kept):
-        sid, pid = node_id(s), ab(str(p))
-        if isinstance(o, Literal):
-            value, datatype = _literal(world, o)
-            abox._add_data_triple_raw_spod(sid, pid, value, datatype)
+def _signature(node, edges: dict, seen: frozenset = frozenset()) -> tuple:
+    """A blank-node tree's content, blank nodes by their own content: equal for the same
+    structure written with other labels."""
+    out = []
+    for p, o in edges.get(node, ()):
+        if isinstance(o, ox.BlankNode) and o not in seen:
+            out.append((p, _signature(o, edges, seen | {node})))
         else:
-            abox._add_obj_triple_raw_spo(sid, pid, node_id(o))
-        if progress is not None and (n % 2000 == 0 or n == total - 1):
-            progress(n + 1, total)
+            out.append((p, str(o) if not isinstance(o, ox.BlankNode) else "_"))
+    return tuple(sorted(out))
+
+
+def import_file(kb: KnowledgeBase, path: Path,
+                progress: Callable[[int, int], None] | None = None) -> int:
+    """Add the file's quads to ``kb`` by the rules of this module's docstring (inside the
+    caller's write); return how many triples are added."""
+    quads = read_quads(path)
+    kind_classes = set(CLASS_KIND)
+    by_graph: dict[str, list] = collections.defaultdict(list)
+    default: list = []
+    for q in quads:
+        if isinstance(q.graph_name, ox.DefaultGraph):
+            default.append(q)
+        else:
+            by_graph[q.graph_name.value].append(q)
+    by_graph.pop(META_GRAPH, None)  # another KB's bookkeeping is not knowledge
+    replaced = {g for g, qs in by_graph.items()
+                if any(q.predicate.value == _RDF_TYPE and q.object.value in kind_classes
+                       and q.subject == ox.NamedNode(g) for q in qs)}
+    roots = {q.subject.value for q in default
+             if isinstance(q.subject, ox.NamedNode) and q.predicate.value == _RDF_TYPE
+             and q.object.value in kind_classes and q.subject.value.startswith(KB_NAMESPACE)}
+    # the default graph: where each triple goes, by the rules
+    subjects = {q.subject.value for q in default if isinstance(q.subject, ox.NamedNode)}
+    known = kb.defined(sorted(s for s in subjects if not s.startswith(KB_NAMESPACE)))
+    edges: dict = collections.defaultdict(list)
+    parent: dict = {}
+    for q in default:
+        edges[q.subject].append((q.predicate.value, q.object))
+        if isinstance(q.object, ox.BlankNode) and q.object != q.subject:
+            parent.setdefault(q.object, q.subject)
+
+    def top(node):
+        seen = set()
+        while isinstance(node, ox.BlankNode) and node in parent and node not in seen:
+            seen.add(node)
+            node = parent[node]
+        return node
+
+    existing: set | None = None
+
+    def kept_free(node) -> bool:
+        nonlocal existing
+        if existing is None:
+            existing = _free_signatures(kb)
+        return _signature(node, edges) not in existing
+
+    decided: dict = {}
+
+    def target(node) -> str | None:
+        root = top(node)
+        if root in decided:
+            return decided[root]
+        if isinstance(root, ox.BlankNode):
+            where = IMPORTED if kept_free(root) else None
+        elif root.value.startswith(KB_NAMESPACE):
+            where = graph_of(root.value)
+        else:
+            where = None if root.value in known else IMPORTED
+        decided[root] = where
+        return where
+
+    for q in default:
+        g = target(q.subject)
+        if g is not None:
+            by_graph[g].append(q)
+    for root in roots:
+        replaced.add(root)
+    total = sum(len(qs) for qs in by_graph.values())
+    if not total:
+        return 0
+    for g in sorted(replaced):
+        kb._ops.append(f"DROP SILENT GRAPH <{g}>")
+    parts, done = [], 0
+    for g, qs in by_graph.items():
+        lines = [f"{q.subject} {q.predicate} {q.object} ." for q in qs]
+        parts.append(f"GRAPH <{g}> {{\n" + "\n".join(lines) + "\n}")
+        done += len(qs)
+        if progress is not None:
+            progress(done, total)
+    # one INSERT DATA: a blank node shared by two graphs stays one node
+    kb._ops.append("INSERT DATA {\n" + "\n".join(parts) + "\n}")
     return total
 
 
-def _literal(world: owlready2.World, lit: Literal):
-    if lit.language:
-        return world._to_rdf(owlready2.locstr(str(lit), lit.language))
-    py = lit.toPython()
-    if not isinstance(py, Literal) and lit.datatype is not None:
-        try:
-            return world._to_rdf(py)
-        except ValueError:  # a Python type owlready2 does not store (e.g. Decimal)
-            pass
-    datatype = world._abbreviate(str(lit.datatype)) if lit.datatype else 0
-    return str(lit), datatype
+def _free_signatures(kb: KnowledgeBase) -> set:
+    """The signatures of the KB's free-standing blank-node structures (blank subjects no
+    triple points to)."""
+    rows = kb._select("SELECT ?s ?p ?o WHERE { ?s ?p ?o FILTER(isBlank(?s)) }")
+    edges: dict = collections.defaultdict(list)
+    pointed = set()
+    for s, p, o in rows:
+        s_node = ox.BlankNode(str(s)[2:])
+        o_node = ox.BlankNode(str(o)[2:]) if isinstance(o, str) and str(o).startswith("_:") \
+            and type(o).__name__ == "IRI" else (ox.NamedNode(o) if type(o).__name__ == "IRI"
+                                                else ox.Literal(str(o)))
+        edges[s_node].append((str(p), o_node))
+        if isinstance(o_node, ox.BlankNode):
+            pointed.add(o_node)
+    pointed_by_iri = {ox.BlankNode(str(r[0])[2:]) for r in kb._select(
+        "SELECT DISTINCT ?o WHERE { ?s ?p ?o FILTER(isBlank(?o) && isIRI(?s)) }")}
+    return {_signature(n, edges) for n in edges if n not in pointed and n not in pointed_by_iri}
+
+
+__all__ = ["export_graph", "import_file", "read_quads", "FORMATS", "Dataset", "Graph",
+           "PREFIXES"]

@@ -88,5 +88,14 @@ def fixture_copy(tmp_path: Path):
 
 
 def file_digest(path: Path) -> bytes:
+    """What a KB holds, to show that a refused operation changed nothing: a file's bytes, or
+    a KB directory's quads (RocksDB rewrites its own log files on every open, so the
+    directory's bytes are not the measure)."""
     import hashlib
+    if path.is_dir():
+        import pyoxigraph as ox
+        store = ox.Store.read_only(str(path))
+        lines = sorted(store.dump(format=ox.RdfFormat.N_QUADS).splitlines())
+        del store
+        return hashlib.sha256(b"\n".join(lines)).digest()
     return hashlib.sha256(path.read_bytes()).digest()

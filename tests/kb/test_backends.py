@@ -46,7 +46,7 @@ def test_replacing_keeps_no_stale_parts(store):
     smaller.label = examples.give_the_qrio_tour().label
     store.save(smaller)
     assert store.load(smaller.label) == smaller
-    rows = store.sparql(f"SELECT ?s WHERE {{ ?s ?p ?o FILTER(STRSTARTS(STR(?s), "
+    rows = store.values(f"SELECT ?s WHERE {{ ?s ?p ?o FILTER(STRSTARTS(STR(?s), "
                         f"\"{root_iri('task', smaller.label)}/\")) }}")
     _, triples = encode(smaller, store.class_iri)
     root = root_iri("task", smaller.label)
@@ -121,7 +121,7 @@ def test_individuals_added_by_sparql_are_found(store):
 
 def test_sparql_forms(store):
     store.save(examples.patrol_the_lab())
-    rows = store.sparql("SELECT ?l WHERE { ?t a tk:Task ; rdfs:label ?l }")
+    rows = store.values("SELECT ?l WHERE { ?t a tk:Task ; rdfs:label ?l }")
     assert rows == [["patrol the lab"]]
     assert store.sparql("ASK { tk:Wipe rdfs:subClassOf* tk:RemoveSomething }") is True
     graph = store.sparql("CONSTRUCT { ?c rdfs:subClassOf tk:Clean } "
@@ -189,10 +189,10 @@ def test_a_failed_update_request_changes_nothing(remote_url):
         assert kb.sparql("ASK { kb:orange8 a tk:Orange }") is False
 
 
-def test_a_server_without_the_union_default_graph_is_refused():
+def test_a_server_that_ignores_from_is_refused_with_the_reason():
     from ontology.errors import KBFileError
     from tests.oxigraph import OxigraphServer
-    with OxigraphServer(union_default_graph=False) as server:
+    with OxigraphServer(union_default_graph=True) as server:
         with pytest.raises(KBFileError, match="--union-default-graph"):
             KnowledgeBase.open(server.url)
 

@@ -14,20 +14,19 @@ def test_corrupt_kb_file(tmp_path):
     bad = tmp_path / "kb.sqlite3"
     bad.write_bytes(b"this is not a database at all" * 100)
     before = file_digest(bad)
-    with pytest.raises(KBFileError, match="kb.sqlite3.*not an SQLite file"):
+    with pytest.raises(KBFileError, match="kb.sqlite3: not a taskkb knowledge base"):
         KnowledgeBase.open(bad)
     assert file_digest(bad) == before
 
 
-def test_truncated_kb_file(kb_path):
+def test_a_damaged_store_is_a_kb_file_error(kb_path):
     with KnowledgeBase.open(kb_path) as kb:
         kb.save(examples.patrol_the_lab())
-    data = kb_path.read_bytes()
-    kb_path.write_bytes(data[: len(data) // 3])
-    before = file_digest(kb_path)
+    manifest = next(kb_path.glob("MANIFEST-*"))
+    manifest.write_bytes(manifest.read_bytes()[:20])
     with pytest.raises(KBFileError, match=str(kb_path.name)):
-        KnowledgeBase.open(kb_path)
-    assert file_digest(kb_path) == before
+        with KnowledgeBase.open(kb_path) as kb:
+            kb.load("patrol the lab")
 
 
 def test_foreign_sqlite_file(tmp_path):
@@ -43,9 +42,23 @@ def test_foreign_sqlite_file(tmp_path):
     assert file_digest(other) == before
 
 
-def test_directory_as_kb(tmp_path):
-    with pytest.raises(KBFileError, match="is a directory"):
+def test_a_directory_of_other_files_is_not_a_kb(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(KBFileError, match="not a taskkb knowledge base"):
         KnowledgeBase.open(tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+
+
+def test_an_old_format_file_names_the_migrate_command(tmp_path):
+    old = tmp_path / "old.sqlite3"
+    con = sqlite3.connect(old)
+    for table in ("quads", "objs", "datas", "resources", "ontologies", "store", "taskkb_meta"):
+        con.execute(f"CREATE TABLE {table} (x)")
+    con.commit()
+    con.close()
+    with pytest.raises(KBFileError, match=r"earlier owlready2/SQLite format; convert it with "
+                                          r"`taskkb migrate .*old.sqlite3 NEW`"):
+        KnowledgeBase.open(old)
 
 
 @pytest.mark.parametrize("name,where", [("malformed.owl", r"malformed.owl:7:"),
@@ -103,11 +116,11 @@ def test_delete_removes_every_part(kb):
     kb.delete("set the table")
     assert not kb.exists("set the table")
     root = "http://taskkb.org/kb/activity/set-the-table"
-    assert kb.sparql(f"SELECT ?s WHERE {{ ?s ?p ?o FILTER(?s = <{root}> || "
+    assert kb.values(f"SELECT ?s WHERE {{ ?s ?p ?o FILTER(?s = <{root}> || "
                      f"STRSTARTS(STR(?s), '{root}/')) }}") == []
     # what stays is the archived version (one subject, kb/history.py) and the agent
-    (n_archive,) = kb.sparql("SELECT (COUNT(*) AS ?n) WHERE { ?v tk:versionOf ?r ; ?p ?o }")[0]
-    (n_agent,) = kb.sparql("SELECT (COUNT(*) AS ?n) WHERE { ?a a prov:Agent ; ?p ?o }")[0]
+    (n_archive,) = kb.values("SELECT (COUNT(*) AS ?n) WHERE { ?v tk:versionOf ?r ; ?p ?o }")[0]
+    (n_agent,) = kb.values("SELECT (COUNT(*) AS ?n) WHERE { ?a a prov:Agent ; ?p ?o }")[0]
     assert kb.triple_count() == baseline + n_archive + n_agent
 
 

@@ -36,12 +36,12 @@ def test_who_when_and_how_by_sparql(store):
     store.save(examples.set_the_table())  # nobody said who: the default agent
     with acting_as("bob", how="import"):
         store.save(examples.talk_about_the_robots())
-    (who, how, t), = store.sparql(WHO.format(label="sound the alert"))
+    (who, how, t), = store.values(WHO.format(label="sound the alert"))
     assert (who, how) == ("alice", "dialog")
     assert before <= t <= before + datetime.timedelta(seconds=30)
-    assert [r[:2] for r in store.sparql(WHO.format(label="set the table"))] == \
+    assert [r[:2] for r in store.values(WHO.format(label="set the table"))] == \
         [[DEFAULT_AGENT, "demonstration"]]
-    assert [r[:2] for r in store.sparql(WHO.format(label="talk about the robots"))] == \
+    assert [r[:2] for r in store.values(WHO.format(label="talk about the robots"))] == \
         [["bob", "import"]]
     prov = store.provenance("sound the alert")
     assert (prov.agent, prov.how, prov.time) == ("alice", "dialog", t)
@@ -54,7 +54,7 @@ def test_derived_from_demonstrations_and_graphs(store):
     (demo,) = prov.demonstrations
     assert prov.derived_from == (demo.iri,)
     assert (demo.agent, demo.steps) == ("carol", len(examples.set_the_table().steps))
-    rows = store.sparql("SELECT ?n WHERE { ?s rdfs:label 'set the table' ; prov:wasDerivedFrom ?d ."
+    rows = store.values("SELECT ?n WHERE { ?s rdfs:label 'set the table' ; prov:wasDerivedFrom ?d ."
                         " ?d a tk:DemonstrationRecord ; tk:stepCount ?n }")
     assert rows == [[len(examples.set_the_table().steps)]]
     store.save(TaskGraph("sorting"))
@@ -77,7 +77,7 @@ def test_graph_demonstrations_each_have_a_record(store):
     assert [(d.position, d.agent) for d in prov.demonstrations] == [(0, "dana"), (1, "eve")]
     assert all(d.time is not None for d in prov.demonstrations)
     # incremental updates re-state older records without duplicating them
-    rows = kb.sparql("SELECT ?d ?t WHERE { ?d a tk:DemonstrationRecord ; "
+    rows = kb.values("SELECT ?d ?t WHERE { ?d a tk:DemonstrationRecord ; "
                      "prov:generatedAtTime ?t }")
     assert len(rows) == 2
 
@@ -111,11 +111,11 @@ def test_old_versions_are_not_live_tasks(store):
     store.save(_smaller_alert())
     store.save(examples.patrol_the_lab())
     store.delete("patrol the lab")
-    rows = store.sparql("SELECT ?t WHERE { ?t a tk:Task }")
+    rows = store.values("SELECT ?t WHERE { ?t a tk:Task }")
     assert [str(r[0]) for r in rows] == [root_iri("task", "sound the alert")]
     assert {a.label for a in store.structures()} == {"sound the alert"}
     # ... while SPARQL answers who taught version 1
-    rows = store.sparql("SELECT ?who WHERE { ?v tk:versionOf ?r ; tk:versionNumber 1 ; "
+    rows = store.values("SELECT ?who WHERE { ?v tk:versionOf ?r ; tk:versionNumber 1 ; "
                         "prov:wasAttributedTo ?a . ?a rdfs:label ?who . "
                         "?r rdfs:label 'sound the alert' }")
     assert rows == [[DEFAULT_AGENT]]
@@ -192,8 +192,8 @@ def test_the_service_doc_queries_answer(kb):
     with acting_as("bob"):
         kb.save(examples.patrol_the_lab())
         learn_demonstrations(kb, "sorting", [[{"activity": "Take"}]])
-    who = kb.sparql(queries[0])
+    who = kb.values(queries[0])
     assert [r[:3] for r in who] == [["patrol the lab", "bob", "dialog"],
                                     ["sorting", "alice", "demonstration"]]
-    assert kb.sparql(queries[1]) == [[1, "alice", "replaced"]]
-    assert [r[:2] for r in kb.sparql(queries[2])] == [[0, "alice"], [1, "bob"]]
+    assert kb.values(queries[1]) == [[1, "alice", "replaced"]]
+    assert [r[:2] for r in kb.values(queries[2])] == [[0, "alice"], [1, "bob"]]

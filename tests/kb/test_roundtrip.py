@@ -65,7 +65,7 @@ def test_replacing_keeps_no_stale_parts(kb):
     kb.save(big)
     kb.save(examples.sound_the_alert())  # back to the small one
     # the replaced versions are archived (kb/history.py), one subject each; nothing else stays
-    (archived,) = kb.sparql("SELECT (COUNT(*) AS ?n) WHERE { ?v tk:versionOf ?r ; ?p ?o }")[0]
+    (archived,) = kb.values("SELECT (COUNT(*) AS ?n) WHERE { ?v tk:versionOf ?r ; ?p ?o }")[0]
     assert len(kb.versions("sound the alert")) == 3  # two archived, one live
     assert kb.triple_count() - archived == baseline
     assert kb.load("sound the alert") == examples.sound_the_alert()
