@@ -198,6 +198,36 @@ class KnowledgeBase:
         return cls._start(backend, path, tmpdir, extra, created)
 
     @classmethod
+    def serve(cls, path: str | Path | None = None, ontology: str | Path | None = None, *,
+              timeout_s: float = 10.0) -> KnowledgeBase:
+        """Open the KB directory ``path`` (None: a private temporary one) through a store
+        process of its own (:mod:`kb.store_process`), so a query can be stopped at its time
+        limit (``timeout_s``, whole seconds) and its CPU freed; other processes reach the
+        directory through that process meanwhile. Closing the KB stops the process.
+        What ``taskkb serve`` and :func:`service.app.create_app` use."""
+        from kb.remote import ServerBackend
+        from kb.store_process import serve_directory
+        extra = None
+        if ontology is not None:
+            ext_path = Path(ontology)
+            extra = (ext_path,) + ontology_document(ext_path)[:2]
+        tmpdir = None
+        if path is None:
+            tmpdir = tempfile.mkdtemp(prefix="taskkb-")
+            path = Path(tmpdir) / "kb"
+        path = Path(path).expanduser()
+        created = not path.exists()
+        server = serve_directory(path, timeout_s)
+        try:
+            backend = ServerBackend(server.url, timeout=max(30.0, timeout_s * 3))
+            return cls._start(backend, path, tmpdir, extra, created, owner=server)
+        except BaseException:
+            server.stop()
+            if tmpdir:
+                shutil.rmtree(tmpdir, ignore_errors=True)
+            raise
+
+    @classmethod
     def _start(cls, backend: Backend, path: Path | None, tmpdir: str | None, extra,
                created: bool, owner: Any = None) -> KnowledgeBase:
         kb = cls(backend, path, tmpdir, owner)
@@ -205,6 +235,8 @@ class KnowledgeBase:
             kb._prepare(extra)
         except BaseException:
             kb.close()
+            if owner is not None:
+                owner.stop()
             if created and path is not None and tmpdir is None:
                 shutil.rmtree(path, ignore_errors=True)  # do not leave a half-made KB behind
             raise
@@ -725,8 +757,6 @@ class KnowledgeBase:
             if has_dataset(query):
                 raise SparqlError("the query names its own dataset (FROM); it cannot also take "
                                   "default-graph-uri or named-graph-uri")
-            if not default and not named:
-                default, named = None, None
         return {"union": default is None and named is None and not has_dataset(query),
                 "default_graphs": default, "named_graphs": named}
 
