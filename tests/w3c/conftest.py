@@ -1,0 +1,50 @@
+"""One surface at a time for the W3C module: each ``w3c_surface`` is opened once per module and
+reset between tests (``DROP`` of what the test wrote), so the matrix runs in seconds per surface.
+
+A backend is a fixture that gives a server (an object with ``url`` and ``clear()``) or a URL, at
+session or module scope; ``BACKEND_FIXTURES`` says which. A backend whose fixture is not defined is
+skipped with a reason: that is the hook for Virtuoso (define ``virtuoso_server`` in tests/conftest.py).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.w3c.backends import (BACKENDS, REFERENCES, SURFACE_KINDS, TALLY, open_surface,
+                                store_api_merged)
+
+BACKEND_FIXTURES = {"oxigraph": "oxigraph_server", "virtuoso": "virtuoso_server"}
+SURFACES = list(REFERENCES) + [f"{kind}-{backend}" for kind in SURFACE_KINDS for backend in BACKENDS]
+
+
+def _location(request, backend: str, tmp_path_factory):
+    if backend == "embedded":
+        return tmp_path_factory.mktemp("w3c") / "kb"
+    fixture = BACKEND_FIXTURES[backend]
+    try:
+        server = request.getfixturevalue(fixture)
+    except pytest.FixtureLookupError:
+        pytest.skip(f"no {backend} backend: the fixture {fixture!r} is not defined")
+    if hasattr(server, "clear"):
+        server.clear()
+    return getattr(server, "url", server)
+
+
+@pytest.fixture(scope="module", params=SURFACES)
+def w3c_surface(request, tmp_path_factory):
+    name = request.param
+    location = None
+    if name not in REFERENCES:
+        if not store_api_merged():
+            pytest.skip("store API not merged yet")
+        location = _location(request, name.split("-", 1)[1], tmp_path_factory)
+    with open_surface(name, location) as surface:
+        yield surface
+
+
+def pytest_terminal_summary(terminalreporter):
+    lines = TALLY.lines()
+    if lines:
+        terminalreporter.write_sep("-", "W3C SPARQL 1.1 evaluation tests (Approved), passed")
+        for line in lines:
+            terminalreporter.write_line(line)
