@@ -17,22 +17,21 @@ from tests.w3c.backends import MEASURED_ONLY, TALLY
 from tests.w3c.manifest import SUITE, approved_tests
 from tests.w3c.surfaces import run_test
 
-pytestmark = pytest.mark.w3c
+pytestmark = [pytest.mark.w3c,
+              pytest.mark.skipif(not SUITE.is_dir(), reason=f"the W3C SPARQL 1.1 suite is not at "
+                                                            f"{SUITE} (set TASKKB_W3C_SUITE)")]
 
-if not SUITE.is_dir():
-    pytest.skip(f"the W3C SPARQL 1.1 suite is not at {SUITE} (set TASKKB_W3C_SUITE)",
-                allow_module_level=True)
-
-TESTS = approved_tests()
+TESTS = approved_tests() if SUITE.is_dir() else []
 
 # test id -> why Oxigraph (under every surface) answers otherwise than the suite expects
 KNOWN_FAILURES = {
     "functions/bnode01": "Oxigraph's BNODE(str) gives the same blank node for the same string in "
                          "every solution; SPARQL 1.1 section 17.4.2.9 wants a new one per solution",
-    "csv-tsv-res/csv03": "Oxigraph stores a literal as its value: \"1.0E6\"^^xsd:double reads back "
-                         "as \"1000000\", so its CSV cell is not the lexical form the test expects",
-    "csv-tsv-res/tsv03": "Oxigraph stores a literal as its value: \"-3\"^^xsd:negativeInteger reads "
-                         "back as \"-3\"^^xsd:integer (the datatype is lost)",
+    "csv-tsv-res/csv03": "Oxigraph keeps a numeric literal as its value, not as written: "
+                         "\"1.0E6\"^^xsd:double reads back as \"1000000\", so its CSV cell is not "
+                         "the lexical form the test expects",
+    "csv-tsv-res/tsv03": "Oxigraph keeps a numeric literal as its value: \"-3\"^^xsd:negativeInteger "
+                         "reads back as \"-3\"^^xsd:integer (the derived datatype is lost)",
 }
 
 
