@@ -34,6 +34,8 @@ from tests.w3c.results import (RDF_FORMATS, Answer, Solutions, compare, csv_cell
                                read_expected, same_graph, to_ntriples)
 
 DEFAULT_GRAPH = "urn:w3c:default"
+# graphs a KB keeps for itself (the TBox, change marks, history): never compared, never dropped
+KB_GRAPHS = "http://taskkb.org/"
 _GRAPHS_QUERY = "SELECT DISTINCT ?g WHERE { GRAPH ?g { ?s ?p ?o } }"
 
 
@@ -248,6 +250,11 @@ class ProtocolSurface:
         self.query_path, self.update_path, self.store_path = query_path, update_path, store_path
         self.headers = dict(headers or {})
         self.keep = set(self._graph_names())  # what the backend held before any test
+        # and their content, put back if a test drops them (DROP ALL), so the KB stays whole
+        self.saved = {g: self._get_bytes(g) for g in self.keep}
+
+    def _own(self, graph: str) -> bool:
+        return graph in self.keep or graph.startswith(KB_GRAPHS)
 
     def _check(self, response, what: str):
         if response.status_code >= 400:
@@ -295,25 +302,36 @@ class ProtocolSurface:
         answer = self.query(_GRAPHS_QUERY, None, None)
         return [str(r["g"]) for r in answer.rows if "g" in r]
 
-    def _get_graph(self, graph) -> Graph:
+    def _get(self, graph):
         r = self.client.get(self.store_path, params=self._graph_params(graph),
                             headers={**self.headers, "Accept": "application/n-triples"})
-        if r.status_code == 404:
-            return Graph()
-        self._check(r, "GET /store")
-        return parse_response(r.headers.get("content-type", ""), r.content)
+        return None if r.status_code == 404 else self._check(r, "GET /store")
+
+    def _get_bytes(self, graph) -> bytes:
+        r = self._get(graph)
+        if r is None:
+            return b""
+        answer = parse_response(r.headers.get("content-type", ""), r.content)
+        return answer.serialize(format="nt", encoding="utf-8")
+
+    def _get_graph(self, graph) -> Graph:
+        r = self._get(graph)
+        return Graph() if r is None else parse_response(r.headers.get("content-type", ""), r.content)
 
     def dump(self):
         out = {None: self._get_graph(None)}
         for name in self._graph_names():
-            if name not in self.keep:
+            if not self._own(name):
                 out[name] = self._get_graph(name)
         return out
 
     def reset(self):
-        ops = ["DROP SILENT DEFAULT"] + [f"DROP SILENT GRAPH <{g}>"
-                                          for g in self._graph_names() if g not in self.keep]
-        self.update(" ;\n".join(ops))
+        names = self._graph_names()
+        self.update(" ;\n".join(["DROP SILENT DEFAULT"] + [f"DROP SILENT GRAPH <{g}>"
+                                                           for g in names if not self._own(g)]))
+        for g, data in self.saved.items():
+            if g not in names and data:
+                self.load(g, data)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -325,6 +343,10 @@ class KBSurface:
     def __init__(self, name: str, kb) -> None:
         self.name, self.kb = name, kb
         self.keep = set(self._graph_names())
+        self.saved = {g: kb.graph_get(g).serialize(format="nt", encoding="utf-8") for g in self.keep}
+
+    def _own(self, graph: str) -> bool:
+        return graph in self.keep or graph.startswith(KB_GRAPHS)
 
     def load(self, graph, ntriples):
         if ntriples:
@@ -364,11 +386,14 @@ class KBSurface:
     def dump(self):
         out = {None: self.kb.graph_get(None)}
         for name in self._graph_names():
-            if name not in self.keep:
+            if not self._own(name):
                 out[name] = self.kb.graph_get(name)
         return out
 
     def reset(self):
-        ops = ["DROP SILENT DEFAULT"] + [f"DROP SILENT GRAPH <{g}>"
-                                          for g in self._graph_names() if g not in self.keep]
-        self.update(" ;\n".join(ops))
+        names = self._graph_names()
+        self.update(" ;\n".join(["DROP SILENT DEFAULT"] + [f"DROP SILENT GRAPH <{g}>"
+                                                           for g in names if not self._own(g)]))
+        for g, data in self.saved.items():
+            if g not in names and data:
+                self.load(g, data)
