@@ -26,15 +26,16 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from tests.w3c.backends import (BACKENDS, REFERENCES, SURFACE_KINDS, open_surface,  # noqa: E402
-                                store_api_merged)
+from tests.w3c.backends import (BACKENDS, REFERENCES, SERVER_REFERENCES,  # noqa: E402
+                                SURFACE_KINDS, open_surface, store_api_merged)
 from tests.w3c.manifest import SUITE, approved_tests  # noqa: E402
 from tests.w3c.surfaces import run_test  # noqa: E402
 from tests.w3c.test_w3c_sparql import KNOWN_FAILURES  # noqa: E402
 
 PERFORMANCE = REPO / "docs" / "performance.md"
 START, END = "<!-- w3c-rate:start -->", "<!-- w3c-rate:end -->"
-ALL = list(REFERENCES) + [f"{k}-{b}" for k in SURFACE_KINDS for b in BACKENDS]
+ALL = (list(REFERENCES) + list(SERVER_REFERENCES)
+       + [f"{k}-{b}" for k in SURFACE_KINDS for b in BACKENDS])
 
 
 def measure(name: str, location, tests) -> dict:
@@ -63,7 +64,7 @@ def table(results: list[dict]) -> str:
              "| --- | --- | --- | --- | --- | --- |"]
     for r in results:
         surface, _, backend = r["surface"].partition("-")
-        if r["surface"] in REFERENCES:
+        if r["surface"] in REFERENCES or r["surface"] in SERVER_REFERENCES:
             surface, backend = r["surface"], "(reference)"
         unexpected = [i for i, _ in r["failures"] if i not in KNOWN_FAILURES]
         lines.append(f"| {surface} | {backend} | {_rate(r['counts']['query'])} | "
@@ -107,7 +108,12 @@ def main(argv=None) -> int:
         oxigraph_url = None
         for name in args.surfaces.split(","):
             location = None
-            if name not in REFERENCES:
+            if name in SERVER_REFERENCES:
+                if not args.virtuoso:
+                    print(f"{name}: skipped, no --virtuoso URL")
+                    continue
+                location = args.virtuoso
+            elif name not in REFERENCES:
                 if not store_api_merged():
                     print(f"{name}: skipped, the store API (KnowledgeBase.graph_put) is not merged yet")
                     continue

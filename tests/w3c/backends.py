@@ -1,8 +1,9 @@
 """Opening each surface on each backend, and tallying pass rates (shared by the pytest module and
 ``benchmarks/w3c_rate.py``).
 
-Surfaces are named ``<surface>-<backend>``: ``kb-embedded``, ``http-oxigraph``, ... plus the two
-references ``pyoxigraph`` and ``oxigraph-serve``. A backend is a KB location, what
+Surfaces are named ``<surface>-<backend>``: ``kb-embedded``, ``http-oxigraph``, ... plus the
+references ``pyoxigraph`` and ``oxigraph-serve`` (always) and ``virtuoso-serve`` (the bare server of
+the virtuoso backend, when there is one). A backend is a KB location, what
 ``KnowledgeBase.open`` takes: a directory for ``embedded``, a server URL for the others.
 """
 
@@ -23,6 +24,13 @@ BACKENDS = ("embedded", "oxigraph", "virtuoso")
 # target: Virtuoso's own conformance is partial (issue 12). Every other surface must pass every
 # test outside the known failures.
 MEASURED_ONLY = {"virtuoso"}
+# a bare server through the protocols, on a backend's server: what the server itself answers
+SERVER_REFERENCES = {"virtuoso-serve": "virtuoso"}
+
+
+def measured_only(surface: str) -> bool:
+    """Whether a surface's failures are reported rather than held to the target."""
+    return bool(MEASURED_ONLY & set(surface.split("-")))
 
 
 def store_api_merged() -> bool:
@@ -48,6 +56,17 @@ def oxigraph_serve_surface():
 
 
 @contextmanager
+def virtuoso_serve_surface(url: str):
+    """A bare Virtuoso by the protocols: ``/sparql`` and its Graph Store ``/sparql-graph-crud``.
+    It has no plain default graph, so the tests that load one fail. ``Connection: close``: Virtuoso
+    7.2 answered 501 to the request after an error on the same keep-alive connection."""
+    import httpx
+    with httpx.Client(base_url=url, timeout=60, headers={"Connection": "close"}) as client:
+        yield ProtocolSurface("virtuoso-serve", client, "/sparql", "/sparql", "/sparql-graph-crud",
+                              graph_param="graph-uri", plain_default_graph=False)
+
+
+@contextmanager
 def kb_surface(name: str, location: str | Path):
     from kb import KnowledgeBase
     with KnowledgeBase.open(location) as kb:
@@ -69,6 +88,8 @@ def open_surface(name: str, location: str | Path | None = None):
         return pyoxigraph_surface()
     if name == "oxigraph-serve":
         return oxigraph_serve_surface()
+    if name == "virtuoso-serve":
+        return virtuoso_serve_surface(location)
     kind = name.split("-", 1)[0]
     return (kb_surface if kind == "kb" else http_surface)(name, location)
 

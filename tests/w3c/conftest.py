@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import pytest
 
-from tests.w3c.backends import (BACKENDS, REFERENCES, SURFACE_KINDS, TALLY, open_surface,
-                                store_api_merged)
+from tests.w3c.backends import (BACKENDS, REFERENCES, SERVER_REFERENCES, SURFACE_KINDS, TALLY,
+                                open_surface, store_api_merged)
 
 BACKEND_FIXTURES = {"oxigraph": "oxigraph_server", "virtuoso": "virtuoso_server"}
-SURFACES = list(REFERENCES) + [f"{kind}-{backend}" for kind in SURFACE_KINDS for backend in BACKENDS]
+SURFACES = (list(REFERENCES) + list(SERVER_REFERENCES)
+            + [f"{kind}-{backend}" for kind in SURFACE_KINDS for backend in BACKENDS])
 
 
 def _location(request, backend: str, tmp_path_factory):
@@ -34,7 +35,9 @@ def _location(request, backend: str, tmp_path_factory):
 def w3c_surface(request, tmp_path_factory):
     name = request.param
     location = None
-    if name not in REFERENCES:
+    if name in SERVER_REFERENCES:
+        location = _location(request, SERVER_REFERENCES[name], tmp_path_factory)
+    elif name not in REFERENCES:
         if not store_api_merged():
             pytest.skip("store API not merged yet")
         location = _location(request, name.split("-", 1)[1], tmp_path_factory)

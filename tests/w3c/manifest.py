@@ -10,6 +10,7 @@ copy lives on disk.
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,9 +108,10 @@ def read_manifest(path: Path) -> list[W3CTest]:
     return tests
 
 
-def approved_tests(suite: Path = SUITE) -> list[W3CTest]:
+@functools.cache
+def approved_tests(suite: Path = SUITE) -> tuple[W3CTest, ...]:
     """Every Approved query and update evaluation test, manifest by manifest."""
     tests: list[W3CTest] = []
     for manifest in sorted(suite.glob("*/manifest.ttl")):
         tests.extend(read_manifest(manifest))
-    return tests
+    return tuple(tests)

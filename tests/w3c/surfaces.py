@@ -77,8 +77,12 @@ def _merged(sources) -> bytes:
 
 def with_base(source: Source) -> str:
     """The request's text with the file's IRI as its base: relative IRIs (``FROM <data.ttl>``)
-    resolve as in the suite, whichever surface runs it (a prologue may hold several BASEs)."""
-    return f"BASE <{source.iri}>\n" + source.read().decode("utf-8")
+    resolve as in the suite, whichever surface runs it. A request with a BASE of its own keeps it
+    alone (the grammar allows two, Virtuoso 7.2 does not)."""
+    text = source.read().decode("utf-8")
+    if re.search(r"(?im)^\s*BASE\s*<", text):
+        return text
+    return f"BASE <{source.iri}>\n" + text
 
 
 def has_dataset_clause(query: str) -> bool:
@@ -141,8 +145,8 @@ def run_update_test(surface: Surface, test: W3CTest) -> str | None:
 
 def run_test(surface: Surface, test: W3CTest) -> str | None:
     """None if the surface passes ``test``, else what went wrong."""
-    surface.reset()
     try:
+        surface.reset()
         if test.kind == "update":
             return run_update_test(surface, test)
         return run_query_test(surface, test)
@@ -240,18 +244,22 @@ class ProtocolSurface:
     ``default-graph-uri``/``named-graph-uri``), graphs by the Graph Store Protocol.
 
     ``client`` is an ``httpx.Client`` (FastAPI's ``TestClient`` is one); ``query_path`` and
-    ``update_path`` are ``/sparql`` for taskkb, ``/query`` and ``/update`` for ``oxigraph serve``.
+    ``update_path`` are ``/sparql`` for taskkb, ``/query`` and ``/update`` for ``oxigraph serve``;
+    Virtuoso's Graph Store endpoint is ``/sparql-graph-crud`` with ``graph_param="graph-uri"``, and
+    it has no plain default graph (``plain_default_graph=False``: the tests that write one fail).
     """
 
     def __init__(self, name: str, client, query_path: str = "/sparql",
                  update_path: str = "/sparql", store_path: str = "/store",
-                 headers: dict | None = None) -> None:
-        self.name, self.client = name, client
+                 headers: dict | None = None, graph_param: str = "graph",
+                 plain_default_graph: bool = True) -> None:
+        self.name, self.client, self.graph_param = name, client, graph_param
+        self.plain_default_graph = plain_default_graph
         self.query_path, self.update_path, self.store_path = query_path, update_path, store_path
         self.headers = dict(headers or {})
         self.keep = set(self._graph_names())  # what the backend held before any test
-        # and their content, put back if a test drops them (DROP ALL), so the KB stays whole
-        self.saved = {g: self._get_bytes(g) for g in self.keep}
+        # and the KB's own, put back if a test drops them (DROP ALL), so the KB stays whole
+        self.saved = {g: self._get_bytes(g) for g in self.keep if g.startswith(KB_GRAPHS)}
 
     def _own(self, graph: str) -> bool:
         return graph in self.keep or graph.startswith(KB_GRAPHS)
@@ -262,9 +270,11 @@ class ProtocolSurface:
         return response
 
     def _graph_params(self, graph):
-        return {"default": ""} if graph is None else {"graph": graph}
+        return {"default": ""} if graph is None else {self.graph_param: graph}
 
     def load(self, graph, ntriples):
+        if graph is None and not self.plain_default_graph:
+            raise RuntimeError(f"{self.name} has no plain default graph to load")
         if not ntriples:  # an empty file: an empty graph
             if graph is None:
                 self.update("CLEAR SILENT DEFAULT")
@@ -319,7 +329,7 @@ class ProtocolSurface:
         return Graph() if r is None else parse_response(r.headers.get("content-type", ""), r.content)
 
     def dump(self):
-        out = {None: self._get_graph(None)}
+        out = {None: self._get_graph(None) if self.plain_default_graph else Graph()}
         for name in self._graph_names():
             if not self._own(name):
                 out[name] = self._get_graph(name)
@@ -327,8 +337,10 @@ class ProtocolSurface:
 
     def reset(self):
         names = self._graph_names()
-        self.update(" ;\n".join(["DROP SILENT DEFAULT"] + [f"DROP SILENT GRAPH <{g}>"
-                                                           for g in names if not self._own(g)]))
+        ops = ["DROP SILENT DEFAULT"] if self.plain_default_graph else []
+        ops += [f"DROP SILENT GRAPH <{g}>" for g in names if not self._own(g)]
+        if ops:
+            self.update(" ;\n".join(ops))
         for g, data in self.saved.items():
             if g not in names and data:
                 self.load(g, data)
@@ -343,7 +355,8 @@ class KBSurface:
     def __init__(self, name: str, kb) -> None:
         self.name, self.kb = name, kb
         self.keep = set(self._graph_names())
-        self.saved = {g: kb.graph_get(g).serialize(format="nt", encoding="utf-8") for g in self.keep}
+        self.saved = {g: kb.graph_get(g).serialize(format="nt", encoding="utf-8")
+                      for g in self.keep if g.startswith(KB_GRAPHS)}
 
     def _own(self, graph: str) -> bool:
         return graph in self.keep or graph.startswith(KB_GRAPHS)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.w3c.backends import MEASURED_ONLY, TALLY
+from tests.w3c.backends import TALLY, measured_only
 from tests.w3c.manifest import SUITE, approved_tests
 from tests.w3c.surfaces import run_test
 
@@ -43,9 +43,8 @@ def test_w3c(w3c_surface, case):
         return
     if case.id in KNOWN_FAILURES:
         pytest.xfail(KNOWN_FAILURES[case.id])
-    backend = w3c_surface.name.rsplit("-", 1)[-1]
-    if backend in MEASURED_ONLY:
-        pytest.xfail(f"{backend} is measured, not held to the rate: {failure[:300]}")
+    if measured_only(w3c_surface.name):
+        pytest.xfail(f"{w3c_surface.name} is measured, not held to the rate: {failure[:300]}")
     pytest.fail(f"{case.name} ({case.action.path.name}) on {w3c_surface.name}:\n{failure}",
                 pytrace=False)
 
