@@ -76,7 +76,8 @@ def write_docs(results: list[dict], when: str) -> None:
     known = "\n".join(f"- `{i}`: {why}" for i, why in KNOWN_FAILURES.items())
     section = (f"{START}\n_Measured {when} by `python benchmarks/w3c_rate.py --write` "
                f"(suite: {len(approved_tests())} Approved tests, 178 query and 93 update)._\n\n"
-               f"{table(results)}\n\nKnown failures (every surface; the reason is Oxigraph's):\n\n"
+               f"{table(results)}\n\n\"Unexpected\" failures are those outside the known list; the "
+               f"known ones fail on every Oxigraph surface, for Oxigraph's reasons:\n\n"
                f"{known}\n{END}")
     text = PERFORMANCE.read_text()
     if START in text:
