@@ -8,13 +8,18 @@ skipped with a reason: that is the hook for Virtuoso (define ``virtuoso_server``
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from tests.w3c.backends import (BACKENDS, REFERENCES, SERVER_REFERENCES, SURFACE_KINDS, TALLY,
                                 open_surface, store_api_merged)
 
 BACKEND_FIXTURES = {"oxigraph": "oxigraph_server", "virtuoso": "virtuoso_server"}
-SURFACES = (list(REFERENCES) + list(SERVER_REFERENCES)
+# the bare Virtuoso reference (45 s of CI time) is measured by benchmarks/w3c_rate.py, not here;
+# TASKKB_W3C_SERVER_REFERENCES=1 adds it
+SURFACES = (list(REFERENCES)
+            + (list(SERVER_REFERENCES) if os.environ.get("TASKKB_W3C_SERVER_REFERENCES") else [])
             + [f"{kind}-{backend}" for kind in SURFACE_KINDS for backend in BACKENDS])
 
 
