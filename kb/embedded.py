@@ -293,10 +293,9 @@ class EmbeddedBackend(Backend):
         existed = self._exists(graph) and (graph is not None or len(self.store) > 0)
         body = self._triples_text(data, media_type, f"graph <{graph or 'default'}>")
         target = "DEFAULT" if graph is None else f"GRAPH <{graph}>"
-        where = "" if graph is None else f"GRAPH <{graph}> "
         ops = [f"DROP SILENT {target}"]
         if body:
-            ops.append(f"INSERT DATA {{ {where}{{\n{body}\n}} }}")
+            ops.append(_insert_data(graph, body))
         elif graph is not None:
             ops.append(f"CREATE SILENT GRAPH <{graph}>")
         self.update(" ;\n".join(ops))
@@ -305,9 +304,8 @@ class EmbeddedBackend(Backend):
     def post_graph(self, graph: str | None, data: bytes, media_type: str) -> bool:
         existed = self._exists(graph)
         body = self._triples_text(data, media_type, f"graph <{graph or 'default'}>")
-        where = "" if graph is None else f"GRAPH <{graph}> "
         if body:
-            self.update(f"INSERT DATA {{ {where}{{\n{body}\n}} }}")
+            self.update(_insert_data(graph, body))
         elif graph is not None:
             self.update(f"CREATE SILENT GRAPH <{graph}>")
         return existed
@@ -346,6 +344,12 @@ class EmbeddedBackend(Backend):
             remove_holder(self.path)
         del entry  # the last reference: RocksDB lets go of the lock when the Store is freed
         self.store = None
+
+
+def _insert_data(graph: str | None, body: str) -> str:
+    if graph is None:
+        return f"INSERT DATA {{\n{body}\n}}"
+    return f"INSERT DATA {{ GRAPH <{graph}> {{\n{body}\n}} }}"
 
 
 def _first(exc: Exception) -> str:

@@ -110,7 +110,7 @@ def test_the_task_map_round_trips_through_the_kb(kb):
     kb.save(tm)
     back = kb.load("set the table")
     assert isinstance(back, TaskMap) and back == tm
-    rows = kb.sparql('SELECT ?k WHERE { ?m rdfs:label "set the table" ; a ?k }')
+    rows = kb.values('SELECT ?k WHERE { ?m rdfs:label "set the table" ; a ?k }')
     assert ["http://taskkb.org/ontology#TaskMap"] in [[str(r[0])] for r in rows]
 
 
