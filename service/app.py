@@ -29,14 +29,27 @@ has a token. Errors answer `{"detail": "..."}` with a 4xx status that names what
 
 
 def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str] | None = None,
-               ontology: str | Path | None = None) -> FastAPI:
-    """Build the app over the KB at ``kb_path`` (None: a private temporary KB).
+               ontology: str | Path | None = None, *,
+               sparql_timeout: float | None = None) -> FastAPI:
+    """Build the app over the KB at ``kb_path`` (None: a private temporary KB; a URL: the KB in
+    that SPARQL server).
+
+    A KB directory is kept in a store process of the app's own (:meth:`KnowledgeBase.serve`),
+    so a runaway SPARQL query stops at ``sparql_timeout`` seconds (else
+    ``$TASKKB_SPARQL_TIMEOUT``, else 10) and frees its CPU while other requests go on; other
+    ``taskkb`` commands reach the directory through that process meanwhile.
 
     ``token`` guards writes: one token (its caller is named "operator") or ``{name: token}``;
     what a request stores is attributed to its token's name (``service/identity.py``).
     """
+    from service.settings import is_url
+    from service.settings import sparql_timeout as timeout_setting
     tokens = identity.token_table(token)  # a bad table fails before the KB is opened
-    kb = KnowledgeBase.open(kb_path, ontology=ontology)
+    limit = timeout_setting(sparql_timeout)
+    if is_url(kb_path):
+        kb = KnowledgeBase.open(kb_path, ontology=ontology)
+    else:
+        kb = KnowledgeBase.serve(kb_path, ontology=ontology, timeout_s=max(1, round(limit)))
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
@@ -46,6 +59,7 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
     app = FastAPI(title="taskkb", version="0.1.0", description=API_DESCRIPTION,
                   lifespan=lifespan)
     app.state.kb = kb
+    app.state.sparql_timeout = limit
     app.state.tokens = tokens
     # the one token, for code that predates named tokens (None when there are several or none)
     app.state.token = next(iter(tokens.values())) if len(tokens) == 1 else None

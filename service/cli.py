@@ -113,9 +113,8 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
         if not token:  # an emptied token file must not switch the write guard off
             _fail(f"the token file {token_file(path)} is empty; delete it to have "
                   "a new token generated, or pass --token")
-    application = create_app(path, token=table or token, ontology=ontology or env_ontology())
-    if sparql_timeout is not None:
-        application.state.sparql_timeout = sparql_timeout
+    application = create_app(path, token=table or token, ontology=ontology or env_ontology(),
+                             sparql_timeout=sparql_timeout)
     typer.echo(f"taskkb serving {path} on http://{host}:{port} (writes need the bearer "
                "token; SPARQL at /sparql, API documentation at /docs)", err=True)
     uvicorn.run(application, host=host, port=port, log_level="warning")

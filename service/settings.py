@@ -1,7 +1,7 @@
 """Service settings: where the KB lives and which token guards writes.
 
 Resolution order for each: the explicit argument, then the environment (``TASKKB_KB``,
-``TASKKB_TOKEN``, ``TASKKB_ONTOLOGY``), then the default (``$XDG_DATA_HOME/taskkb/kb.sqlite3``
+``TASKKB_TOKEN``, ``TASKKB_ONTOLOGY``), then the default (``$XDG_DATA_HOME/taskkb/kb``, a directory
 for the CLI; a private temporary KB for ``create_app(kb_path=None)``).
 """
 
@@ -42,7 +42,18 @@ def default_kb_path() -> Path | str:
     if env:
         return env if is_url(env) else Path(env).expanduser()
     base = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
-    return base / "taskkb" / "kb.sqlite3"
+    return base / "taskkb" / "kb"
+
+
+def sparql_timeout(value: float | None = None) -> float:
+    """Seconds a SPARQL query may run: ``value``, else ``$TASKKB_SPARQL_TIMEOUT``, else 10."""
+    if value is not None:
+        return float(value)
+    env = os.environ.get("TASKKB_SPARQL_TIMEOUT")
+    try:
+        return float(env) if env and float(env) > 0 else 10.0
+    except ValueError:
+        return 10.0
 
 
 def env_token() -> str | None:

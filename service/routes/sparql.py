@@ -20,43 +20,37 @@ Readings chosen (docs/service.md has the user's view):
   parser's line and column (``ontology.errors.SparqlError``), a protocol mistake (no query, two
   queries, an update sent as a query, dataset parameters) is 400 too, a body other than the
   three protocol media types 415, a body over :data:`MAX_BODY` bytes 413;
-* ``SERVICE``, ``FROM``/``FROM NAMED`` and ``LOAD`` are refused with 400: rdflib's evaluator
-  would fetch those IRIs (any URL, or a ``file://`` path on the server) on a client's behalf;
-* ``default-graph-uri``/``named-graph-uri`` (and ``using-...``) are refused with 400: the KB
-  is one dataset whose default graph is the union of its ontologies, and answering as if the
-  parameter had been applied would be wrong;
-* the per-query time limit is :data:`DEFAULT_TIMEOUT` s (``app.state.sparql_timeout``, set by
-  ``taskkb serve --sparql-timeout``, else ``$TASKKB_SPARQL_TIMEOUT``); a ``timeout`` parameter
-  (seconds) may lower it for one request, never raise it. A query past it is stopped from
-  inside (``kb.sparql.execute``: SQLite progress handler plus a Python trace hook), an update
-  past it is rolled back, and the answer is 503 with a ``detail`` saying so -- 503 because
-  the request may well be right and succeed on a less loaded server, 4xx would blame the
-  client;
+* ``SERVICE`` and ``LOAD`` are refused with 400: they would make the server fetch another
+  resource (any URL) on a client's behalf;
+* a query without a dataset of its own sees the union of all graphs; ``FROM``/``FROM NAMED``,
+  ``default-graph-uri``/``named-graph-uri`` on queries and ``using-graph-uri``/
+  ``using-named-graph-uri`` on updates keep the protocol's meaning (docs/service.md);
+* answers are serialised by the engine (Oxigraph's SPARQL results and RDF writers), not here;
+* the per-query time limit is ``app.state.sparql_timeout`` (``create_app(sparql_timeout=)``,
+  ``taskkb serve --sparql-timeout``, else ``$TASKKB_SPARQL_TIMEOUT``, else 10 s); a ``timeout``
+  parameter (seconds) may lower it for one request, never raise it. The KB's store process
+  stops a query past it and frees its CPU, and the answer is 503 with a ``detail`` saying so
+  -- 503 because the request may well be right and succeed on a less loaded server;
 * evaluation runs in the thread pool (``run_in_threadpool``), so the event loop keeps
   answering other requests while a query runs; requests that need the KB wait for its lock,
   at most the time limit;
-* ASK as CSV/TSV (the specs define none) is a one-column table ``_askResult`` with ``true`` or
-  ``false`` (the form Apache Jena writes).
+* ASK as CSV/TSV (the specs define none) is the word ``true`` or ``false`` (Oxigraph's form).
 
 The prefixes ``tk:``, ``kb:``, ``rdf:``, ``rdfs:``, ``owl:``, ``xsd:`` need no declaration.
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import os
 import re
 from urllib.parse import parse_qs
 
 from fastapi import APIRouter, HTTPException, Request, Response
-from rdflib import BNode, Graph, Literal, Namespace, URIRef, Variable
-from rdflib.namespace import RDF, RDFS, XSD
-from rdflib.query import Result
+from rdflib import BNode, Graph, Literal, Namespace, URIRef
+from rdflib.namespace import RDF, RDFS
 from starlette.concurrency import run_in_threadpool
 
-from kb.sparql import SparqlResult, query_form, strip_comments
+from kb.sparql import query_form, strip_comments
 from ontology.errors import SparqlError
 from ontology.vocab import PREFIXES
 from service.deps import KB, require_token
@@ -95,9 +89,9 @@ _STRINGS_AND_IRIS = re.compile(
     r'|"(?:[^"\\\n]|\\.)*"'
     r"|'(?:[^'\\\n]|\\.)*'"
     r'|<[^<>"{}|^`\\\s]*>')
-_REMOTE = re.compile(r"(?<![?$\w:.-])(SERVICE|FROM(\s+NAMED)?|LOAD)\b", re.IGNORECASE)
-_DATASET_PARAMS = ("default-graph-uri", "named-graph-uri", "using-graph-uri",
-                   "using-named-graph-uri")
+_REMOTE = re.compile(r"(?<![?$\w:.-])(SERVICE|LOAD)\b", re.IGNORECASE)
+_QUERY_DATASET = ("default-graph-uri", "named-graph-uri")
+_UPDATE_DATASET = ("using-graph-uri", "using-named-graph-uri")
 
 SD = Namespace("http://www.w3.org/ns/sparql-service-description#")
 FORMATS = Namespace("http://www.w3.org/ns/formats/")
@@ -159,14 +153,14 @@ _POST_BODY = {"parameters": [_GET_PARAMS[1]], "requestBody": {"required": True, 
             response_class=Response, openapi_extra={"parameters": _GET_PARAMS})
 async def sparql_get(request: Request, kb: KB) -> Response:
     params = request.query_params
-    _check_params(params)
     if "update" in params:
         raise SparqlError("update: an update must be sent with POST (update=... or an "
                           "application/sparql-update body), not GET")
     queries = params.getlist("query")
     if not queries:
         return await run_in_threadpool(_service_description, request, kb)  # counts triples
-    return await _query(request, kb, _one(queries, "query"), params.get("timeout"))
+    return await _query(request, kb, _one(queries, "query"), params.get("timeout"),
+                        _dataset(params, _QUERY_DATASET))
 
 
 @router.post("/sparql", summary="SPARQL 1.1 query or update",
@@ -175,7 +169,6 @@ async def sparql_get(request: Request, kb: KB) -> Response:
                          "with the bearer token. Answers as `GET /sparql` does; an update 204.",
              responses=_QUERY_RESPONSES, response_class=Response, openapi_extra=_POST_BODY)
 async def sparql_post(request: Request, kb: KB) -> Response:
-    _check_params(request.query_params)
     ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if ctype not in ("application/x-www-form-urlencoded", "application/sparql-query",
                      "application/sparql-update"):
@@ -184,71 +177,93 @@ async def sparql_post(request: Request, kb: KB) -> Response:
                                  "update=), application/sparql-query or "
                                  "application/sparql-update")
     text = _decode(await _body(request), "body")
-    timeout = request.query_params.get("timeout")
+    url = request.query_params
+    timeout = url.get("timeout")
     if ctype == "application/sparql-query":
-        return await _query(request, kb, text, timeout)
+        return await _query(request, kb, text, timeout, _dataset(url, _QUERY_DATASET))
     if ctype == "application/sparql-update":
-        return await _update(request, kb, text, timeout)
+        return await _update(request, kb, text, timeout, _dataset(url, _UPDATE_DATASET))
     form = parse_qs(text, keep_blank_values=True)
-    _check_params(form)
     timeout = _one(form["timeout"], "timeout") if "timeout" in form else timeout
     if "query" in form and "update" in form:
         raise SparqlError("body: send either query= or update=, not both")
     if "update" in form:
-        return await _update(request, kb, _one(form["update"], "update"), timeout)
+        return await _update(request, kb, _one(form["update"], "update"), timeout,
+                             _dataset(form, _UPDATE_DATASET))
     if "query" in form:
-        return await _query(request, kb, _one(form["query"], "query"), timeout)
+        return await _query(request, kb, _one(form["query"], "query"), timeout,
+                            _dataset(form, _QUERY_DATASET))
     raise SparqlError("body: no query= or update= parameter")
 
 
 # ------------------------------------------------------------------------------- helpers
-async def _query(request: Request, kb, text: str, timeout: str | None) -> Response:
+def _dataset(params, names: tuple[str, str]) -> dict:
+    """The protocol's dataset parameters among ``params`` (a query string or a form), as the
+    keywords of :meth:`kb.KnowledgeBase.execute`; the other operation's parameters are a
+    mistake the protocol calls out."""
+    def values(name):
+        return params.getlist(name) if hasattr(params, "getlist") else params.get(name, [])
+    wrong = _UPDATE_DATASET if names == _QUERY_DATASET else _QUERY_DATASET
+    for name in wrong:
+        if values(name):
+            kind = "an update" if names == _QUERY_DATASET else "a query"
+            raise SparqlError(f"{name}: a parameter for {kind}, not for this request")
+    out = {}
+    for name in names:
+        given = values(name)
+        for g in given:
+            if not g.strip() or any(c in g for c in '<>" {}|^`\\'):
+                raise SparqlError(f"{name}: {g!r} is not an IRI")
+        if given:
+            out[name.replace("-", "_")] = given
+    if names == _QUERY_DATASET and out:
+        out.setdefault("default_graph_uri", [])
+        out.setdefault("named_graph_uri", [])
+    return out
+
+
+async def _query(request: Request, kb, text: str, timeout: str | None, dataset: dict
+                 ) -> Response:
     if not text.strip():
         raise SparqlError("query: empty; send a SPARQL 1.1 query")
-    form = await run_in_threadpool(query_form, text)  # a malformed one is parsed: off the loop
+    form = query_form(text)
     _refuse_remote(text)
     if form == "UPDATE":
         raise SparqlError("query: this is an update; send it with POST as update=... or an "
                           "application/sparql-update body")
     offers = GRAPH_TYPES if form in ("CONSTRUCT", "DESCRIBE") else RESULT_TYPES
-    fmt, media = negotiate(request.headers.get("accept", ""), offers, form)
+    _fmt, media = negotiate(request.headers.get("accept", ""), offers, form)
     limit = _time_limit(request, timeout)
-    # evaluation and serialisation in the thread pool: the event loop keeps serving others
-    body = await run_in_threadpool(lambda: serialize(kb.execute(text, limit), fmt))
+    # evaluated by the store and serialised by its engine, off the event loop
+    body = await run_in_threadpool(lambda: kb.execute_serialized(
+        text, media.split(";")[0], limit, **dataset))
     return Response(body, media_type=media)
 
 
-async def _update(request: Request, kb, text: str, timeout: str | None) -> Response:
+async def _update(request: Request, kb, text: str, timeout: str | None, dataset: dict
+                  ) -> Response:
     require_token(request)
     if not text.strip():
         raise SparqlError("update: empty; send a SPARQL 1.1 update")
-    form = await run_in_threadpool(query_form, text)  # a malformed one is parsed: off the loop
+    form = query_form(text)
     _refuse_remote(text)
     if form != "UPDATE":
         raise SparqlError(f"update: this is a {form} query; send it as query=... or an "
                           "application/sparql-query body")
     limit = _time_limit(request, timeout)
-    await run_in_threadpool(kb.execute, text, limit)
+    await run_in_threadpool(lambda: kb.execute(text, limit, **dataset))
     return Response(status_code=204)
 
 
 def _refuse_remote(text: str) -> None:
-    """400 for SERVICE, FROM [NAMED] and LOAD: rdflib would fetch those IRIs (any URL, a
-    file:// path) from the server, for whoever sent the query."""
+    """400 for SERVICE and LOAD: they would make the server fetch another resource (any URL)
+    for whoever sent the request."""
     bare = _STRINGS_AND_IRIS.sub(" ", strip_comments(text))
     m = _REMOTE.search(bare)
     if m is not None:
         word = " ".join(m.group(0).upper().split())
         raise SparqlError(f"{word}: not supported by this endpoint (it would make the server "
                           "fetch another resource); the KB answers from its own data only")
-
-
-def _check_params(params) -> None:
-    for name in _DATASET_PARAMS:
-        if name in params:
-            raise SparqlError(f"{name}: not supported; the KB is one dataset whose default "
-                              "graph is the union of its ontologies (use GRAPH or FROM-free "
-                              "queries)")
 
 
 def _one(values: list[str], name: str) -> str:
@@ -332,91 +347,6 @@ def negotiate(accept: str, offers: list[tuple[str, str, str]], form: str) -> tup
     return best[1], best[2]
 
 
-# ------------------------------------------------------------------------------- formats
-def serialize(result: SparqlResult, fmt: str) -> bytes:
-    """A :class:`kb.sparql.SparqlResult` in the SPARQL results or RDF format ``fmt``."""
-    if result.graph is not None:
-        return result.graph.serialize(format=fmt, encoding="utf-8")
-    if fmt == "json":
-        return _json(result)
-    if fmt == "xml":
-        return _rdflib_result(result).serialize(format="xml")
-    if fmt == "csv":
-        return _csv(result)
-    return _tsv(result)
-
-
-def _json_term(term) -> dict:
-    if isinstance(term, URIRef):
-        return {"type": "uri", "value": str(term)}
-    if isinstance(term, BNode):
-        return {"type": "bnode", "value": str(term)}
-    out = {"type": "literal", "value": str(term)}
-    if isinstance(term, Literal):
-        if term.language:
-            out["xml:lang"] = term.language
-        elif term.datatype is not None:
-            out["datatype"] = str(term.datatype)
-    return out
-
-
-def _json(result: SparqlResult) -> bytes:
-    if result.form == "ASK":
-        return json.dumps({"head": {}, "boolean": bool(result.boolean)}).encode()
-    bindings = [{v: _json_term(t) for v, t in zip(result.vars, row) if t is not None}
-                for row in result.rows]
-    return json.dumps({"head": {"vars": result.vars}, "results": {"bindings": bindings}},
-                      ensure_ascii=False).encode()
-
-
-def _rdflib_result(result: SparqlResult) -> Result:
-    out = Result(result.form)
-    if result.form == "ASK":
-        out.askAnswer = bool(result.boolean)
-        return out
-    out.vars = [Variable(v) for v in result.vars]
-    out.bindings = [{Variable(v): t for v, t in zip(result.vars, row) if t is not None}
-                    for row in result.rows]
-    return out
-
-
-def _csv(result: SparqlResult) -> bytes:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\r\n")
-    if result.form == "ASK":
-        writer.writerows([["_askResult"], ["true" if result.boolean else "false"]])
-    else:
-        writer.writerow(result.vars)
-        for row in result.rows:
-            writer.writerow(["" if t is None else
-                             f"_:{t}" if isinstance(t, BNode) else str(t) for t in row])
-    return buf.getvalue().encode()
-
-
-# lexical forms Turtle writes bare: integers, decimals, doubles, booleans
-_BARE = {XSD.integer: re.compile(r"[+-]?\d+\Z"), XSD.decimal: re.compile(r"[+-]?\d*\.\d+\Z"),
-         XSD.double: re.compile(r"[+-]?(\d+\.\d*|\.?\d+)[eE][+-]?\d+\Z"),
-         XSD.boolean: re.compile(r"(true|false)\Z")}
-
-
-def _tsv_term(term) -> str:
-    """A term in Turtle syntax (SPARQL 1.1 TSV); a tab inside a literal is escaped."""
-    if term is None:
-        return ""
-    if isinstance(term, Literal) and term.datatype in _BARE \
-            and _BARE[term.datatype].match(str(term)):
-        return str(term)
-    return term.n3().replace("\t", "\\t")
-
-
-def _tsv(result: SparqlResult) -> bytes:
-    if result.form == "ASK":
-        return f"?_askResult\n{'true' if result.boolean else 'false'}\n".encode()
-    lines = ["\t".join(f"?{v}" for v in result.vars)]
-    lines += ["\t".join(_tsv_term(t) for t in row) for row in result.rows]
-    return ("\n".join(lines) + "\n").encode()
-
-
 # ------------------------------------------------------------------------------- description
 def _service_description(request: Request, kb) -> Response:
     """SPARQL 1.1 Service Description of this endpoint (sd: vocabulary)."""
@@ -433,7 +363,7 @@ def _service_description(request: Request, kb) -> Response:
     for name in ("SPARQL_Results_JSON", "SPARQL_Results_XML", "SPARQL_Results_CSV",
                  "SPARQL_Results_TSV", "Turtle", "RDF_XML", "N-Triples", "JSON-LD"):
         g.add((endpoint, SD.resultFormat, FORMATS[name]))
-    g.add((endpoint, SD.feature, SD.UnionDefaultGraph))  # the TBox, extensions and ABox
+    g.add((endpoint, SD.feature, SD.UnionDefaultGraph))  # without a dataset: every graph
     g.add((endpoint, SD.defaultEntailmentRegime,
            URIRef("http://www.w3.org/ns/entailment/Simple")))
     dataset, default = BNode(), BNode()
@@ -447,5 +377,7 @@ def _service_description(request: Request, kb) -> Response:
     g.add((endpoint, RDFS.comment, Literal(
         f"taskkb knowledge base. Predeclared prefixes: {prefixes}. Time limit per query: "
         f"{limit:g} s (a 'timeout' parameter may lower it). Updates need "
-        "'Authorization: Bearer <token>' when the service has a token.")))
+        "'Authorization: Bearer <token>' when the service has a token. Dataset parameters "
+        "(default-graph-uri, named-graph-uri, using-graph-uri, using-named-graph-uri) and "
+        "the Graph Store Protocol at /store are supported; SERVICE and LOAD are not.")))
     return Response(g.serialize(format=fmt, encoding="utf-8"), media_type=media)
