@@ -80,6 +80,9 @@ def read_quads(path: Path) -> list:
     try:
         quads = list(ox.parse(data, format=fmt, base_iri=path.resolve().as_uri()))
     except SyntaxError as exc:
+        if fmt in (ox.RdfFormat.RDF_XML, ox.RdfFormat.TURTLE, ox.RdfFormat.N_TRIPLES):
+            from ontology.loader import parse_ontology_file
+            parse_ontology_file(path)  # rdflib's message names the line; raises OntologyError
         text = " ".join(str(exc).split())
         raise OntologyError(f"{path}: malformed {fmt.name}: {text[:300]}") from None
     if not quads:

@@ -326,9 +326,10 @@ def export_cmd(kb: Optional[str] = KbOption,
 
 @app.command("import")
 @one_line_errors
-def import_cmd(file: Path = typer.Argument(..., help="a Turtle or RDF/XML file"),
+def import_cmd(file: Path = typer.Argument(..., help="a Turtle, N-Triples, RDF/XML, TriG or "
+                                           "N-Quads file"),
                kb: Optional[str] = KbOption):
-    """Merge a Turtle or RDF/XML file (e.g. an export) into the KB."""
+    """Merge an RDF file (e.g. an export) into the KB: every triple lands, or none does."""
     from rich.progress import Progress
     with _open(kb) as store:
         with Progress(transient=True) as progress:
@@ -339,6 +340,24 @@ def import_cmd(file: Path = typer.Argument(..., help="a Turtle or RDF/XML file")
 
             added = store.import_file(file, progress=report)
     typer.echo(f"imported {added} triples from {file}")
+
+
+@app.command()
+@one_line_errors
+def migrate(old: Path = typer.Argument(..., help="a KB file of the earlier owlready2/SQLite "
+                                       "format"),
+            new: Path = typer.Argument(..., help="where the converted KB goes (a new "
+                                       "directory)")):
+    """Convert a KB of the earlier format: every structure, version and provenance record."""
+    from rich.progress import Progress
+
+    from kb.migrate import migrate as convert
+    with Progress(transient=True) as progress:
+        bar = progress.add_task(f"migrating {old.name}", total=None)
+        counts = convert(old, new, progress=lambda done, total: progress.update(
+            bar, completed=done, total=total))
+    typer.echo(f"migrated {old} to {new}: {counts['structures']} structures, "
+               f"{counts['versions']} earlier versions, {counts['triples']} triples")
 
 
 def main() -> None:
