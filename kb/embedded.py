@@ -329,6 +329,7 @@ class EmbeddedBackend(Backend):
         if self._closed:
             return
         self._closed = True
+        self.store = None  # RocksDB lets go of its lock when the last reference goes
         with _registry_lock:
             entry = _registry.get(self._key)
             if entry is None:
@@ -342,8 +343,7 @@ class EmbeddedBackend(Backend):
             except OSError:
                 pass
             remove_holder(self.path)
-        del entry  # the last reference: RocksDB lets go of the lock when the Store is freed
-        self.store = None
+        del entry
 
 
 def _insert_data(graph: str | None, body: str) -> str:
