@@ -57,6 +57,18 @@ class ValidationError(TaskKBError):
     status_code = 422
 
 
+class BrokenStructureError(ValidationError):
+    """A stored structure whose triples break the SHACL shapes of its kind (``ontology/shapes.ttl``),
+    e.g. after a raw SPARQL update; the message names the shape, the node and the property.
+    ``violations`` holds them as :class:`kb.validation.Violation` records."""
+
+    status_code = 422
+
+    def __init__(self, message: str, violations: tuple = ()) -> None:
+        super().__init__(message)
+        self.violations = tuple(violations)
+
+
 class AuthError(TaskKBError):
     """A request that changes the KB came without the right bearer token."""
 

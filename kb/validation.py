@@ -1,0 +1,316 @@
+"""Checking stored structures against their SHACL shapes (``ontology/shapes.ttl``).
+
+Every structure :mod:`kb.codec` writes is a tree of individuals under one root IRI; the shapes
+say what each node of the tree must hold (``docs/shapes.md``). A save always writes a valid
+tree, but a raw SPARQL update can tear one (delete an item's type, point a link outside the
+task, set a position to a string), and :func:`kb.codec.decode` then fails or, worse, reads
+something else. This module finds such damage and names it:
+
+* :func:`violations` -- the pure check: a structure's triples plus the ontology's classes in,
+  :class:`Violation` records (shape, focus node, path, message) out; pyshacl does the work;
+* :func:`check_structure`, :func:`check_kb` -- the same for structures stored in a KB, read
+  through the public API only (:func:`structure_graph` is the one place that reads them);
+* :func:`load` -- :meth:`KnowledgeBase.load` for the service: a structure that cannot be read
+  back raises :class:`BrokenStructureError` (HTTP 422) naming the shapes it breaks, never an
+  arbitrary exception.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from datetime import datetime
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Iterable
+
+from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
+
+from kb.codec import IRI, Triple
+from kb.structures import Structure
+from ontology.errors import BrokenStructureError, KBFileError, TaskKBError, ValidationError
+from ontology.vocab import KB_NAMESPACE, NAMESPACE
+
+log = logging.getLogger("taskkb.validation")
+
+SHAPES_PATH = Path(__file__).resolve().parent.parent / "ontology" / "shapes.ttl"
+SHAPES_NAMESPACE = "http://taskkb.org/shapes#"
+#: what a message names; long IRIs are shortened with these
+_PREFIXES = {SHAPES_NAMESPACE: "tks:", NAMESPACE: "tk:", "http://www.w3.org/ns/prov#": "prov:",
+             str(RDFS): "rdfs:", str(RDF): "rdf:", str(OWL): "owl:", str(XSD): "xsd:"}
+#: the annotation properties whose values are classes of the ontology (kb/codec.py)
+_CLASS_VALUED = tuple(URIRef(NAMESPACE + p) for p in
+                      ("activityClass", "propertyClass", "objectClass", "graphProperty"))
+#: which names a violation that is not a shape's: the structure could not be decoded
+DECODE = "decode"
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One broken constraint: the node shape (``tks:TaskItemShape``; :data:`DECODE` when the
+    shapes pass but decoding fails), the node it was checked on, the property path (None for a
+    constraint on the node itself) and what is wrong."""
+
+    shape: str
+    focus: str
+    path: str | None
+    message: str
+
+    def to_dict(self) -> dict:
+        return {"shape": self.shape, "focus": self.focus, "path": self.path,
+                "message": self.message}
+
+    def __str__(self) -> str:
+        where = self.focus + (f" {self.path}" if self.path else "")
+        return f"{self.shape} at {where}: {self.message}"
+
+
+@dataclass(frozen=True)
+class StructureReport:
+    """The outcome for one stored structure: clean when ``violations`` is empty."""
+
+    label: str
+    kind: str
+    iri: str
+    violations: tuple[Violation, ...]
+
+    @property
+    def ok(self) -> bool:
+        return not self.violations
+
+    @property
+    def shapes(self) -> list[str]:
+        """The shapes broken, each once, in the order first met."""
+        return list(dict.fromkeys(v.shape for v in self.violations))
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "kind": self.kind, "iri": self.iri, "ok": self.ok,
+                "violations": [v.to_dict() for v in self.violations]}
+
+
+# --------------------------------------------------------------------------- the pure check
+
+
+@lru_cache(maxsize=1)
+def shapes_graph() -> Graph:
+    """The shapes, parsed once."""
+    return Graph().parse(SHAPES_PATH, format="turtle")
+
+
+@lru_cache(maxsize=1)
+def _owning_shapes() -> dict:
+    """Property shape -> the named node shape that holds it (what a violation is reported as)."""
+    g = shapes_graph()
+    return {ps: ns for ns, ps in g.subject_objects(SH.property)}
+
+
+def short(term: Any) -> str:
+    """``tk:hasItem`` for a TBox IRI, the IRI itself otherwise; paths in SHACL's syntax."""
+    if isinstance(term, URIRef):
+        text = str(term)
+        for ns, prefix in _PREFIXES.items():
+            if text.startswith(ns):
+                return prefix + text[len(ns):]
+        return text
+    if isinstance(term, BNode):  # a complex path: ^p, p1|p2, ...
+        g = shapes_graph()
+        inverse = g.value(term, SH.inversePath)
+        if inverse is not None:
+            return "^" + short(inverse)
+        alternatives = g.value(term, SH.alternativePath)
+        if alternatives is not None:
+            from rdflib.collection import Collection
+            return "|".join(short(t) for t in Collection(g, alternatives))
+    return str(term)
+
+
+def class_hierarchy(tbox: Graph, data: Graph) -> Graph:
+    """What the shapes need of the ontology: the tk: classes' ``rdfs:subClassOf`` (an if item is a
+    task item) and, for each class IRI the structure names (a task graph's activities,
+    properties, objects), whether the ontology declares it an ``owl:Class``."""
+    out = Graph()
+    for s, o in tbox.subject_objects(RDFS.subClassOf):
+        if isinstance(s, URIRef) and isinstance(o, URIRef) and str(s).startswith(NAMESPACE):
+            out.add((s, RDFS.subClassOf, o))
+    for p in _CLASS_VALUED:
+        for c in set(data.objects(None, p)):
+            if (c, RDF.type, OWL.Class) in tbox:
+                out.add((c, RDF.type, OWL.Class))
+    return out
+
+
+def _plain(graph: Graph) -> Graph:
+    """The graph with ``xsd:string`` literals written plain: RDF 1.1 holds them equal, rdflib's
+    term comparison (and so ``sh:in``) does not, and backends differ in which they return."""
+    out = Graph()
+    for s, p, o in graph:
+        if isinstance(o, Literal) and o.datatype == XSD.string:
+            o = Literal(str(o))
+        out.add((s, p, o))
+    return out
+
+
+def violations(data: Graph, tbox: Graph) -> list[Violation]:
+    """Check a structure's triples (``data``: one or more stored structures, as
+    :func:`structure_graph` reads them) against the shapes, with the classes of ``tbox`` (the
+    TBox and its extensions, as :func:`ontology_graph` reads them); the violations found,
+    sorted by focus node and shape. Pure: no KB, no I/O beyond reading the shapes once."""
+    import pyshacl
+    graph = _plain(data)
+    graph += class_hierarchy(tbox, graph)
+    conforms, results, _text = pyshacl.validate(graph, shacl_graph=shapes_graph(),
+                                                inference="none", abort_on_first=False,
+                                                allow_warnings=True)
+    if not isinstance(results, Graph):  # pyshacl answers a broken shapes file this way
+        raise RuntimeError(f"{SHAPES_PATH.name}: {results}")
+    if conforms:
+        return []
+    owner = _owning_shapes()
+    found = set()
+    for r in results.subjects(RDF.type, SH.ValidationResult):
+        source = results.value(r, SH.sourceShape)
+        shape = owner.get(source, source)
+        path = results.value(r, SH.resultPath)
+        message = results.value(r, SH.resultMessage)
+        found.add(Violation(short(shape), str(results.value(r, SH.focusNode)),
+                            None if path is None else short(path),
+                            str(message) if message is not None else "violates the shape"))
+    return sorted(found, key=lambda v: (v.focus, v.shape, v.path or "", v.message))
+
+
+def triples_graph(triples: Iterable[Triple]) -> Graph:
+    """An rdflib graph of :mod:`kb.codec`'s plain triples (what :func:`kb.codec.encode` gives)."""
+    g = Graph()
+    for s, p, o in triples:
+        if isinstance(o, IRI):
+            obj = URIRef(o)
+        elif isinstance(o, datetime):
+            obj = Literal(o.isoformat(), datatype=XSD.dateTime)
+        else:
+            obj = Literal(o)
+        g.add((URIRef(s), URIRef(p), obj))
+    return g
+
+
+# --------------------------------------------------------------------------- stored structures
+
+
+def structure_graph(kb, iri: str) -> Graph:
+    """The triples of the structure stored at root ``iri``: the root and every part below it.
+
+    The one place this module reads a structure; through the public ``kb.sparql`` (a scan of
+    the subjects: a backend with one graph per structure can answer it directly)."""
+    if not iri.startswith(KB_NAMESPACE) or any(c in iri for c in '<>"\\ '):
+        raise ValueError(f"{iri!r} is not the root IRI of a stored structure")
+    return kb.sparql(f"CONSTRUCT {{ ?s ?p ?o }} WHERE {{ ?s ?p ?o "
+                     f"FILTER(?s = <{iri}> || STRSTARTS(STR(?s), \"{iri}/\")) }}")
+
+
+def ontology_graph(kb) -> Graph:
+    """The classes the KB knows (TBox and extensions) with their named superclasses: what
+    :func:`violations` takes as ``tbox``."""
+    return kb.sparql("CONSTRUCT { ?c rdf:type owl:Class . ?c rdfs:subClassOf ?d } WHERE { "
+                     "?c rdf:type owl:Class . FILTER(isIRI(?c)) "
+                     "OPTIONAL { ?c rdfs:subClassOf ?d . FILTER(isIRI(?d)) } }")
+
+
+def _decode_problem(kb, label: str, kind: str) -> Violation | None:
+    """Why the stored structure cannot be read back (None when it can): what the shapes miss."""
+    try:
+        structure = kb.load(label, kind)
+        _round_trip(structure)
+    except (KBFileError, ValidationError) as exc:
+        return Violation(DECODE, label, None, str(exc))
+    except TaskKBError:
+        raise  # the backend's own failure (503, ...) is not the structure's
+    except Exception as exc:  # decode met triples it cannot read: that is the finding
+        return Violation(DECODE, label, None, f"cannot be read back ({type(exc).__name__}: {exc})")
+    return None
+
+
+def _round_trip(structure: Structure) -> None:
+    """Read a decoded structure as a client would send it: its ``from_dict`` validation catches
+    what decoding lets through (an activity item with no activity, a link to no item)."""
+    type(structure).from_dict(structure.to_dict())
+
+
+def check_structure(kb, label: str, kind: str | None = None, tbox: Graph | None = None,
+                    *, iri: str | None = None) -> StructureReport:
+    """Validate one stored structure (NotFoundError when there is none)."""
+    if iri is None or kind is None:
+        info = _info(kb, label, kind)
+        iri, kind = info.iri, info.kind
+    tbox = ontology_graph(kb) if tbox is None else tbox
+    found = violations(structure_graph(kb, iri), tbox)
+    if not found:
+        problem = _decode_problem(kb, label, kind)
+        found = [problem] if problem else []
+    return StructureReport(label, kind, iri, tuple(found))
+
+
+def _info(kb, label: str, kind: str | None):
+    from kb.codec import root_iri
+    from kb.structures import normalize_label
+    from ontology.errors import NotFoundError
+    key = normalize_label(label)
+    for info in kb.structures(kind):
+        if normalize_label(info.label) == key and (kind is not None or info.kind != "graph"):
+            return info
+    # a root whose label the update removed is still found by its IRI
+    for info in kb.structures(kind):
+        if info.iri == root_iri(kind or "task", label):
+            return info
+    what = "graph" if kind == "graph" else (kind or "activity")
+    raise NotFoundError(f"no stored {what} with label {label!r}")
+
+
+def check_kb(kb) -> list[StructureReport]:
+    """Validate every stored structure, sorted by label; each report says what is broken."""
+    tbox = ontology_graph(kb)
+    return [check_structure(kb, info.label, info.kind, tbox, iri=info.iri)
+            for info in kb.structures()]
+
+
+def load(kb, label: str, kind: str | None = None) -> Structure:
+    """``kb.load(label, kind)``, for callers that must answer a client: a stored structure that
+    cannot be read back raises :class:`BrokenStructureError` (422) naming the shapes it breaks.
+
+    The check is paid only when something is wrong: a structure that decodes and passes its
+    own ``from_dict`` validation is returned as is; otherwise the shapes say why.
+    """
+    try:
+        structure = kb.load(label, kind)
+        _round_trip(structure)
+        return structure
+    except (KBFileError, ValidationError) as exc:  # torn, or read back as something invalid
+        cause: Exception = exc
+    except TaskKBError:
+        raise  # not found (404), the backend gone (503): not the structure's fault
+    except Exception as exc:  # decode met triples it cannot read
+        cause = exc
+    raise broken(kb, label, kind, cause)
+
+
+def broken(kb, label: str, kind: str | None, cause: Exception) -> BrokenStructureError:
+    """The error for a stored structure that failed to load with ``cause``: the shapes it breaks,
+    or (when they pass) the decoding failure itself."""
+    try:
+        report = check_structure(kb, label, kind)
+    except TaskKBError:
+        report = None
+    if report is not None and report.violations and report.violations[0].shape != DECODE:
+        found = report.violations
+        head = "; ".join(str(v) for v in found[:3])
+        more = f" (and {len(found) - 3} more)" if len(found) > 3 else ""
+        return BrokenStructureError(
+            f"stored {report.kind} {label!r} is broken ({', '.join(report.shapes)}): "
+            f"{head}{more}", found)
+    log.warning("stored structure %r fails to load but passes the shapes: %s", label, cause)
+    return BrokenStructureError(f"stored structure {label!r} cannot be read back ({cause})",
+                                report.violations if report else ())
+
+
+__all__ = ["Violation", "StructureReport", "violations", "triples_graph", "structure_graph",
+           "ontology_graph", "check_structure", "check_kb", "load", "broken", "shapes_graph",
+           "class_hierarchy", "SHAPES_PATH", "DECODE"]
