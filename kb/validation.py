@@ -10,19 +10,20 @@ something else. This module finds such damage and names it:
   :class:`Violation` records (shape, focus node, path, message) out; pyshacl does the work;
 * :func:`check_structure`, :func:`check_kb` -- the same for structures stored in a KB, read
   through the public API only (:func:`structure_graph` is the one place that reads them);
-* :func:`load` -- :meth:`KnowledgeBase.load` for the service: a structure that cannot be read
-  back raises :class:`BrokenStructureError` (HTTP 422) naming the shapes it breaks, never an
-  arbitrary exception.
+* :func:`load`, :func:`reading` -- for the service: a structure that cannot be read back raises
+  :class:`BrokenStructureError` (HTTP 422) naming the shapes it breaks, never an arbitrary
+  exception.
 """
 
 from __future__ import annotations
 
 import logging
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
@@ -279,25 +280,40 @@ def load(kb, label: str, kind: str | None = None) -> Structure:
     The check is paid only when something is wrong: a structure that decodes and passes its
     own ``from_dict`` validation is returned as is; otherwise the shapes say why.
     """
-    try:
+    with reading(kb, label, kind):
         structure = kb.load(label, kind)
         _round_trip(structure)
         return structure
+
+
+@contextmanager
+def reading(kb, label: str, kind: str | None = None) -> Iterator[None]:
+    """Run a block that reads the stored structure ``label`` (decodes it, describes it, ...):
+    when it fails and the structure's own damage explains why, raise
+    :class:`BrokenStructureError` naming the shapes instead; any other failure passes as is."""
+    try:
+        yield
+    except BrokenStructureError:
+        raise
     except (KBFileError, ValidationError) as exc:  # torn, or read back as something invalid
-        cause: Exception = exc
+        raise broken(kb, label, kind, exc, always=True) from exc
     except TaskKBError:
         raise  # not found (404), the backend gone (503): not the structure's fault
-    except Exception as exc:  # decode met triples it cannot read
-        cause = exc
-    raise broken(kb, label, kind, cause)
+    except Exception as exc:  # decode met triples it cannot read, or a bug above it
+        err = broken(kb, label, kind, exc)
+        if err is None:
+            raise
+        raise err from exc
 
 
-def broken(kb, label: str, kind: str | None, cause: Exception) -> BrokenStructureError:
-    """The error for a stored structure that failed to load with ``cause``: the shapes it breaks,
-    or (when they pass) the decoding failure itself."""
+def broken(kb, label: str, kind: str | None, cause: Exception,
+           always: bool = False) -> BrokenStructureError | None:
+    """The error for a stored structure that failed to read with ``cause``: the shapes it
+    breaks, or the decoding failure when the shapes pass; None when the structure is sound
+    after all (``cause`` is somebody else's bug) unless ``always``."""
     try:
         report = check_structure(kb, label, kind)
-    except TaskKBError:
+    except TaskKBError:  # it is gone, or the backend is: say what the caller met
         report = None
     if report is not None and report.violations and report.violations[0].shape != DECODE:
         found = report.violations
@@ -306,11 +322,16 @@ def broken(kb, label: str, kind: str | None, cause: Exception) -> BrokenStructur
         return BrokenStructureError(
             f"stored {report.kind} {label!r} is broken ({', '.join(report.shapes)}): "
             f"{head}{more}", found)
-    log.warning("stored structure %r fails to load but passes the shapes: %s", label, cause)
-    return BrokenStructureError(f"stored structure {label!r} cannot be read back ({cause})",
-                                report.violations if report else ())
+    if report is not None and report.violations:  # decoding fails where the shapes pass
+        log.warning("stored structure %r passes its shapes but cannot be read: %s", label,
+                    cause)
+        return BrokenStructureError(f"stored {report.kind} {label!r} is broken: "
+                                    f"{report.violations[0].message}", report.violations)
+    if always:
+        return BrokenStructureError(f"stored structure {label!r} cannot be read back ({cause})")
+    return None
 
 
 __all__ = ["Violation", "StructureReport", "violations", "triples_graph", "structure_graph",
-           "ontology_graph", "check_structure", "check_kb", "load", "broken", "shapes_graph",
+           "ontology_graph", "check_structure", "check_kb", "load", "reading", "broken", "shapes_graph",
            "class_hierarchy", "SHAPES_PATH", "DECODE"]

@@ -1,4 +1,4 @@
-"""The ``taskkb`` command line: demo, serve, sparql, teach, demonstrate, export, import.
+"""The ``taskkb`` command line: demo, serve, sparql, teach, demonstrate, export, import, validate.
 
 Every subcommand exits 0 on success and 1 with a one-line message on stderr (no traceback) on
 failure; an unexpected internal error exits 2, also with one line.
@@ -340,6 +340,26 @@ def import_cmd(file: Path = typer.Argument(..., help="a Turtle or RDF/XML file")
 
             added = store.import_file(file, progress=report)
     typer.echo(f"imported {added} triples from {file}")
+
+
+@app.command()
+@one_line_errors
+def validate(kb: Optional[str] = KbOption):
+    """Check every stored structure against its SHACL shapes (ontology/shapes.ttl).
+
+    Exits 0 when all conform; otherwise prints one line per broken structure (kind, label, the
+    shapes it violates, where and why) and exits 1."""
+    from kb.validation import check_kb
+    with _open(kb) as store:
+        reports = check_kb(store)
+    broken = [r for r in reports if not r.ok]
+    for r in broken:
+        shown = "; ".join(str(v) for v in r.violations[:3])
+        more = f" (and {len(r.violations) - 3} more)" if len(r.violations) > 3 else ""
+        typer.echo(f"broken {r.kind} {r.label!r} ({', '.join(r.shapes)}): {shown}{more}")
+    if broken:
+        _fail(f"{len(broken)} of {len(reports)} stored structures break their shapes")
+    typer.echo(f"{len(reports)} stored structures, all conform to their shapes")
 
 
 def main() -> None:

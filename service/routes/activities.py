@@ -13,6 +13,7 @@ from typing import Optional
 from fastapi import APIRouter, Response
 from pydantic import BaseModel, ConfigDict, Field
 
+from kb import validation
 from kb.structures import PUBLIC_KIND
 from service.deps import KB, Writer
 from service.openapi import ActivityOut, ActivitySummary, errors
@@ -112,10 +113,14 @@ def get_version(label: str, number: int, kb: KB) -> dict:
 
 
 @router.get("/activities/{label:path}", summary="A stored activity with its structure",
-            responses={200: {"model": ActivityWithProvenance}, **errors(404, 422)})
+            responses={200: {"model": ActivityWithProvenance},
+                       **errors(404, 422, e422="the stored structure is broken (a raw SPARQL "
+                                "update tore it): the detail names the SHACL shapes it "
+                                "violates")})
 def get_activity(label: str, kb: KB) -> dict:
-    structure = kb.load(label)
-    prov = kb.provenance(label)
+    structure = validation.load(kb, label)  # a torn structure: 422 naming the broken shape
+    with validation.reading(kb, label):
+        prov = kb.provenance(label)
     return {**structure.to_dict(), "provenance": None if prov is None else prov.to_dict()}
 
 
@@ -123,6 +128,7 @@ def get_activity(label: str, kb: KB) -> dict:
                summary="Forget a stored activity (its last version stays under /versions)",
                responses=errors(401, 404, 422))
 def delete_activity(label: str, kb: KB) -> Response:
-    kb.load(label)  # 404 names the label when there is none
+    if not kb.exists(label):
+        kb.load(label)  # 404 names the label (a broken structure can still be deleted)
     kb.delete(label)
     return Response(status_code=204)

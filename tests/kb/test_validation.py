@@ -260,3 +260,40 @@ def test_a_condition_stands_in_for_the_seeds(tbox):
         TaskItem("3", "fail")], first="1")
     _root, triples = codec.encode(task, _class_iri)
     assert validation.violations(validation.triples_graph(triples), tbox) == []
+
+
+# --------------------------------------------------------------------------- stored structures
+
+
+def raw_delete(store, pattern: str) -> None:
+    """Delete what ``pattern`` matches wherever it is stored, as a raw update would: the
+    embedded store keeps one graph; a server keeps each structure in a named graph, which an
+    update without GRAPH does not touch."""
+    store.sparql(f"DELETE WHERE {{ {pattern} }}")
+    if store.sparql(f"ASK {{ {pattern} }}"):
+        store.sparql(f"DELETE {{ GRAPH ?g {{ {pattern} }} }} WHERE {{ GRAPH ?g {{ {pattern} }} }}")
+    assert not store.sparql(f"ASK {{ {pattern} }}")
+
+
+def test_every_seed_structure_stored_conforms(store):
+    """As each backend hands the triples back (datatypes included), the seeds conform."""
+    for make in CASES.values():
+        store.save(make())
+    reports = validation.check_kb(store)
+    assert sorted(r.label for r in reports) == sorted(make().label for make in CASES.values())
+    assert [r.to_dict() for r in reports if not r.ok] == []
+
+
+def test_a_raw_update_that_tears_a_structure_is_named(store):
+    store.save(examples.sound_the_alert())
+    store.save(examples.talk_about_the_robots())
+    item = codec.root_iri("task", "sound the alert") + "/item/2"
+    raw_delete(store, f"<{item}> tk:activityLabel ?a")
+    [bad] = [r for r in validation.check_kb(store) if not r.ok]
+    assert (bad.label, bad.kind, bad.shapes) == ("sound the alert", "task",
+                                                 ["tks:ActivityItemShape"])
+    assert bad.violations[0].focus == item
+    with pytest.raises(validation.BrokenStructureError, match="tks:ActivityItemShape") as err:
+        validation.load(store, "sound the alert")
+    assert err.value.status_code == 422 and err.value.violations == bad.violations
+    assert validation.load(store, "talk about the robots").max_num_tries == 2
