@@ -394,7 +394,14 @@ function drawStructure(s) {
 async function showStructure(a) {
   const seq = ++browse.seq;
   browse.vseq++;
-  const s = await api("GET", a.path + encodeURIComponent(a.label));
+  let s;
+  try {
+    s = await api("GET", a.path + encodeURIComponent(a.label));
+  } catch (e) {
+    // 422 "... is broken (tks:Shape, ...)": a raw update tore it; say so instead of drawing it
+    if (seq === browse.seq && /^422: .* is broken/.test(e.message)) return showBroken(a, e.message);
+    throw e;
+  }
   if (seq !== browse.seq) return;
   Object.assign(browse, { entry: a, current: s, versions: [] });
   $("browse-title").textContent = a.label + " (" + a.kind + ")";
@@ -419,6 +426,22 @@ async function showStructure(a) {
   if (seq !== browse.seq) return;
   if (desc) $("browse-desc").textContent = desc.text;
   if (versions) renderVersions(versions.versions);
+}
+
+// a stored structure that breaks its SHACL shapes (kb/validation.py): a badge naming the shapes
+// in the title and on its list entry, the service's detail as the description, nothing drawn
+function showBroken(a, message) {
+  const shapes = [...new Set(message.match(/tks:\w+/g) || [])];
+  const badge = () => el("span", { class: "broken", title: message }, "broken: " + (shapes.join(", ") || "unreadable"));
+  Object.assign(browse, { entry: a, current: null, versions: [] });
+  $("browse-title").replaceChildren(a.label + " (" + a.kind + ") ", badge());
+  $("browse-desc").textContent = message.replace(/^422: /, "");
+  $("browse-desc").hidden = false;
+  for (const id of ["provenance", "version-caption", "history"]) $(id).hidden = true;
+  $("graph").replaceChildren();
+  $("legend").textContent = "";
+  for (const li of $("activity-list").children)
+    if (li.dataset.label === a.label && li.dataset.path === a.path && !li.querySelector(".broken")) li.append(" ", badge());
 }
 
 function when(iso) { return iso ? iso.replace("T", " ").replace(/Z$/, " UTC") : "an unknown time"; }
