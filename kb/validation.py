@@ -28,7 +28,7 @@ from typing import Any, Iterable, Iterator
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 
-from kb.codec import IRI, Triple
+from kb.codec import IRI, KIND_CLASS, Triple
 from kb.structures import Structure
 from ontology.errors import BrokenStructureError, KBFileError, TaskKBError, ValidationError
 from ontology.vocab import KB_NAMESPACE, NAMESPACE
@@ -43,6 +43,8 @@ _PREFIXES = {SHAPES_NAMESPACE: "tks:", NAMESPACE: "tk:", "http://www.w3.org/ns/p
 #: the annotation properties whose values are classes of the ontology (kb/codec.py)
 _CLASS_VALUED = tuple(URIRef(NAMESPACE + p) for p in
                       ("activityClass", "propertyClass", "objectClass", "graphProperty"))
+#: structure kinds by root class, most specific first (an inferred task is also a task)
+_KIND_ORDER = tuple(KIND_CLASS.items())
 #: which names a violation that is not a shape's: the structure could not be decoded
 DECODE = "decode"
 
@@ -142,13 +144,13 @@ def class_hierarchy(tbox: Graph, data: Graph) -> Graph:
 
 
 def _plain(graph: Graph) -> Graph:
-    """The graph with ``xsd:string`` literals written plain: RDF 1.1 holds them equal, rdflib's
-    term comparison (and so ``sh:in``) does not, and backends differ in which they return."""
+    """The graph with ``xsd:string`` literals written plain (:func:`kb.dry_run.plain`): RDF 1.1
+    holds them equal, rdflib's term comparison (and so ``sh:in``) does not, and backends differ
+    in which they return."""
+    from kb.dry_run import plain
     out = Graph()
     for s, p, o in graph:
-        if isinstance(o, Literal) and o.datatype == XSD.string:
-            o = Literal(str(o))
-        out.add((s, p, o))
+        out.add((s, p, plain(o)))
     return out
 
 
@@ -332,6 +334,86 @@ def broken(kb, label: str, kind: str | None, cause: Exception,
     return None
 
 
+# --------------------------------------------------------------------------- updates
+
+
+def root_of(iri: str) -> str | None:
+    """The root IRI of the stored structure ``iri`` is part of (None outside every structure)."""
+    for space in ("activity/", "graph/"):
+        prefix = KB_NAMESPACE + space
+        if iri.startswith(prefix) and len(iri) > len(prefix):
+            return prefix + iri[len(prefix):].split("/", 1)[0]
+    return None
+
+
+def check_update(kb, update: str, timeout: float | None = None) -> list[StructureReport] | None:
+    """The stored structures ``update`` would break, each with the violations it would add
+    (those already there do not count, so a broken structure can be repaired step by step);
+    [] when it breaks none. Nothing is changed: the update is dry-run (:mod:`kb.dry_run`) and
+    its delta applied to copies of the structures it touches. None when the update cannot be
+    dry-run (it names graphs, or rdflib cannot run it: the store will say why)."""
+    from kb import dry_run
+    try:
+        delta = dry_run.update_delta(kb, update, timeout)
+    except dry_run.DryRunTooLong:
+        raise
+    except Exception as exc:  # rdflib's parser or engine: the store gives the real answer
+        log.info("update not dry-run (%s: %s)", type(exc).__name__, exc)
+        return None
+    if delta is None:
+        return None
+    added, removed = delta
+    roots = {root_of(str(t[0])) for t in added | removed if isinstance(t[0], URIRef)}
+    roots.discard(None)
+    if not roots:
+        return []
+    tbox = ontology_graph(kb)
+    out = []
+    for root in sorted(roots):
+        before = _plain(structure_graph(kb, root))  # as the dry run compares literals
+        after = Graph()
+        for t in before:
+            if t not in removed:
+                after.add(t)
+        for t in added:
+            if root_of(str(t[0])) == root:
+                after.add(t)
+        new = violations(after, tbox)
+        if new:
+            new = sorted(set(new) - set(violations(before, tbox)),
+                         key=lambda v: (v.focus, v.shape, v.path or "", v.message))
+        if new:
+            r = URIRef(root)
+            label = after.value(r, RDFS.label) or before.value(r, RDFS.label) or root
+            kinds = {t for g in (after, before) for t in g.objects(r, RDF.type)}
+            kind = next((k for k, c in _KIND_ORDER if URIRef(c) in kinds), "structure")
+            out.append(StructureReport(str(label), kind, root, tuple(new)))
+    return out
+
+
+def refuse_breaking_update(kb, update: str, timeout: float | None = None) -> None:
+    """Raise :class:`BrokenStructureError` (422) when ``update`` would break a stored structure,
+    naming the structure and the shapes; nothing is changed. An update that cannot be checked
+    (see :func:`check_update`, or one whose dry run outlasts ``timeout``) is let through."""
+    from kb import dry_run
+    try:
+        reports = check_update(kb, update, timeout)
+    except dry_run.DryRunTooLong:
+        log.warning("update not checked against the shapes: its dry run ran past %s s", timeout)
+        return
+    if not reports:
+        return
+    parts = []
+    for r in reports:
+        shown = "; ".join(str(v) for v in r.violations[:3])
+        more = f" (and {len(r.violations) - 3} more)" if len(r.violations) > 3 else ""
+        parts.append(f"the stored {r.kind} {r.label!r} ({', '.join(r.shapes)}): {shown}{more}")
+    raise BrokenStructureError("update refused, nothing was changed: it would break "
+                               + " and ".join(parts),
+                               tuple(v for r in reports for v in r.violations))
+
+
 __all__ = ["Violation", "StructureReport", "violations", "triples_graph", "structure_graph",
            "ontology_graph", "check_structure", "check_kb", "load", "reading", "broken", "shapes_graph",
-           "class_hierarchy", "SHAPES_PATH", "DECODE"]
+           "class_hierarchy", "root_of", "check_update", "refuse_breaking_update",
+           "SHAPES_PATH", "DECODE"]

@@ -35,6 +35,11 @@ Readings chosen (docs/service.md has the user's view):
 * evaluation runs in the thread pool (``run_in_threadpool``), so the event loop keeps
   answering other requests while a query runs; requests that need the KB wait for its lock,
   at most the time limit;
+* an update that would break a stored structure (``ontology/shapes.ttl``) is refused with 422
+  naming the structure and the shapes, and nothing changes: it is first dry-run over a
+  copy-on-write view of the KB (``kb/dry_run.py``) and its delta applied to copies of the
+  structures it touches (``kb.validation.check_update``); an update that names graphs, or
+  whose dry run outlasts the time limit, is not checked;
 * ASK as CSV/TSV (the specs define none) is a one-column table ``_askResult`` with ``true`` or
   ``false`` (the form Apache Jena writes).
 
@@ -56,6 +61,7 @@ from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.query import Result
 from starlette.concurrency import run_in_threadpool
 
+from kb import validation
 from kb.sparql import SparqlResult, query_form, strip_comments
 from ontology.errors import SparqlError
 from ontology.vocab import PREFIXES
@@ -173,7 +179,11 @@ async def sparql_get(request: Request, kb: KB) -> Response:
              description="A query as `query=` (form) or an `application/sparql-query` body; an "
                          "update as `update=` (form) or an `application/sparql-update` body, "
                          "with the bearer token. Answers as `GET /sparql` does; an update 204.",
-             responses=_QUERY_RESPONSES, response_class=Response, openapi_extra=_POST_BODY)
+             responses={**_QUERY_RESPONSES, 422: {
+                 "description": "an update that would break a stored structure (the detail "
+                                "names it and the SHACL shapes); nothing was changed",
+                 **_ERROR}},
+             response_class=Response, openapi_extra=_POST_BODY)
 async def sparql_post(request: Request, kb: KB) -> Response:
     _check_params(request.query_params)
     ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
@@ -228,6 +238,8 @@ async def _update(request: Request, kb, text: str, timeout: str | None) -> Respo
         raise SparqlError(f"update: this is a {form} query; send it as query=... or an "
                           "application/sparql-query body")
     limit = _time_limit(request, timeout)
+    # 422 naming the shape when the update would break a stored structure: nothing changes
+    await run_in_threadpool(validation.refuse_breaking_update, kb, text, limit)
     await run_in_threadpool(kb.execute, text, limit)
     return Response(status_code=204)
 

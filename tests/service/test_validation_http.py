@@ -76,3 +76,45 @@ def test_validate_command(app_kb):
     assert lines[1].startswith("broken todolist 'talk about the robots' (tks:TodolistShape): ")
     assert "tk:maxNumTries" in lines[1]
     assert r.stderr.strip() == "taskkb: 2 of 3 stored structures break their shapes"
+
+
+# --------------------------------------------------------------------------- updates that would break
+
+
+def test_an_update_that_would_break_a_structure_is_refused(app_kb):
+    auth = {"Authorization": f"Bearer {TOKEN}"}
+    with TestClient(create_app(app_kb, token=TOKEN), raise_server_exceptions=False) as client:
+        before = client.get("/activities/sound the alert").json()
+        for text, shape in ((TEARS[0][0], "tks:ActivityItemShape"),
+                            # the root alone: its items would be orphans
+                            (f"DELETE WHERE {{ <{SOUND}> ?p ?o }}", "tks:TaskItemShape"),
+                            # two operations: the second one breaks what the first one wrote
+                            (f"INSERT DATA {{ <{SOUND}/item/2> tk:text 'say hello' }} ; "
+                             f"DELETE WHERE {{ <{SOUND}/item/2> tk:itemId ?i }}",
+                             "tks:TaskItemShape")):
+            r = client.post("/sparql", content=text, headers={
+                "Content-Type": "application/sparql-update", **auth})
+            assert r.status_code == 422, r.text
+            detail = r.json()["detail"]
+            assert "nothing was changed" in detail and "'sound the alert'" in detail
+            assert shape in detail
+            assert client.get("/activities/sound the alert").json() == before
+        # updates that break nothing go through: a new text, a triple outside every structure
+        update(client, f"DELETE {{ <{SOUND}/item/2> tk:text ?t }} INSERT {{ <{SOUND}/item/2> "
+                       f"tk:text 'greet Kevin' }} WHERE {{ <{SOUND}/item/2> tk:text ?t }}")
+        update(client, "INSERT DATA { kb:paul a tk:Person }")
+        items = client.get("/activities/sound the alert").json()["items"]
+        assert items[1]["text"] == "greet Kevin"
+
+
+def test_a_broken_structure_can_be_repaired_by_update(app_kb):
+    with KnowledgeBase.open(app_kb) as kb:
+        kb.sparql(TEARS[0][0])  # torn outside the service
+    with TestClient(create_app(app_kb, token=TOKEN), raise_server_exceptions=False) as client:
+        assert client.get("/activities/sound the alert").status_code == 422
+        # an update that leaves it as broken as it was is not refused for that ...
+        update(client, f"INSERT DATA {{ <{SOUND}/item/3> tk:text 'say intruder' }} ; "
+                       f"DELETE DATA {{ <{SOUND}/item/3> tk:text 'say intruder alert' }}")
+        # ... and one that repairs it goes through
+        update(client, f"INSERT DATA {{ <{SOUND}/item/2> tk:activityLabel 'say' }}")
+        assert client.get("/activities/sound the alert").status_code == 200
