@@ -31,6 +31,7 @@ BENCHMARKS = {
     "bench_networks.py": ([], ["--quick"]),
     "bench_sim.py": ([], ["--repeat", "1"]),
     "bench_http.py": ([], ["--quick"]),
+    "bench_validation.py": ([], ["--quick"]),
 }
 
 

@@ -18,6 +18,7 @@ something else. This module finds such damage and names it:
 from __future__ import annotations
 
 import logging
+import weakref
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime
@@ -212,7 +213,28 @@ def structure_graph(kb, iri: str) -> Graph:
 
 def ontology_graph(kb) -> Graph:
     """The classes the KB knows (TBox and extensions) with their named superclasses: what
-    :func:`violations` takes as ``tbox``."""
+    :func:`violations` takes as ``tbox``. Kept per KB while its ``tbox_version`` stays the same
+    (read once per TBox version, not once per check)."""
+    version = getattr(kb, "tbox_version", None)
+    try:
+        cached = _ONTOLOGY_CACHE.get(kb)
+    except TypeError:  # not weak-referenceable: no cache
+        cached = None
+    if cached is not None and version is not None and cached[0] == version:
+        return cached[1]
+    graph = _read_ontology_graph(kb)
+    if version is not None:
+        try:
+            _ONTOLOGY_CACHE[kb] = (version, graph)
+        except TypeError:
+            pass
+    return graph
+
+
+_ONTOLOGY_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _read_ontology_graph(kb) -> Graph:
     return kb.sparql("CONSTRUCT { ?c rdf:type owl:Class . ?c rdfs:subClassOf ?d } WHERE { "
                      "?c rdf:type owl:Class . FILTER(isIRI(?c)) "
                      "OPTIONAL { ?c rdfs:subClassOf ?d . FILTER(isIRI(?d)) } }")
