@@ -47,8 +47,9 @@ TEARS = [
 
 @pytest.mark.parametrize("text,label,shape", TEARS, ids=[t[2] for t in TEARS])
 def test_a_torn_structure_answers_422_naming_the_shape(app_kb, text, label, shape):
+    with KnowledgeBase.open(app_kb) as kb:
+        kb.sparql(text)  # torn by a raw update outside the service (/sparql would refuse it)
     with TestClient(create_app(app_kb, token=TOKEN), raise_server_exceptions=False) as client:
-        update(client, text)
         for path in (f"/activities/{label}", f"/activities/{label}/description"):
             r = client.get(path)
             assert r.status_code == 422, (path, r.status_code, r.text)
