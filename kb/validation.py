@@ -392,7 +392,10 @@ def check_update(kb, update: str, timeout: float | None = None) -> list[Structur
     tbox = ontology_graph(kb)
     out = []
     for root in sorted(roots):
-        before = _plain(structure_graph(kb, root))  # as the dry run compares literals
+        try:
+            before = _plain(structure_graph(kb, root))  # as the dry run compares literals
+        except ValueError:  # not an IRI a structure can have: no stored structure there
+            continue
         after = Graph()
         for t in before:
             if t not in removed:
