@@ -34,6 +34,11 @@ Readings chosen (docs/service.md has the user's view):
 * evaluation runs in the thread pool (``run_in_threadpool``), so the event loop keeps
   answering other requests while a query runs; requests that need the KB wait for its lock,
   at most the time limit;
+* an update that would break a stored structure (``ontology/shapes.ttl``) is refused with 422
+  naming the structure and the shapes, and nothing changes: it first runs on a scratch
+  in-memory Oxigraph store holding the graphs it can reach, and each structure graph it
+  changed is checked (``kb.validation.check_update``); an update that could reach more than
+  ``GUARD_MAX_GRAPHS`` graphs is not checked;
 * ASK as CSV/TSV (the specs define none) is the word ``true`` or ``false`` (Oxigraph's form).
 
 The prefixes ``tk:``, ``kb:``, ``rdf:``, ``rdfs:``, ``owl:``, ``xsd:`` need no declaration.
@@ -50,6 +55,7 @@ from rdflib import BNode, Graph, Literal, Namespace, URIRef
 from rdflib.namespace import RDF, RDFS
 from starlette.concurrency import run_in_threadpool
 
+from kb import validation
 from kb.sparql import query_form, strip_comments
 from ontology.errors import SparqlError
 from ontology.vocab import PREFIXES
@@ -167,7 +173,11 @@ async def sparql_get(request: Request, kb: KB) -> Response:
              description="A query as `query=` (form) or an `application/sparql-query` body; an "
                          "update as `update=` (form) or an `application/sparql-update` body, "
                          "with the bearer token. Answers as `GET /sparql` does; an update 204.",
-             responses=_QUERY_RESPONSES, response_class=Response, openapi_extra=_POST_BODY)
+             responses={**_QUERY_RESPONSES, 422: {
+                 "description": "an update that would break a stored structure (the detail "
+                                "names it and the SHACL shapes); nothing was changed",
+                 **_ERROR}},
+             response_class=Response, openapi_extra=_POST_BODY)
 async def sparql_post(request: Request, kb: KB) -> Response:
     ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if ctype not in ("application/x-www-form-urlencoded", "application/sparql-query",
@@ -251,6 +261,8 @@ async def _update(request: Request, kb, text: str, timeout: str | None, dataset:
         raise SparqlError(f"update: this is a {form} query; send it as query=... or an "
                           "application/sparql-query body")
     limit = _time_limit(request, timeout)
+    # 422 naming the shape when the update would break a stored structure: nothing changes
+    await run_in_threadpool(validation.refuse_breaking_update, kb, text, limit, dataset)
     await run_in_threadpool(lambda: kb.execute(text, limit, **dataset))
     return Response(status_code=204)
 
