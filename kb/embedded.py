@@ -30,7 +30,8 @@ from rdflib import BNode, Graph, URIRef
 from kb.backend import Backend, plain_literal, rdflib_literal
 from kb.codec import IRI
 from kb.sparql import SparqlResult, syntax_error
-from ontology.errors import KBFileError, NotFoundError, SparqlError, ValidationError
+from ontology.errors import (KBFileError, MalformedRDFError, NotFoundError, SparqlError,
+                             ValidationError)
 from ontology.vocab import PREFIXES
 
 HOLDER = "taskkb.holder"
@@ -172,9 +173,9 @@ def rdf_format(media_type: str) -> ox.RdfFormat:
     return fmt
 
 
-def parse_error(exc: Exception, what: str) -> ValidationError:
+def parse_error(exc: Exception, what: str) -> MalformedRDFError:
     text = " ".join(str(exc).split())[:300]
-    return ValidationError(f"{what}: malformed RDF ({text})")
+    return MalformedRDFError(f"{what}: malformed RDF ({text})")
 
 
 class EmbeddedBackend(Backend):

@@ -150,6 +150,41 @@ def with_using(update: str, using: Iterable[str] = (), using_named: Iterable[str
     return update
 
 
+def where_patterns(update: str) -> list[str]:
+    """The ``WHERE { ... }`` group patterns of an update (and the pattern of each ``DELETE
+    WHERE { ... }``), as text: what :meth:`kb.KnowledgeBase.execute` counts, under the time
+    limit, before it sends an update it must bound."""
+    blank = blank_lexemes(update)
+    out = []
+    for m in re.finditer(r"\bWHERE\s*\{", blank, re.IGNORECASE):
+        start, depth = m.end() - 1, 0
+        for i in range(start, len(blank)):
+            if blank[i] == "{":
+                depth += 1
+            elif blank[i] == "}":
+                depth -= 1
+                if depth == 0:
+                    out.append(update[start:i + 1])
+                    break
+    return out
+
+
+def update_dataset(update: str) -> str:
+    """The dataset an update's WHERE reads, as ``FROM``/``FROM NAMED`` clauses for a query that
+    counts its solutions: each ``USING``, ``USING NAMED`` and ``WITH`` graph of the update (for
+    several operations, all of them: a count over more graphs only bounds more)."""
+    blank = blank_lexemes(update)
+    clauses = []
+    for m in re.finditer(r"(?<![?$\w:.-])(USING\s+NAMED|USING|WITH)\b", blank, re.IGNORECASE):
+        iri = re.match(r"\s*(<[^<>\s]*>)", update[m.end():])  # IRIs are blanked in ``blank``
+        if iri is None:
+            continue  # a prefixed name: the count reads the default graph (bounds less)
+        iri = iri.group(1)
+        word = " ".join(m.group(1).upper().split())
+        clauses.append(("FROM NAMED " if word == "USING NAMED" else "FROM ") + iri)
+    return " ".join(dict.fromkeys(clauses))
+
+
 def syntax_error(text: str, message: str, update: bool, offset_lines: int = 0) -> SparqlError:
     """A :class:`SparqlError` for an engine's parse error ``message`` (Oxigraph writes
     ``error at LINE:COLUMN: expected ...``), the line counted in the text the user wrote

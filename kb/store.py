@@ -37,7 +37,8 @@ from urllib.parse import quote
 
 from kb.backend import RDF_MEDIA, Backend, term_text
 from kb.codec import CLASS_KIND, IRI, KIND_CLASS, Triple, decode, encode, root_iri
-from kb.sparql import SparqlResult, has_dataset, query_form, with_prefixes, with_using
+from kb.sparql import (SparqlResult, SparqlTimeout, has_dataset, query_form, where_patterns,
+                       with_prefixes, with_using)
 from kb.structures import KINDS, Structure, normalize_label
 from ontology import TBOX_PATH
 from ontology.errors import (ConflictError, KBFileError, NotFoundError, SparqlError,
@@ -50,6 +51,8 @@ FORMAT_MARK = "taskkb-kb-2"
 META_GRAPH = KB_NAMESPACE + "meta"
 _M = KB_NAMESPACE + "meta#"
 TBOX_GRAPH = ONTOLOGY_IRI
+#: the most solutions an update's WHERE pattern may have when the update has a time limit
+MAX_UPDATE_SOLUTIONS = 1_000_000
 #: how long a version counter may trust the last look at a shared server's change marks (s):
 #: reads of structures always go to the store; this bounds only how stale a cache may be
 FRESHNESS = 0.05
@@ -776,6 +779,8 @@ class KnowledgeBase:
                     raise SparqlError("default-graph-uri and named-graph-uri are for queries; an "
                                       "update takes using-graph-uri and using-named-graph-uri")
                 text = with_using(text, using_graph_uri, using_named_graph_uri)
+                if timeout is not None:
+                    self._bound_update(text, timeout)
                 with self._write(tbox=True):
                     self._ops.append(text.rstrip().rstrip(";") + "\n")
                     self._pending_labels.append(("reset", "", ""))
@@ -788,6 +793,33 @@ class KnowledgeBase:
                                                          named_graph_uri))
         except SparqlError as exc:
             raise _shift(exc, added) from None
+
+    def _bound_update(self, text: str, timeout: float) -> None:
+        """Refuse an update whose WHERE patterns would run past ``timeout`` or match more than
+        :data:`MAX_UPDATE_SOLUTIONS` solutions, before it is applied: a store applies an update
+        whole and cannot be told to give up on one (Oxigraph's time limit is for queries), and a
+        runaway would hold the store for every client. Each pattern is counted as a query
+        under the time limit first; nothing is changed when one is refused. Only where a
+        query can be stopped (a store process or a server): in process, it would run to its
+        end."""
+        if not self._backend.shared:
+            return
+        from kb.sparql import _PROLOGUE, update_dataset
+        prologue = text[:_PROLOGUE.match(text).end()]
+        dataset = update_dataset(text)  # what the WHERE reads: FROM for USING and WITH
+        for pattern in where_patterns(text):
+            try:
+                result = self._backend.execute(
+                    f"{prologue} SELECT (COUNT(*) AS ?n) {dataset} WHERE {pattern}", "SELECT",
+                    union=False, timeout=timeout)
+            except SparqlTimeout:
+                raise SparqlTimeout(f"the update ran longer than the time limit of {timeout:g} s "
+                                    "(its WHERE pattern alone did) and was not applied; nothing "
+                                    "was changed") from None
+            n = int(result.rows[0][0]) if result.rows and result.rows[0][0] is not None else 0
+            if n > MAX_UPDATE_SOLUTIONS:
+                raise SparqlError(f"the update's WHERE pattern has {n} solutions, over the "
+                                  f"limit of {MAX_UPDATE_SOLUTIONS}; nothing was changed")
 
     def execute_serialized(self, query: str, media_type: str, timeout: float | None = None, *,
                            default_graph_uri: Iterable[str] | None = None,

@@ -51,6 +51,12 @@ class SparqlError(TaskKBError):
     status_code = 400
 
 
+class MalformedRDFError(TaskKBError):
+    """An RDF document (a Graph Store body, an import) that does not parse; names the reason."""
+
+    status_code = 400
+
+
 class ValidationError(TaskKBError):
     """Input that does not have the shape the contract asks for; names the field."""
 

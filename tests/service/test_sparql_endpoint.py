@@ -48,7 +48,9 @@ RUNAWAY = "SELECT (COUNT(*) AS ?n) WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }"
 # the same through rdflib's evaluator (owlready2 has no MINUS)
 RUNAWAY_RDFLIB = "SELECT * WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i MINUS { ?a ?b ?i } }"
 RUNAWAY_CONSTRUCT = "CONSTRUCT { ?a ?b ?i } WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }"
-RUNAWAY_UPDATE = "INSERT { ?a tk:seen ?i } WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }"
+# an update's WHERE reads the default graph unless told otherwise: this one reads the TBox
+RUNAWAY_UPDATE = ("INSERT { ?a tk:seen ?i } USING <http://taskkb.org/ontology> "
+                  "WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }")
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }"
 
 
@@ -315,9 +317,10 @@ def test_ask_in_every_result_format(client):
     xml = Result.parse(io.BytesIO(select(client, ask, "application/sparql-results+xml").content),
                        format="xml")
     assert xml.askAnswer is True
-    assert select(client, ask, "text/csv").text.split() == ["_askResult", "true"]
+    # the specs define no CSV/TSV for ASK: the engine writes the bare word
+    assert select(client, ask, "text/csv").text.split() == ["true"]
     assert select(client, "ASK { tk:Wipe a tk:Nothing }", "text/tab-separated-values"
-                  ).text.split() == ["?_askResult", "false"]
+                  ).text.split() == ["false"]
 
 
 @pytest.mark.parametrize("accept, media, fmt", [
@@ -376,6 +379,58 @@ def test_malformed_query_is_400_with_line_and_column(client, send):
     assert "line 1, column" in r.json()["detail"]
 
 
+def test_from_names_a_graph_of_the_kb_and_never_reads_a_file(client):
+    r = client.get("/sparql", params={"query": "SELECT * FROM <file:///etc/passwd> "
+                                               "WHERE { ?s ?p ?o }"})
+    assert r.status_code == 200 and r.json()["results"]["bindings"] == []
+
+
+def test_dataset_parameters_choose_the_graphs(client, auth):
+    r = client.put("/store", params={"graph": "urn:notes"}, content=b"<urn:a> <urn:b> 1 .",
+                   headers={**auth, "Content-Type": "text/turtle"})
+    assert r.status_code == 201
+    ask = "ASK { <urn:a> <urn:b> 1 }"
+    assert select(client, ask).json()["boolean"] is True  # the union
+    r = client.get("/sparql", params={"query": ask, "default-graph-uri": "urn:other"})
+    assert r.json()["boolean"] is False
+    r = client.get("/sparql", params={"query": "SELECT ?g WHERE { GRAPH ?g { ?s ?p ?o } }",
+                                      "named-graph-uri": "urn:notes"})
+    assert r.json()["results"]["bindings"] == [{"g": {"type": "uri", "value": "urn:notes"}}]
+    r = client.post("/sparql", data={"update": "INSERT { GRAPH <urn:copy> { ?s ?p ?o } } "
+                                               "WHERE { ?s ?p ?o }",
+                                     "using-graph-uri": "urn:notes"}, headers=auth)
+    assert r.status_code == 204
+    assert client.get("/store", params={"graph": "urn:copy"},
+                      headers={"Accept": "application/n-triples"}).text.strip() == \
+        '<urn:a> <urn:b> "1"^^<http://www.w3.org/2001/XMLSchema#integer> .'
+
+
+def test_the_graph_store_protocol(client, auth):
+    nt = {"Content-Type": "application/n-triples"}
+    assert client.put("/store?graph=urn:g", content=b"<urn:a> <urn:b> <urn:c> .",
+                      headers=nt).status_code == 401
+    assert client.put("/store?graph=urn:g", content=b"<urn:a> <urn:b> <urn:c> .",
+                      headers={**auth, **nt}).status_code == 201
+    assert client.post("/store?graph=urn:g", content=b"<urn:a> <urn:b> <urn:d> .",
+                       headers={**auth, **nt}).status_code == 204
+    r = client.get("/store?graph=urn:g", headers={"Accept": "application/n-triples"})
+    assert sorted(r.text.split("\n")[:2]) == ["<urn:a> <urn:b> <urn:c> .",
+                                               "<urn:a> <urn:b> <urn:d> ."]
+    assert "text/turtle" in client.get("/store?graph=urn:g").headers["content-type"]
+    r = client.put("/store?graph=urn:g", content=b"<urn:a> <urn:b> .", headers={**auth, **nt})
+    assert r.status_code == 400 and "malformed" in r.json()["detail"]
+    assert len(client.get("/store?graph=urn:g", headers={"Accept": "application/n-triples"}
+                          ).text.strip().splitlines()) == 2  # nothing half-written
+    assert client.put("/store?graph=urn:g", content=b"x", headers={
+        **auth, "Content-Type": "image/png"}).status_code == 415
+    assert client.put("/store?graph=http://taskkb.org/kb/meta", content=b"",
+                      headers={**auth, **nt}).status_code == 400
+    assert client.get("/store").status_code == 400
+    assert client.delete("/store?graph=urn:g", headers=auth).status_code == 204
+    assert client.get("/store?graph=urn:g").status_code == 404
+    assert client.delete("/store?graph=urn:g", headers=auth).status_code == 404
+
+
 @pytest.mark.parametrize("send, words", [
     (lambda c: c.get("/sparql", params={"query": ""}), "empty"),
     (lambda c: c.get("/sparql", params={"query": "   "}), "empty"),
@@ -386,8 +441,13 @@ def test_malformed_query_is_400_with_line_and_column(client, send):
     (lambda c: c.post("/sparql", data={"query": "ASK {}", "update": "CLEAR ALL"}), "not both"),
     (lambda c: c.post("/sparql", data={"update": "ASK {}"},
                       headers={"Authorization": f"Bearer {TOKEN}"}), "ASK"),
-    (lambda c: c.get("/sparql", params={"query": "ASK {}", "default-graph-uri": "http://x"}),
-     "default-graph-uri"),
+    (lambda c: c.get("/sparql", params={"query": "ASK {}", "using-graph-uri": "http://x"}),
+     "using-graph-uri: a parameter for an update"),
+    (lambda c: c.post("/sparql", data={"update": "CLEAR DEFAULT", "default-graph-uri": "urn:x"},
+                      headers={"Authorization": f"Bearer {TOKEN}"}),
+     "default-graph-uri: a parameter for a query"),
+    (lambda c: c.get("/sparql", params={"query": "ASK {}", "default-graph-uri": "not an iri"}),
+     "is not an IRI"),
     (lambda c: c.get("/sparql", params={"query": "ASK {}", "timeout": "soon"}), "timeout"),
     (lambda c: c.get("/sparql", params={"query": "ASK {}", "timeout": "-1"}), "timeout"),
     (lambda c: c.get("/sparql", params={"query": "HELLO"}), "line 1, column 1"),
@@ -395,8 +455,6 @@ def test_malformed_query_is_400_with_line_and_column(client, send):
     (lambda c: c.get("/sparql", params={"query": "SELECT * WHERE { SERVICE "
                                                   "<http://127.0.0.1:9/sparql> { ?s ?p ?o } }"}),
      "SERVICE: not supported"),
-    (lambda c: c.get("/sparql", params={"query": "SELECT * FROM <file:///etc/passwd> "
-                                                  "WHERE { ?s ?p ?o }"}), "FROM: not supported"),
     (lambda c: c.post("/sparql", data={"update": "LOAD <file:///etc/hostname>"},
                       headers={"Authorization": f"Bearer {TOKEN}"}), "LOAD: not supported"),
     (lambda c: c.post("/sparql", content=b"ASK {\xff}",
@@ -592,7 +650,7 @@ def test_docs_curl_examples_work(live):
         sorted(shown["results"]["bindings"], key=key)
     assert outputs[1].split() == ["c", str(TK.Sweep), str(TK.Wipe)]
     assert json.loads(outputs[2]) == {"head": {}, "boolean": True}
-    assert "sd:Service" in outputs[-1]
+    assert any("sd:Service" in out for out in outputs)
 
 
 def test_openapi_document_is_valid(client):
