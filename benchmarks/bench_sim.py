@@ -23,7 +23,7 @@ import pybullet as p
 
 from kb import KnowledgeBase
 from sim import runner
-from sim.picture import scene_image
+from sim.pictures.scene import scene_image
 from sim.scenario import scenario_from
 from sim.world import World
 from sim.worlds.lab import lab_tasks

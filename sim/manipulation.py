@@ -351,44 +351,8 @@ def watch_demonstration(world, label: str, changes, settle: float = 0.5):
 # --------------------------------------------------------------------------- pictures
 
 
-def snapshot_png(world, path, zone: str | None = None, width: int = 480, height: int = 360
-                 ) -> None:
-    """Render the scene (around ``zone`` when given) with TinyRenderer and write a PNG."""
-    layer = world.zone_layer
-    if zone is not None:
-        g = layer.geometry[zone]
-        target = (g.x, g.y, g.height)
-        dist, yaw, pitch = 1.3, math.degrees(g.yaw) + 90, -55
-    else:
-        xs = [g.x for g in layer.geometry.values()] + [world.robot.pose()[0]]
-        ys = [g.y for g in layer.geometry.values()] + [world.robot.pose()[1]]
-        target = (sum(xs) / len(xs), sum(ys) / len(ys), 0.3)
-        dist, yaw, pitch = 5.5, 45, -50
-    view = p.computeViewMatrixFromYawPitchRoll(target, dist, yaw, pitch, 0, 2,
-                                               physicsClientId=world.client)
-    proj = p.computeProjectionMatrixFOV(55, width / height, 0.05, 30,
-                                        physicsClientId=world.client)
-    _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj,
-                                        renderer=p.ER_TINY_RENDERER,
-                                        physicsClientId=world.client)
-    write_png(path, width, height, rgba)
-
-
-def write_png(path, width: int, height: int, rgba) -> None:
-    """A minimal RGB PNG writer (zlib + struct): no imaging dependency."""
-    import struct
-    import zlib
-
-    import numpy as np
-    pixels = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-    rows = np.concatenate([np.zeros((height, 1), np.uint8), pixels.reshape(height, -1)], axis=1)
-    rows = rows.tobytes()
-
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        return (struct.pack(">I", len(data)) + tag + data
-                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
-    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2,
-                                                              0, 0, 0))
-           + chunk(b"IDAT", zlib.compress(rows, 6)) + chunk(b"IEND", b""))
-    with open(path, "wb") as fh:
-        fh.write(png)
+def snapshot_png(world, path, zone: str | None = None, width: int = 480, height: int = 360,
+                 title: str | None = None) -> None:
+    """Render the scene (around ``zone`` when given) and write it to ``path`` (PNG or SVG)."""
+    from sim.pictures.scene import scene_picture, zone_image
+    scene_picture(zone_image(world, zone, width, height), path, title)

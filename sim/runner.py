@@ -113,7 +113,7 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
         path, said = list(w.path), list(w.said)
         image = None
         if snapshot:
-            from sim.picture import scene_image
+            from sim.pictures.scene import scene_image
             image = scene_image(w)
     return RunResult(status, sim_time, transcript, label, path, scenario,
                      time.perf_counter() - wall, said, image, limit)

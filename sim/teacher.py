@@ -292,7 +292,7 @@ def _world(scenario_dict: dict, props: bool, seed: int) -> World:
 def _picture(world: World, picture, paths: dict) -> None:
     if picture is not None:
         from sim.arena import top_view_png
-        top_view_png(world, picture, list(paths.values()))
+        top_view_png(world, picture, paths)
 
 
 def jittered(script, seed: int, amount: float):

@@ -11,7 +11,6 @@ KB and changes nothing in it, so it needs no token; the sim-time cap bounds its 
 
 from __future__ import annotations
 
-import base64
 from typing import Any
 
 from fastapi import APIRouter, Body
@@ -19,7 +18,8 @@ from fastapi import APIRouter, Body
 from ontology.errors import ValidationError
 from service.openapi import errors
 from service.deps import KB
-from sim.picture import path_image, png_bytes
+from sim.pictures import data_url
+from sim.pictures.path import path_bytes
 from sim.runner import DEFAULT_MAX_TIME, MAX_TIME_CAP, run
 
 router = APIRouter(tags=["run"])
@@ -58,6 +58,5 @@ def post_run(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
     result = run(kb, label, body.get("world", "lab"), body.get("max_time"), params=params)
     out = result.to_dict()
     if picture:
-        png = png_bytes(path_image(result))
-        out["picture"] = "data:image/png;base64," + base64.b64encode(png).decode()
+        out["picture"] = data_url(path_bytes(result, "png"))
     return out

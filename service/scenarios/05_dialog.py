@@ -51,80 +51,25 @@ TRANSCRIPTS = [
 ]
 
 
-def task_dot(task) -> str:
-    """A task's flow graph (fig. 3 style) in Graphviz DOT: items as nodes, the success link
-    solid (labelled yes/no at if and while nodes), the failure link dashed, contingencies as a
-    note."""
-    from reasoning.describe import activity_phrase, item_phrase
-
-    def q(text: str) -> str:
-        return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-    lines = [f"digraph {q(task.label)} {{", "  rankdir=TB; node [fontname=Helvetica, "
-             "fontsize=11]; edge [fontname=Helvetica, fontsize=9];",
-             f"  label={q(task.label)}; labelloc=t;",
-             '  start [shape=circle, label="", width=0.2, style=filled, fillcolor=black];',
-             '  end [shape=doublecircle, label="", width=0.15, style=filled, fillcolor=black];']
-    shapes = {"if": "diamond", "while": "hexagon", "exit": "box", "fail": "box"}
-    for it in task.items:
-        text = item_phrase(it)
-        if it.permanent:
-            text += "\n[while " + " and ".join(c.text or c.subject for c in it.permanent) + "]"
-        style = ', style=filled, fillcolor="#f4cccc"' if it.kind == "fail" else \
-            ', style=filled, fillcolor="#d9ead3"' if it.kind == "exit" else ""
-        lines.append(f"  n{it.id} [shape={shapes.get(it.kind, 'box')}, label={q(text)}{style}];")
-    if task.first:
-        lines.append(f"  start -> n{task.first};")
-    for it in task.items:
-        branch = it.kind in ("if", "while")
-        if it.kind in ("exit", "fail"):
-            lines.append(f"  n{it.id} -> end;")
-            continue
-        ok = f"n{it.on_success}" if it.on_success else "end"
-        lines.append(f"  n{it.id} -> {ok}" + (' [label="yes"];' if branch else ";"))
-        if branch or it.on_failure:
-            bad = f"n{it.on_failure}" if it.on_failure else "end"
-            lines.append(f'  n{it.id} -> {bad} [style=dashed, label="no"];' if branch else
-                         f'  n{it.id} -> {bad} [style=dashed, label="failed"];')
-    for n, c in enumerate(task.contingencies):
-        text = (f"meanwhile if {c.event.text or c.event.subject}:\n"
-                f"{activity_phrase(c.activity, c.params)}\n"
-                f"({'then resume' if c.resume else 'then stop'})")
-        lines.append(f"  c{n} [shape=note, label={q(text)}, style=filled, fillcolor=\"#fff2cc\"];")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
-
-
 def _pictures(kb, labels, output, say) -> None:
-    """DOT files of the taught tasks' flow graphs, rendered to PNG when Graphviz is there."""
-    import shutil
-    import subprocess
+    """The taught tasks' flow graphs (``sim.pictures.task``), as SVG and PNG."""
     from pathlib import Path
+
+    from sim.pictures.task import flow_picture
     if output is None:
         return
     folder = Path(output) / "dialog"
     folder.mkdir(parents=True, exist_ok=True)
-    dot = shutil.which("dot")
-    made = []
+    say("### The taught tasks' flow graphs (fig. 3 style: diamonds are ifs, hexagons whiles, "
+        "dashed links the no branch or a failure)")
     for label in labels:
         if not kb.exists(label) or kb.load(label).kind != "task":
             continue
         name = label.replace(" ", "-")
-        src = folder / f"{name}.dot"
-        src.write_text(task_dot(kb.load(label)))
-        if dot:
-            try:
-                subprocess.run([dot, "-Tpng", str(src), "-o", str(folder / f"{name}.png")],
-                               check=True, capture_output=True, timeout=30)
-                made.append(f"![{label}](dialog/{name}.png)")
-                continue
-            except (subprocess.SubprocessError, OSError):
-                pass
-        made.append(f"[{label}](dialog/{name}.dot)")
-    say("### The taught tasks' flow graphs (fig. 3 style: diamonds are ifs, hexagons whiles, "
-        "dashed links the False branch / a failure)")
-    for m in made:
-        say(m)
+        task = kb.load(label)
+        flow_picture(task, folder / f"{name}.svg")
+        flow_picture(task, folder / f"{name}.png")
+        say(f"![{label}](dialog/{name}.png)")
 
 
 def run(kb, say, output) -> None:

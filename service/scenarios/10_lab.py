@@ -12,7 +12,8 @@ both runs' paths and the final scene go into ``output``.
 
 from __future__ import annotations
 
-from sim.picture import path_picture, write_png
+from sim.pictures.path import path_picture
+from sim.pictures.scene import scene_picture
 from sim.training import train_following
 from sim import runner
 from sim.worlds import lab
@@ -154,5 +155,6 @@ def run(kb, say, output) -> None:
             f"({rtf:.0f}x real time)")
         _print(say, result)
         picture = path_picture(result, output / f"lab-{name}-path.png")
-        scene = write_png(output / f"lab-{name}-scene.png", result.snapshot)
+        scene = scene_picture(result.snapshot, output / f"lab-{name}-scene.png",
+                              f"{label}: the final scene")
         say(f"Path: {picture.name}; final scene: {scene.name}")

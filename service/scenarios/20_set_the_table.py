@@ -56,45 +56,11 @@ def _with_furniture(result):
     return replace(result, scenario=replace(sc, obstacles=list(sc.obstacles) + outlines))
 
 
-def _strip_picture(task_map, em, path: Path, title: str) -> None:
-    """The task map and the execution map as two strips of primitives, in the manner of the
-    paper's figs. 3, 4 and 7: pruned steps greyed in the task map, added ones green below."""
-    import numpy as np
-
-    from sim.picture import _Canvas, write_png
-    box_w, box_h, gap, left = 150, 34, 10, 130
-    n = max(len(task_map.steps), len(em.steps), 1)
-    cv = _Canvas(0, 0, (left + n * (box_w + gap)) / 1.0, 150, scale=1, margin=10)
-    pruned = [s for s, _ in em.pruned]
-    added = [s for s, _ in em.added]
-
-    def box(x, y, fill, label):
-        cv.img[y:y + box_h, x:x + box_w] = fill
-        cv.img[y:y + box_h, [x, x + box_w - 1]] = (60, 60, 60)
-        cv.img[[y, y + box_h - 1], x:x + box_w] = (60, 60, 60)
-        cv.text(x + 6, y + 6, label.split(" ", 1)[0])
-        cv.text(x + 6, y + 20, label.split(" ", 1)[1])
-
-    cv.text(10, 10, title)
-    for row, (name, steps) in enumerate((("TASK MAP", task_map.steps),
-                                         ("EXECUTION MAP", em.steps))):
-        y = 40 + row * 60
-        cv.text(10, y + 13, name)
-        for i, st in enumerate(steps):
-            fill = (255, 255, 255)
-            if row == 0 and st in pruned:
-                fill = (200, 200, 200)
-            if row == 1 and st in added:
-                fill = (170, 230, 170)
-            box(left + i * (box_w + gap), y, np.array(fill, np.uint8),
-                f"{st.primitive} {st.object}@{st.zone}")
-    write_png(path, cv.img)
-
-
 def run(kb, say, output: Path) -> None:
     from reasoning.execution_map import plan
     from sim.manipulation import snapshot_png, watch_demonstration
-    from sim.picture import path_picture
+    from sim.pictures.path import path_picture
+    from sim.pictures.task_map import plan_picture
     from sim.runner import run as run_activity
     from sim.scenario import scenario_from
     from sim.world import World
@@ -125,7 +91,8 @@ def run(kb, say, output: Path) -> None:
         for step, why in em.added:
             say(f"- added {step.primitive.capitalize()}({step.object}@{step.zone}): {why}")
         strip = output / f"set_the_table_{n}_plan.png"
-        _strip_picture(task_map, em, strip, f"set the table, start {n}")
+        plan_picture(task_map, em, strip,
+                     f"set the table, start {n}: task map and execution map")
         say(f"![task map and execution map {n}]({strip.name})")
         result = run_activity(kb, "set the table", world=scenario, max_time=400, seed=n - 1)
         for ev in result.transcript:
@@ -145,7 +112,7 @@ def run(kb, say, output: Path) -> None:
             final = scenario_from({"world": "kitchen", "zones": end[0]["final"],
                                    "robot": {"at": "table"}})
             with World(final) as w:
-                snapshot_png(w, picture, "table")
+                snapshot_png(w, picture, "table", title=f"the table after run {n}")
             say(f"![the table after run {n}]({picture.name})")
         route = path_picture(_with_furniture(result), output / f"set_the_table_{n}_path.png",
                              f"set the table, run {n}")

@@ -8,7 +8,7 @@ from reasoning import similarity
 from reasoning.task_graph import learn_demonstrations
 from reasoning.task_inference import infer_task
 from reasoning.teaching_effort import PAPER_TIME_REDUCTION, summary, teach_cleaning, teach_sorting
-from service.graph_picture import write_graph_svg
+from sim.pictures.task_graph import task_graph_picture
 
 TITLE = "Task graphs: learn from sandwich making, reuse for sorting and cleaning (seed 003)"
 
@@ -25,7 +25,8 @@ def run(kb, say, output) -> None:
                      scene=examples.SORTING_SCENE)
     say(f"Request (PutSomethingSomewhere, Release) -> {' -> '.join(inf.activities)}; "
         f"fill in {inf.variables[0].property} from {', '.join(inf.variables[0].candidates)}")
-    write_graph_svg(graph, output / "task-graph.svg", inf.activities)
+    task_graph_picture(graph, output / "task-graph.svg", inf.activities)
+    task_graph_picture(graph, output / "task-graph.png", inf.activities)
     s = similarity(kb, "Wipe", "Unwrap")
     wipe = infer_task(kb, "sandwich", "Wipe", "Release", start="Reach")
     say(f"Request (Wipe, Release): no cleaning activity in the graph; climbing "
@@ -56,7 +57,7 @@ def run(kb, say, output) -> None:
             f"{PAPER_TIME_REDUCTION[name]:.0%} less.")
     say(f"Picture of the graph with the inferred pick-and-place path: {output / 'task-graph.svg'}")
     # the inferred structures on the simulated robot
-    from sim.picture import write_png
+    from sim.pictures.scene import scene_picture
     from sim.runner import run
     for label, world, picture in (("put the good orange into the box", "sorting", "sorting.png"),
                                   ("put the bad orange into the trash", "sorting", None),
@@ -69,5 +70,5 @@ def run(kb, say, output) -> None:
                 f"{e['event']} {e.get('object')}" + (f" in {e['zone']}" if e.get("zone") else "")
                 for e in steps))
         if picture and result.snapshot is not None:
-            write_png(output / picture, result.snapshot)
+            scene_picture(result.snapshot, output / picture, f"{label}: the final scene")
             say(f"Picture of the final scene: {output / picture}")

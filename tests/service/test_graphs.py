@@ -96,3 +96,53 @@ def test_demonstrations_need_the_token(taught):
     r = taught.post("/graphs/other/demonstrations", json={"steps": PICK_AND_PLACE})
     assert r.status_code == 401
     assert taught.get("/graphs/other").status_code == 404
+
+
+
+# ------------------------------------------------------------------ pictures
+
+def test_picture_of_a_task_graph_with_an_inferred_path(taught):
+    r = taught.get("/pictures/graphs/sandwich", params={"highlight": "Reach,Take,Unwrap"})
+    assert r.status_code == 200 and r.headers["content-type"] == "image/svg+xml"
+    assert b"Unwrap" in r.content and b"#d62828" in r.content
+    png = taught.get("/pictures/graphs/sandwich?format=png")
+    assert png.headers["content-type"] == "image/png" and png.content[:4] == b"\x89PNG"
+
+
+def test_picture_of_an_activity_and_of_an_earlier_version(kb_path):
+    from fastapi.testclient import TestClient
+
+    from kb import KnowledgeBase, examples
+    from service.app import create_app
+    with KnowledgeBase.open(kb_path) as kb:
+        kb.save(examples.patrol_the_lab())
+        kb.save(examples.deliver_the_box())
+        first = examples.sound_the_alert()
+        kb.save(first)
+        first.items[1].params = {"text": "hello again"}
+        first.items[1].text = ""
+        kb.save(first)
+    with TestClient(create_app(kb_path, token=TOKEN)) as c:
+        patrol = c.get("/pictures/activities/patrol the lab").text
+        assert "while Kevin is not here" in patrol and "meanwhile" in patrol
+        net = c.get("/pictures/activities/deliver the box").text
+        assert "permanent" in net and "ordering" in net
+        numbers = [v["number"] for v in c.get("/activities/sound the alert/versions").json()
+                   ["versions"]]
+        assert len(numbers) == 2
+        old = c.get("/pictures/activities/sound the alert", params={"version": numbers[0]})
+        assert old.status_code == 200 and "hello again" not in old.text
+        assert "say hi Kevin" in old.text
+        assert "hello again" in c.get("/pictures/activities/sound the alert").text
+        r = c.get("/pictures/activities/sound the alert", params={"version": 99})
+        assert r.status_code == 404
+
+
+def test_picture_format_and_unknowns(client):
+    r = client.get("/pictures/activities/nothing stored")
+    assert r.status_code == 404 and "nothing stored" in r.json()["detail"]
+    assert client.get("/pictures/graphs/nope?format=png").status_code == 404
+    r = client.get("/pictures/graphs/nope?format=gif")
+    assert r.status_code == 422 and "format" in str(r.json()["detail"])
+    r = client.get("/pictures/activities/x?version=0")
+    assert r.status_code == 422

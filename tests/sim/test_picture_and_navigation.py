@@ -1,18 +1,14 @@
-"""Navigation around walls, following, determinism, and the path picture."""
+"""Navigation around walls, following, determinism (the path picture: test_pictures.py)."""
 
 from __future__ import annotations
 
 import math
-import struct
-import zlib
 
-import numpy as np
 import pytest
 
 from kb import KnowledgeBase
 from kb.structures import Task, TaskItem
 from sim.navigation import clear, plan
-from sim.picture import path_picture
 from sim.runner import run
 
 WALLED = {"locations": {"a": [0.0, 0.0], "b": [4.0, 0.0]}, "robot": {"at": "a"},
@@ -58,27 +54,6 @@ def test_runs_are_deterministic(kb):
     one, two = run(kb, t, WALLED, max_time=80), run(kb, t, WALLED, max_time=80)
     assert one.status == "success"
     assert one.transcript == two.transcript and one.path == two.path
-
-
-def _decode(png: bytes) -> np.ndarray:
-    w, h = struct.unpack(">II", png[16:24])
-    pos, data = 8, b""
-    while pos < len(png):
-        n = struct.unpack(">I", png[pos:pos + 4])[0]
-        if png[pos + 4:pos + 8] == b"IDAT":
-            data += png[pos + 8:pos + 8 + n]
-        pos += 12 + n
-    raw = zlib.decompress(data)
-    rows = [raw[y * (3 * w + 1) + 1:(y + 1) * (3 * w + 1)] for y in range(h)]
-    return np.frombuffer(b"".join(rows), np.uint8).reshape(h, w, 3)
-
-
-def test_path_picture_shows_walls_and_the_path(kb, tmp_path):
-    r = run(kb, "go to", WALLED, params={"location": "b"}, max_time=60)
-    img = _decode(path_picture(r, tmp_path / "p.png").read_bytes())
-    wall = np.all(img == (110, 100, 90), axis=2).sum()
-    trail = ((img[:, :, 1] == 60) & (img[:, :, 0] >= 40)).sum()
-    assert wall > 100 and trail > 100
 
 
 @pytest.mark.parametrize("at", [[2.0, 0.0], [2.0, 0.3], [2.0, -0.2]])

@@ -1,0 +1,58 @@
+"""A behavior network with its link types (seed 002, section 3 and fig. 6).
+
+One box per behavior (its type and target, ``*`` when the teacher marked it salient, and the
+interval it was active in the demonstration), one arrow per link from the precondition's
+behavior to the one it conditions, coloured and styled by the link's type; a legend names the
+three types: a *permanent* precondition must hold all the while the behavior runs, an
+*enabling* one only when it starts, an *ordering* one says the first behavior's effect must
+have been achieved at some time before (seed 002, section 3.2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kb.structures import BehaviorNetwork
+from sim.pictures import digraph, format_of, render_dot, text
+
+LINKS = {  # type -> (colour, style, what it means)
+    "permanent": ("#c92a2a", "bold", "must hold while the behavior runs"),
+    "enabling": ("#2b8a3e", "solid", "must hold when it starts"),
+    "ordering": ("#1c5d99", "dashed", "achieved some time before"),
+}
+
+
+def network_dot(network: BehaviorNetwork):
+    """The Graphviz graph of ``network``, with a legend of the link types."""
+    g = digraph(network.label, label=f"behavior network \u201c{network.label}\u201d",
+                labelloc="t", labeljust="l")
+    for n in network.nodes:
+        start, end = n.interval
+        label = f"{n.behavior}{' *' if n.salient else ''}\n{start:.1f}\u2013{end:.1f} s"
+        g.node(n.id, text(label, 30), id=f"b-{n.id}", **{"class": "behavior"},
+               fillcolor="#fff4e0" if n.salient else "#e8f0f8")
+    for lk in network.links:
+        colour, style, _ = LINKS.get(lk.type, ("#555555", "solid", ""))
+        g.edge(lk.source, lk.target, color=colour, style=style, penwidth="1.6",
+               **{"class": f"link {lk.type}"})
+    with g.subgraph(name="cluster_legend") as leg:
+        leg.attr(label="link types", fontsize="9", color="#cccccc", style="rounded")
+        for i, (kind, (colour, style, meaning)) in enumerate(LINKS.items()):
+            a, b = f"legend_{i}a", f"legend_{i}b"
+            leg.node(a, "", shape="point", width="0.05", color="#ffffff")
+            leg.node(b, "", shape="point", width="0.05", color="#ffffff")
+            leg.edge(a, b, label=kind, tooltip=meaning, color=colour, style=style,
+                     fontcolor=colour, penwidth="1.6", **{"class": "legend"})
+    return g
+
+
+def network_bytes(network: BehaviorNetwork, fmt: str = "svg") -> bytes:
+    """``network`` drawn as SVG or PNG bytes."""
+    return render_dot(network_dot(network), fmt)
+
+
+def network_picture(network: BehaviorNetwork, path: str | Path) -> Path:
+    """Write the picture of ``network`` to ``path`` (``.svg`` or ``.png``); returns the path."""
+    path = Path(path)
+    path.write_bytes(network_bytes(network, format_of(path)))
+    return path
