@@ -61,7 +61,8 @@ def scenario_modules() -> list:
 
 
 def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
-    """Run the demo, writing ``output/report.md`` (and ``kb.sqlite3``, ``kb.ttl``) there."""
+    """Run the demo, writing ``output/report.html`` (every transcript and picture; the same
+    text as ``report.md``) and ``kb.sqlite3``, ``kb.ttl`` there; returns the HTML page's path."""
     output.mkdir(parents=True, exist_ok=True)
     kb_file = output / "kb.sqlite3"
     for stale in (kb_file, output / "kb.ttl"):
@@ -124,6 +125,6 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
         say(f"Export: the whole KB as Turtle: {export} ({export.stat().st_size} bytes)")
         say("")
     say(f"Finished in {time.perf_counter() - t0:.1f} s.")
-    report = output / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    (output / "report.md").write_text("\n".join(lines) + "\n")
+    from service.report import write_html
+    return write_html(lines, output)

@@ -289,10 +289,16 @@ def _world(scenario_dict: dict, props: bool, seed: int) -> World:
     return w
 
 
-def _picture(world: World, picture, paths: dict) -> None:
-    if picture is not None:
-        from sim.arena import top_view_png
-        top_view_png(world, picture, paths)
+def _picture(world: World, picture, paths: dict) -> float:
+    """Draw the top view when asked for; the seconds drawing took (not the run's)."""
+    if picture is None:
+        return 0.0
+    import time
+
+    from sim.arena import top_view_png
+    t0 = time.perf_counter()
+    top_view_png(world, picture, paths)
+    return time.perf_counter() - t0
 
 
 def jittered(script, seed: int, amount: float):
@@ -342,7 +348,7 @@ def human_teaches(scenario_dict: dict, script, label: str, props: bool = True,
             if progress is not None and int(w.t * 10) % 50 == 0:
                 progress(w.t)
         paths = {"learner": robot_path, "teacher": teacher.path}
-        _picture(w, picture, paths)
+        wall += _picture(w, picture, paths)
         sim_time = w.t
         status = "success" if teacher.done else "timeout"
     trace = learner.trace()
@@ -378,7 +384,7 @@ def run_network(network: BehaviorNetwork, scenario_dict: dict, props: bool = Tru
                 status = done[0].word
                 break
             w.step(TICK)
-        _picture(w, picture, {"robot": path})
+        wall += _picture(w, picture, {"robot": path})
         sim_time = w.t
         objects = dict(w.sense().objects)
     return Episode(status, sim_time, _time.perf_counter() - wall, paths={"robot": path},
@@ -438,7 +444,7 @@ def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, see
                 break
             w.step(TICK)
         paths = {"teacher": tpath, "learner": lpath}
-        _picture(w, picture, paths)
+        wall += _picture(w, picture, paths)
         sim_time = w.t
     trace = learner.trace()
     learned = learn_network(trace, label, epsilon=epsilon)

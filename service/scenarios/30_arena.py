@@ -14,51 +14,6 @@ from pathlib import Path
 
 TITLE = "Behavior networks: learning by watching a teacher in the arena (seed 002, figs. 4-6)"
 
-LINK_STYLE = {"permanent": ("#c0392b", ""), "enabling": ("#2471a3", "6,4"),
-              "ordering": ("#555555", "2,4")}
-
-
-def network_svg(network, path: Path) -> Path:
-    """The network as an SVG picture: nodes top to bottom in demonstration order (Init on
-    top, as in fig. 5), links as arcs coloured by type (red permanent, blue dashed enabling,
-    grey dotted ordering)."""
-    nodes = [n for n in network.nodes if n.behavior != "Init"]
-    ids = ["Init"] + [n.id for n in nodes]
-    y = {i: 40 + 60 * k for k, i in enumerate(ids)}
-    x0, width = 220, 280
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="720" height="{80 + 60 * len(ids)}"'
-             ' font-family="sans-serif" font-size="13">',
-             '<rect width="100%" height="100%" fill="white"/>']
-    side = 1
-    for lk in network.links:
-        if lk.target == "Init":
-            continue
-        color, dash = LINK_STYLE[lk.type]
-        a, b = y[lk.source], y[lk.target]
-        side = -side
-        bulge = (40 + 18 * abs(ids.index(lk.target) - ids.index(lk.source))) * side
-        xa = x0 + (width if side > 0 else 0)
-        parts.append(f'<path d="M {xa} {a} C {xa + bulge} {a}, {xa + bulge} {b}, {xa} {b}" '
-                     f'fill="none" stroke="{color}" stroke-width="1.6"'
-                     + (f' stroke-dasharray="{dash}"' if dash else "") + "/>")
-    for i in ids:
-        node = next((n for n in network.nodes if n.id == i), None)
-        label = i if node is None or not node.params else (
-            f"{i}  {node.params.get('angle', 0):.0f}\u00b0 {node.params.get('distance', 0):.2f} m")
-        parts.append(f'<rect x="{x0}" y="{y[i] - 14}" width="{width}" height="28" rx="6" '
-                     'fill="#f4f6f7" stroke="#333"/>')
-        parts.append(f'<text x="{x0 + width / 2}" y="{y[i] + 4}" text-anchor="middle">'
-                     f'{label.replace("&", "&amp;")}</text>')
-    ly = 50 + 60 * len(ids)
-    for k, (kind, (color, dash)) in enumerate(LINK_STYLE.items()):
-        parts.append(f'<line x1="{40 + 200 * k}" y1="{ly}" x2="{80 + 200 * k}" y2="{ly}" '
-                     f'stroke="{color}" stroke-width="2"'
-                     + (f' stroke-dasharray="{dash}"' if dash else "") + "/>")
-        parts.append(f'<text x="{88 + 200 * k}" y="{ly + 4}">{kind}</text>')
-    parts.append("</svg>")
-    path.write_text("\n".join(parts))
-    return path
-
 
 def run(kb, say, output: Path) -> None:
     from sim import teacher as T
@@ -85,7 +40,9 @@ def run(kb, say, output: Path) -> None:
     say("Dropped by the off-line part: " + "; ".join(
         f"{d.behavior} {d.interval[0]:.1f}-{d.interval[1]:.1f} s ({d.reason})"
         for d in demo.learned.dropped))
-    svg = network_svg(net, output / "deliver_the_box_network.svg")
+    from sim.pictures.network import network_picture
+    svg = network_picture(net, output / "deliver_the_box_network.svg")
+    network_picture(net, output / "deliver_the_box_network.png")
     say(f"Picture of the network with its link types: {svg.name}; of the demonstration: "
         "arena_demonstration.png")
     say("")

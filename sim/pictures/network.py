@@ -5,7 +5,9 @@ interval it was active in the demonstration), one arrow per link from the precon
 behavior to the one it conditions, coloured and styled by the link's type; a legend names the
 three types: a *permanent* precondition must hold all the while the behavior runs, an
 *enabling* one only when it starts, an *ordering* one says the first behavior's effect must
-have been achieved at some time before (seed 002, section 3.2).
+have been achieved at some time before (seed 002, section 3.2). The *Init* behavior, which
+every other behavior precedes (seed 002, fig. 5), is drawn with its links thin and grey and
+left out of the layout's ranking, so it does not pull the network into a star.
 """
 
 from __future__ import annotations
@@ -28,11 +30,20 @@ def network_dot(network: BehaviorNetwork):
                 labelloc="t", labeljust="l")
     for n in network.nodes:
         start, end = n.interval
-        label = f"{n.behavior}{' *' if n.salient else ''}\n{start:.1f}\u2013{end:.1f} s"
+        label = f"{n.behavior}{' *' if n.salient else ''}"
+        if "angle" in n.params or "distance" in n.params:
+            label += f"\n{n.params.get('angle', 0):.0f}\u00b0, {n.params.get('distance', 0):.2f} m"
+        if end > start:
+            label += f"\n{start:.1f}\u2013{end:.1f} s"
         g.node(n.id, text(label, 30), id=f"b-{n.id}", **{"class": "behavior"},
                fillcolor="#fff4e0" if n.salient else "#e8f0f8")
+    init = {n.id for n in network.nodes if n.behavior == "Init"}
     for lk in network.links:
         colour, style, _ = LINKS.get(lk.type, ("#555555", "solid", ""))
+        if lk.target in init:
+            g.edge(lk.source, lk.target, color="#cccccc", style=style, penwidth="0.8",
+                   constraint="false", arrowsize="0.5", **{"class": f"link {lk.type} init"})
+            continue
         g.edge(lk.source, lk.target, color=colour, style=style, penwidth="1.6",
                **{"class": f"link {lk.type}"})
     with g.subgraph(name="cluster_legend") as leg:
