@@ -6,6 +6,12 @@ into a fresh :class:`~sim.world.World`, and ticks the top-level loop of seed 000
 (the activity, then reactive obstacle avoidance at a higher priority), act, step the physics
 0.1 s. It stops when the activity ends or ``max_time`` sim seconds have passed ("timeout").
 The transcript is the activities' events stamped with the sim time (rounded to 0.1 s).
+
+A caller that watches a run as it goes (``POST /run`` streaming to the console) passes
+``on_event`` (each transcript EVENT the moment it happens), ``on_pose`` (the robot's place
+every half sim second, and once before the first tick) and ``stop`` (asked every tick: when it
+answers true, the activity is halted and the run ends with status ``fail``, reason
+``stopped``).
 """
 
 from __future__ import annotations
@@ -41,11 +47,15 @@ class RunResult:
     snapshot: Any = None  # an (h, w, 3) render of the final scene when asked for
 
     max_time: float = DEFAULT_MAX_TIME
+    stopped: bool = False  # ended by the caller's ``stop``
 
     def to_dict(self) -> dict:
-        return {"activity": self.activity, "status": self.status,
-                "sim_time": round(self.sim_time, 2), "max_time": self.max_time,
-                "transcript": self.transcript}
+        out = {"activity": self.activity, "status": self.status,
+               "sim_time": round(self.sim_time, 2), "max_time": self.max_time,
+               "transcript": self.transcript}
+        if self.stopped:
+            out["reason"] = "stopped"
+        return out
 
     def events(self, name: str) -> list[dict]:
         return [e for e in self.transcript if e["event"] == name]
@@ -67,13 +77,16 @@ def check_max_time(value: Any, where: str = "max_time") -> float:
 def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = None,
         params: dict | None = None, seed: int = 0,
         progress: Callable[[float, float], None] | None = None,
-        snapshot: bool = False) -> RunResult:
+        snapshot: bool = False, on_event: Callable[[dict], None] | None = None,
+        on_pose: Callable[[float, float, float], None] | None = None,
+        stop: Callable[[], bool] | None = None) -> RunResult:
     """Run ``activity`` (a label, or a structure at hand) in ``world`` (a built-in world's
     name, a SCENARIO dict or a :class:`Scenario`) for at most ``max_time`` sim seconds.
 
     Raises :class:`NotFoundError` for an unknown label and :class:`ValidationError` for a
     bad world or time limit, before anything runs. ``progress(sim_time, max_time)`` is called
     about once per simulated second. ``snapshot`` renders the final scene (TinyRenderer).
+    ``on_event``, ``on_pose`` and ``stop`` watch and end a run as it goes (module docstring).
     """
     limit = check_max_time(max_time)
     scenario = world if isinstance(world, Scenario) else scenario_from(world)
@@ -91,12 +104,19 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
         selector.start(top, priority=0)
         selector.start(AvoidObstacles(), priority=10)
         status = "timeout"
+        stopped = False
         next_progress = 1.0
+        next_pose = 0.0
         while True:
             sensors = w.sense()
+            if on_pose is not None and sensors.t >= next_pose - 1e-9:
+                on_pose(round(sensors.t, 1), sensors.pose[0], sensors.pose[1])
+                next_pose += 0.5
             command = selector.tick(sensors)
             for ev in command.events:
                 transcript.append({"t": round(sensors.t, 1), **ev})
+                if on_event is not None:
+                    on_event(transcript[-1])
             w.act(command)
             ended = [s for a, s in selector.finished if a is top]
             if ended:
@@ -104,6 +124,10 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
                 break
             if w.t >= limit - 1e-9:
                 top.halt()
+                break
+            if stop is not None and stop():
+                top.halt()
+                status, stopped = "fail", True
                 break
             w.step(TICK)
             if progress is not None and w.t >= next_progress:
@@ -116,6 +140,6 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
             from sim.pictures.scene import scene_image
             image = scene_image(w)
     return RunResult(status, sim_time, transcript, label, path, scenario,
-                     time.perf_counter() - wall, said, image, limit)
+                     time.perf_counter() - wall, said, image, limit, stopped)
 
 

@@ -7,20 +7,26 @@ SIM_SECONDS (default 300; more than 600 is capped to 600), "params": {...} (opti
 path as a ``data:image/png;base64,...`` URL) when asked for.
 The simulation is :func:`sim.runner.run`; this route only checks the envelope. It reads the
 KB and changes nothing in it, so it needs no token; the sim-time cap bounds its cost.
+
+With ``Accept: text/event-stream`` the run streams as it goes (``service/live_run.py``: the
+EVENTs as they happen, the robot's place, the result last) and ``DELETE /run/{ID}`` stops it.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Body
+from fastapi import APIRouter, Body, Request, Response
+from fastapi.responses import StreamingResponse
 
 from ontology.errors import ValidationError
 from service.openapi import errors
 from service.deps import KB
 from sim.pictures import data_url
 from sim.pictures.path import path_bytes
-from sim.runner import DEFAULT_MAX_TIME, MAX_TIME_CAP, run
+from service.live_run import LiveRun, running, stop_run
+from sim.runner import DEFAULT_MAX_TIME, MAX_TIME_CAP, check_max_time, run
+from sim.scenario import scenario_from
 
 router = APIRouter(tags=["run"])
 
@@ -37,7 +43,7 @@ FIELDS = ("activity", "world", "max_time", "params", "picture")
                          f"{MAX_TIME_CAP:g} sim seconds (the answer's `max_time` is the limit "
                          "used); an activity still running then ends with status `timeout`. "
                          "Unknown activity: 404; bad world or max_time: 422.")
-def post_run(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
+def post_run(kb: KB, request: Request, body: Any = Body(..., examples=[_EXAMPLE])):
     if not isinstance(body, dict):
         raise ValidationError(f"body: expected an object with 'activity', got "
                               f"{type(body).__name__}")
@@ -55,8 +61,41 @@ def post_run(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
     picture = body.get("picture", False)
     if not isinstance(picture, bool):
         raise ValidationError("picture: expected true or false")
-    result = run(kb, label, body.get("world", "lab"), body.get("max_time"), params=params)
-    out = result.to_dict()
-    if picture:
-        out["picture"] = data_url(path_bytes(result, "png"))
-    return out
+    def answer(result) -> dict:
+        out = result.to_dict()
+        if picture:
+            out["picture"] = data_url(path_bytes(result, "png"))
+        return out
+
+    if "text/event-stream" in request.headers.get("accept", ""):
+        return _stream(kb, label, body.get("world", "lab"), body.get("max_time"), params,
+                       answer)
+    return answer(run(kb, label, body.get("world", "lab"), body.get("max_time"),
+                      params=params))
+
+
+def _stream(kb, label, world, max_time, params, answer) -> StreamingResponse:
+    """The run as Server-Sent Events; a bad label, world or time fails before the stream."""
+    limit = check_max_time(max_time)
+    scenario = scenario_from(world)
+    d = scenario.to_dict()
+    head = {"activity": label, "max_time": limit,
+            "world": {k: d.get(k) for k in ("world", "locations", "obstacles", "people",
+                                             "targets", "robot")}}
+    live = LiveRun(lambda **watch: run(kb, label, scenario, limit, params=params, **watch),
+                   answer, head).start()
+    return StreamingResponse(live.stream(), media_type="text/event-stream",
+                             headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no",
+                                      "X-Run": live.id})
+
+
+@router.get("/run", summary="The ids of the runs streaming now")
+def list_runs() -> list[str]:
+    return running()
+
+
+@router.delete("/run/{run_id}", status_code=204, responses=errors(404),
+               summary="Stop a run that is streaming (its result then has reason 'stopped')")
+def delete_run(run_id: str) -> Response:
+    stop_run(run_id)
+    return Response(status_code=204)
