@@ -1,9 +1,8 @@
-// taskkb web console (issue 6 part 3): plain JavaScript over the public HTTP API.
+// taskkb web console (issues 6 and 15): plain JavaScript over the public HTTP API.
 // No framework, no build step; every error shows the service's {"detail"} text.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const SVGNS = "http://www.w3.org/2000/svg";
 
 // ---------------------------------------------------------------- HTTP
 function token() { return sessionStorage.getItem("taskkb-token") || ""; }
@@ -34,19 +33,24 @@ async function api(method, path, body, accept) {
   return data;
 }
 
-function showError(e) {
-  const box = $("error");
+// every tab has its own error box: an error belongs to the request that made it, shows on
+// the tab that made it, and the next request from that tab clears it
+function currentTab() { const t = document.querySelector("section.tab:not([hidden])"); return t ? t.id : "teach"; }
+function errorBox(tab) { return document.querySelector("#" + tab + " .error"); }
+function showError(e, tab) {
+  const box = errorBox(tab || currentTab());
   box.textContent = e && e.message ? e.message : String(e);
   box.hidden = false;
 }
-function clearError() { $("error").hidden = true; $("error").textContent = ""; }
+function clearError(tab) { const box = errorBox(tab || currentTab()); box.hidden = true; box.textContent = ""; }
 
-// wrap an async handler: clears the last error, shows a new one
-function guarded(fn) {
+// wrap an async handler: clears its tab's last error, shows a new one there
+function guarded(fn, fixedTab) {
   return async (ev) => {
     if (ev && ev.preventDefault) ev.preventDefault();
-    clearError();
-    try { await fn(ev); } catch (e) { showError(e); }
+    const tab = fixedTab || currentTab();
+    clearError(tab);
+    try { await fn(ev); } catch (e) { showError(e, tab); }
   };
 }
 
@@ -83,23 +87,41 @@ function showTab(name) {
     b.classList.toggle("active", b.dataset.tab === name);
   for (const s of document.querySelectorAll("section.tab")) s.hidden = s.id !== name;
   const load = { browse: loadActivities, infer: loadGraphs, run: loadRunChoices }[name];
-  if (load) guarded(load)();
+  if (load) guarded(load, name)();
 }
 
 // ---------------------------------------------------------------- Teach
-const teach = { session: null, at: null, world: null, view: null };
+const teach = { session: null, at: null, world: null, view: null, lines: [] };
+const CHAT = "taskkb-chat";
 
-function say(cls, text) {
+// the dialog's id, world, lines and state live in sessionStorage: a reload picks the chat up
+function keepChat() {
+  sessionStorage.setItem(CHAT, JSON.stringify({ session: teach.session, world: $("teach-world").value, at: teach.at,
+    lines: teach.lines, mode: $("chat-mode").textContent, training: $("chat-training").textContent }));
+}
+function keptChat() { try { return JSON.parse(sessionStorage.getItem(CHAT) || "null"); } catch (e) { return null; } }
+
+function sayLine(cls, text) {
   const chat = $("chat");
   chat.append(el("div", { class: cls }, text));
   chat.scrollTop = chat.scrollHeight;
+}
+function say(cls, text) { teach.lines.push([cls, text]); sayLine(cls, text); keepChat(); }
+
+// the world each task was taught in (this browser), so the Run tab starts there
+function taughtWorlds() { try { return JSON.parse(localStorage.getItem("taskkb-taught-worlds") || "{}"); } catch (e) { return {}; } }
+function rememberTaught(label, world) {
+  const w = taughtWorlds(); w[label] = world;
+  localStorage.setItem("taskkb-taught-worlds", JSON.stringify(w));
 }
 
 async function newDialog() {
   const world = $("teach-world").value || "lab";
   const r = await api("POST", "/dialog", { world });
   teach.session = r.session;
+  teach.lines = [];
   $("chat").replaceChildren();
+  $("chat-mode").textContent = "-"; $("chat-training").textContent = "-";
   say("note", "(new dialog " + r.session + " in the " + world + " world)");
 }
 
@@ -115,12 +137,13 @@ async function sendUtterance() {
   try {
     r = await api("POST", "/dialog/" + encodeURIComponent(teach.session), body);
   } catch (e) {
-    if (e.message.startsWith("404")) teach.session = null;  // the session is gone: start anew next time
+    if (e.message.startsWith("404")) { teach.session = null; keepChat(); }  // the session is gone: start anew next time
     throw e;
   }
-  for (const line of r.replies) say("robot", line);
   $("chat-mode").textContent = r.mode;
   $("chat-training").textContent = r.training === null ? "-" : r.training;
+  if (r.training) rememberTaught(r.training, $("teach-world").value);
+  for (const line of r.replies) say("robot", line);
 }
 
 async function loadWorld(name) {
@@ -147,26 +170,40 @@ function mapView(world, canvas) {
   };
 }
 
-function drawMap() {
-  const canvas = $("map"), g = canvas.getContext("2d"), w = teach.world;
+// the world's walls, places and targets (and people, on the Run map) on a canvas
+function drawWorld(canvas, w, v, people) {
+  const g = canvas.getContext("2d");
   g.clearRect(0, 0, canvas.width, canvas.height);
-  if (!w) return;
-  const v = teach.view = mapView(w, canvas);
-  g.strokeStyle = "#555"; g.lineWidth = 3;
+  g.strokeStyle = "#7a6e64"; g.lineWidth = 3;
   for (const o of w.obstacles) {
     const [a, b] = [v.toPx(o.from), v.toPx(o.to)];
     g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(b[0], b[1]); g.stroke();
   }
-  g.font = "12px sans-serif";
+  g.font = "12px 'DejaVu Sans', sans-serif";
   for (const [label, xy] of Object.entries(w.locations)) {
     const [px, py] = v.toPx(xy);
-    g.fillStyle = "#1c5d99"; g.beginPath(); g.arc(px, py, 5, 0, 2 * Math.PI); g.fill();
-    g.fillStyle = "#222"; g.fillText(label, px + 7, py - 4);
+    g.fillStyle = "#222"; g.beginPath(); g.arc(px, py, 4, 0, 2 * Math.PI); g.fill();
+    g.fillText(label, px + 7, py - 4);
   }
-  for (const t of w.targets) {
+  for (const t of w.targets || []) {
     const [px, py] = v.toPx(t.at);
     g.fillStyle = t.color || "#999"; g.fillRect(px - 5, py - 5, 10, 10);
   }
+  if (people) for (const p of w.people || []) {
+    const xy = Array.isArray(p.at) ? p.at : w.locations[p.at];
+    if (!xy) continue;
+    const [px, py] = v.toPx(xy);
+    g.fillStyle = "#d9480f"; g.beginPath(); g.arc(px, py, 6, 0, 2 * Math.PI); g.fill();
+    g.fillText(p.name, px + 8, py + 12);
+  }
+  return g;
+}
+
+function drawMap() {
+  const canvas = $("map"), w = teach.world;
+  if (!w) { canvas.getContext("2d").clearRect(0, 0, canvas.width, canvas.height); return; }
+  const v = teach.view = mapView(w, canvas);
+  const g = drawWorld(canvas, w, v, false);
   const robot = Array.isArray(w.robot.at) ? w.robot.at : w.locations[w.robot.at];
   if (robot) {
     const [px, py] = v.toPx(robot);
@@ -189,173 +226,26 @@ function mapClick(ev) {
   const [x, y] = teach.view.toWorld(px, py);
   teach.at = [Math.round(x * 100) / 100, Math.round(y * 100) / 100];
   $("teacher-at").textContent = "[" + teach.at.join(", ") + "]";
+  keepChat();
   drawMap();
 }
 
-// ---------------------------------------------------------------- structures as graphs
-// Every structure becomes {nodes: [{id, label, shape}], edges: [{from, to, label, color, dash}]}.
-const LINK_COLORS = { permanent: "#c92a2a", enabling: "#2b8a3e", ordering: "#1c5d99" };
-
-function condText(c) { return c ? (c.text || ((c.negated ? "not " : "") + c.predicate + " " + (c.subject || ""))) : ""; }
-
-function taskGraph(s) {
-  const nodes = [], edges = [];
-  nodes.push({ id: "@start", label: "start", shape: "end" });
-  if (s.first) edges.push({ from: "@start", to: s.first });
-  const ends = new Set();
-  const target = (t) => {
-    if (t === "exit" || t === "fail") { ends.add(t); return "@" + t; }
-    return t;
-  };
-  for (const it of s.items) {
-    // an item's own words ("go to the door") tell its parameters; the bare activity does not
-    let label = it.text || it.activity || it.kind;
-    if (it.kind !== "activity") label = it.kind + (it.condition ? ": " + condText(it.condition) : "") + (it.activity ? " " + it.activity : "");
-    if (it.permanent && it.permanent.length) label += " [while " + it.permanent.map(condText).join(", ") + "]";
-    if (it.enabling && it.enabling.length) label += " [if " + it.enabling.map(condText).join(", ") + "]";
-    nodes.push({ id: it.id, label, shape: ["exit", "fail"].includes(it.kind) ? "end" : (it.kind === "activity" ? "box" : "diamond") });
-    if (it.on_success) edges.push({ from: it.id, to: target(it.on_success), label: "success", color: "#2b8a3e" });
-    if (it.on_failure) edges.push({ from: it.id, to: target(it.on_failure), label: "failure", color: "#c92a2a", dash: true });
-  }
-  for (const e of ends) nodes.push({ id: "@" + e, label: e, shape: "end" });
-  (s.contingencies || []).forEach((c, i) => {
-    const id = "@c" + i;
-    nodes.push({ id, label: "meanwhile if " + condText(c.event) + ": " + c.activity + (c.resume ? " (resume)" : ""), shape: "diamond" });
-    edges.push({ from: "@start", to: id, label: "meanwhile", color: "#9c36b5", dash: true });
-  });
-  return { nodes, edges, legend: "green: success · red dashed: failure · purple: contingency" };
+// ---------------------------------------------------------------- structures as pictures
+// The service draws every structure (GET /pictures/..., Graphviz's dot layout: no edge label
+// over a box, no edge through one); the page shows its SVG inline and says what the colours mean.
+function structureLegend(s) {
+  if (s.edges && s.name !== undefined) return "edge labels: weight (demonstrations that went that way) and the properties changed; ? = a variable, dashed";
+  if (s.links) return "links: red permanent, green enabling, blue dashed ordering (legend in the picture); * = salient";
+  if (s.steps) return "a task map: its steps in order, then the final state";
+  if (s.max_num_tries !== undefined) return "a todolist: its items, tried in turn";
+  if (s.items) return "yes/no at ifs and whiles, dashed red: failure, purple: a contingency (meanwhile)";
+  return "";
 }
 
-function todoGraph(s) {
-  const nodes = [{ id: "@t", label: s.label + " (round robin, " + s.max_num_tries + " tries)", shape: "end" }];
-  const edges = [];
-  s.items.forEach((it, i) => {
-    nodes.push({ id: "i" + i, label: it.activity, shape: "box" });
-    edges.push({ from: "@t", to: "i" + i, label: String(i + 1) });
-  });
-  return { nodes, edges, legend: "a todolist: its items, tried in turn" };
-}
-
-function networkGraph(s) {
-  const nodes = s.nodes.map((n) => ({ id: n.id, label: n.behavior + (n.salient ? " *" : ""), shape: "box" }));
-  const edges = s.links.map((l) => ({ from: l.from, to: l.to, color: LINK_COLORS[l.type] || "#555", label: l.type, dash: l.type === "ordering" }));
-  return { nodes, edges, legend: "red: permanent · green: enabling · blue dashed: ordering · * salient" };
-}
-
-function taskgraphGraph(s) {
-  const nodes = s.nodes.map((n) => ({ id: n, label: n, shape: ["Start", "End"].includes(n) ? "end" : "box" }));
-  const edges = s.edges.map((e) => ({
-    from: e.from, to: e.to, label: String(e.weight) + (e.properties && e.properties.length ? " " + e.properties.map((p) => p.property + (p.variable ? "?" : "")).join(",") : ""),
-  }));
-  return { nodes, edges, legend: "edge labels: weight (times seen) and properties changed; ? = variable" };
-}
-
-function taskmapGraph(s) {
-  const nodes = [{ id: "@s", label: "start", shape: "end" }], edges = [];
-  let prev = "@s";
-  s.steps.forEach((st, i) => {
-    nodes.push({ id: "s" + i, label: st.primitive + " " + st.object + " @ " + st.zone, shape: "box" });
-    edges.push({ from: prev, to: "s" + i }); prev = "s" + i;
-  });
-  nodes.push({ id: "@f", label: "final state", shape: "end" });
-  edges.push({ from: prev, to: "@f" });
-  return { nodes, edges, legend: "a task map: its steps in order" };
-}
-
-function structureGraph(s) {
-  if (s.edges && s.name !== undefined) return taskgraphGraph(s);
-  if (s.links) return networkGraph(s);
-  if (s.steps) return taskmapGraph(s);
-  if (s.max_num_tries !== undefined) return todoGraph(s);
-  if (s.items) return taskGraph(s);
-  return { nodes: [{ id: "x", label: s.label || "?", shape: "box" }], edges: [], legend: "" };
-}
-
-// break a label into at most `most` lines of about `width` characters, at spaces
-function wrap(text, width, most) {
-  const lines = [];
-  let line = "";
-  for (const word of text.split(/\s+/)) {
-    if (line && (line + " " + word).length > width) { lines.push(line); line = word; } else line = line ? line + " " + word : word;
-  }
-  if (line) lines.push(line);
-  if (lines.length > most) { lines.length = most; lines[most - 1] = lines[most - 1].slice(0, width - 1) + "…"; }
-  return lines;
-}
-
-// layered layout: a node's layer is its depth in a BFS from the roots; back edges curve
-function drawGraph(container, g) {
-  const layer = {}, order = [];
-  const incoming = new Set(g.edges.map((e) => e.to));
-  const roots = g.nodes.filter((n) => !incoming.has(n.id)).map((n) => n.id);
-  if (!roots.length && g.nodes.length) roots.push(g.nodes[0].id);
-  const queue = roots.map((r) => { layer[r] = 0; return r; });
-  while (queue.length) {
-    const id = queue.shift(); order.push(id);
-    for (const e of g.edges) if (e.from === id && layer[e.to] === undefined) { layer[e.to] = layer[id] + 1; queue.push(e.to); }
-    if (!queue.length) {
-      const rest = g.nodes.find((n) => layer[n.id] === undefined);
-      if (rest) { layer[rest.id] = 0; queue.push(rest.id); }
-    }
-  }
-  const layers = [];
-  for (const id of order) (layers[layer[id]] = layers[layer[id]] || []).push(id);
-  const W = 200, H = 90, BW = 180, BH = 46;
-  const pos = {};
-  const M = 70;  // room on the left for loops
-  const width = Math.max(1, ...layers.map((l) => l.length)) * W + M + 20;
-  layers.forEach((ids, li) => ids.forEach((id, i) => {
-    pos[id] = [M + (width - M - 20 - ids.length * W) / 2 + i * W + W / 2, 30 + li * H + BH / 2];
-  }));
-  const svg = document.createElementNS(SVGNS, "svg");
-  svg.setAttribute("width", width); svg.setAttribute("height", layers.length * H + 40);
-  const mk = (tag, attrs, text) => {
-    const n = document.createElementNS(SVGNS, tag);
-    for (const [k, v] of Object.entries(attrs)) n.setAttribute(k, v);
-    if (text !== undefined) n.textContent = text;
-    svg.append(n); return n;
-  };
-  const defs = mk("defs", {});
-  const colors = new Set(g.edges.map((e) => e.color || "#555"));
-  const markerId = (c) => "arrow" + c.replace("#", "");
-  for (const c of colors) {
-    const m = document.createElementNS(SVGNS, "marker");
-    for (const [k, v] of Object.entries({ id: markerId(c), viewBox: "0 0 10 10", refX: 10, refY: 5, markerWidth: 7, markerHeight: 7, orient: "auto" })) m.setAttribute(k, v);
-    const p = document.createElementNS(SVGNS, "path"); p.setAttribute("d", "M0,0 L10,5 L0,10 z"); p.setAttribute("fill", c);
-    m.append(p); defs.append(m);
-  }
-  for (const e of g.edges) {
-    const a = pos[e.from], b = pos[e.to];
-    if (!a || !b) continue;
-    const c = e.color || "#555";
-    let d, lx, ly;
-    if (e.from === e.to) {
-      d = `M${a[0] + BW / 2},${a[1]} C${a[0] + BW / 2 + 50},${a[1] - 40} ${a[0] + BW / 2 + 50},${a[1] + 40} ${a[0] + BW / 2},${a[1] + 5}`;
-      lx = a[0] + BW / 2 + 30; ly = a[1];
-    } else if (layer[e.to] > layer[e.from]) {
-      d = `M${a[0]},${a[1] + BH / 2} L${b[0]},${b[1] - BH / 2}`;
-      lx = (a[0] + b[0]) / 2 + 4; ly = (a[1] + b[1]) / 2;
-    } else if (layer[e.to] === layer[e.from]) {  // within a layer: side to side
-      const dir = b[0] > a[0] ? 1 : -1;
-      d = `M${a[0] + dir * BW / 2},${a[1]} L${b[0] - dir * BW / 2},${b[1]}`;
-      lx = null;  // the gap is too narrow for a label: the colour says the type
-    } else {  // back edge (a loop): curve round the left side, clear of the layer's other nodes
-      const bend = Math.min(a[0], b[0]) - BW / 2 - 50;
-      d = `M${a[0] - BW / 2},${a[1]} C${bend},${a[1]} ${bend},${b[1]} ${b[0] - BW / 2},${b[1]}`;
-      lx = bend + 2; ly = (a[1] + b[1]) / 2;
-    }
-    mk("path", { d, fill: "none", stroke: c, "stroke-width": 1.6, "stroke-dasharray": e.dash ? "5,3" : "", "marker-end": `url(#${markerId(c)})`, class: "edge" });
-    if (e.label && lx !== null) mk("text", { x: lx, y: ly, "font-size": 11, fill: c }, e.label);
-  }
-  for (const n of g.nodes) {
-    const p = pos[n.id]; if (!p) continue;
-    const fill = n.shape === "end" ? "#eef1f4" : n.shape === "diamond" ? "#fff4e0" : "#e8f0f8";
-    mk("rect", { x: p[0] - BW / 2, y: p[1] - BH / 2, width: BW, height: BH, rx: n.shape === "end" ? 18 : 4, fill, stroke: "#667", class: "node", "data-label": n.label });
-    svg.lastChild.append(Object.assign(document.createElementNS(SVGNS, "title"), { textContent: n.label }));
-    const lines = wrap(n.label, 27, 3);
-    lines.forEach((t, i) => mk("text", { x: p[0], y: p[1] + 4 + (i - (lines.length - 1) / 2) * 12, "text-anchor": "middle", "font-size": 11 }, t));
-  }
-  container.replaceChildren(svg);
+async function drawPicture(container, url) {
+  const svg = await api("GET", url, undefined, "image/svg+xml");
+  const text = String(svg);
+  container.innerHTML = text.slice(text.indexOf("<svg"));
 }
 
 // ---------------------------------------------------------------- Browse
@@ -385,10 +275,14 @@ async function selectEntry(a) {
   await showStructure(a);
 }
 
-function drawStructure(s) {
-  const g = structureGraph(s);
-  drawGraph($("graph"), g);
-  $("legend").textContent = g.legend;
+// the picture of the entry shown (``version``: an earlier one's number)
+function pictureUrl(a, version) {
+  return "/pictures" + a.path + encodeURIComponent(a.label) + (version ? "?version=" + version : "");
+}
+
+async function drawStructure(s, a, version) {
+  $("legend").textContent = structureLegend(s);
+  await drawPicture($("graph"), pictureUrl(a, version));
 }
 
 async function showStructure(a) {
@@ -401,7 +295,9 @@ async function showStructure(a) {
   $("browse-desc").textContent = "";
   $("browse-desc").hidden = false;
   $("version-caption").hidden = true;
-  drawStructure(s);
+  $("graph").replaceChildren();
+  await drawStructure(s, a);
+  if (seq !== browse.seq) return;
   $("history").hidden = true;
   const isActivity = a.path === "/activities/";
   // a task graph's answer carries no provenance: ask the KB by SPARQL (PROV-O triples)
@@ -550,97 +446,290 @@ async function showVersion(v) {
   // the description and the provenance line are the live version's; the caption tells this one's
   $("browse-desc").hidden = true;
   $("provenance").hidden = true;
-  drawStructure(s);
+  await drawStructure(s, a, meta.number);
   markShown(v);
 }
 
-function showCurrent() {
+async function showCurrent() {
   browse.vseq++;
   if (!browse.current) return;
   $("version-caption").hidden = true;
   $("browse-desc").hidden = false;
   $("provenance").hidden = false;
-  drawStructure(browse.current);
+  await drawStructure(browse.current, browse.entry);
   markShown(browse.versions.find((v) => v.reason === "current"));
 }
 
 // ---------------------------------------------------------------- Infer
-const infer = { result: null };
+// result: the service's answer; activities: the sequence as the user edits it (fig. 5b's
+// "replace": an activity of the inferred structure swapped for another, e.g. Unwrap for Wipe);
+// chosen: the step selected for replacing.
+const infer = { result: null, activities: [], chosen: null, graph: null };
 
 async function loadGraphs() {
   const graphs = await api("GET", "/graphs");
   fillSelect($("infer-graph"), graphs.map((g) => g.name), true);
 }
 
+function hideInferResult() {
+  infer.result = null;
+  $("infer-result").replaceChildren();
+  $("replace-form").hidden = true;
+  $("save-form").hidden = true;
+  $("save-status").textContent = "";
+  $("infer-picture").hidden = true;
+}
+
 async function runInfer() {
+  hideInferResult();
   const name = $("infer-graph").value;
   if (!name) throw new Error("no task graph stored yet: teach one by demonstrations first");
   const body = { key: $("infer-key").value.trim(), stop: $("infer-stop").value.trim() };
   if ($("infer-start").value.trim()) body.start = $("infer-start").value.trim();
   const objs = $("infer-objects").value.split(",").map((s) => s.trim()).filter(Boolean);
   if (objs.length) body.objects = objs;
-  const r = infer.result = await api("POST", "/graphs/" + encodeURIComponent(name) + "/infer", body);
-  const out = $("infer-result");
+  const r = await api("POST", "/graphs/" + encodeURIComponent(name) + "/infer", body);
+  Object.assign(infer, { result: r, activities: r.activities.slice(), graph: name, requested: body.key });
+  const km = r.key_match || {};
+  // the key activity found stands preselected for replacing when it is not what was asked for
+  const at = r.activities.indexOf(km.activity);
+  infer.chosen = at >= 0 ? at : null;
+  renderInfer();
+  $("replace-with").value = km.method && km.method !== "exact" ? body.key : "";
+  $("replace-form").hidden = false;
+  $("save-form").hidden = false;
+}
+
+function renderInfer() {
+  const r = infer.result, out = $("infer-result");
   out.replaceChildren();
   const km = r.key_match || {}, sm = r.stop_match || {};
   const match = (m) => (m.activity || "?") + " (" + fmt(m.similarity) + (m.method ? ", " + m.method : "") + (m.path ? ": " + m.path.join(" → ") : "") + ")";
   out.append(el("p", { id: "infer-matches" }, "key ≈ " + match(km) + ", stop ≈ " + match(sm)));
-  out.append(el("p", { id: "infer-activities" }, "activities: " + r.activities.join(" → ")));
+  out.append(el("p", { id: "infer-activities" }, "activities: " + infer.activities.join(" → ")));
+  const steps = el("p", { id: "infer-steps", class: "steps" }, "select a step to replace: ");
+  infer.activities.forEach((a, i) => {
+    const b = el("button", { type: "button", class: "step", "data-index": String(i) }, a);
+    if (i === infer.chosen) b.classList.add("chosen");
+    if (a !== r.activities[i]) b.classList.add("replaced");
+    b.addEventListener("click", () => { infer.chosen = i; renderInfer(); });
+    steps.append(b);
+  });
+  out.append(steps);
   const table = el("table", { class: "results vars", id: "infer-vars" });
   table.append(el("tr", {}, el("th", {}, "activity"), el("th", {}, "property"), el("th", {}, "value")));
+  const old = [...document.querySelectorAll("#infer-vars [data-var]")].map((x) => x.value);
   r.variables.forEach((v, i) => {
-    const sel = el("select", { "data-var": String(i) });
-    for (const c of v.candidates) sel.append(el("option", { value: typeof c === "string" ? c : (c.name || c.value || JSON.stringify(c)) }, typeof c === "string" ? c : (c.name || c.value || JSON.stringify(c))));
+    // a choice among the candidates the sensors see; none seen: the value is typed (shown)
+    const sel = v.candidates.length ? el("select", { "data-var": String(i) })
+      : el("input", { "data-var": String(i), placeholder: "none seen: type the value" });
+    for (const c of v.candidates) {
+      const value = typeof c === "string" ? c : (c.name || c.value || JSON.stringify(c));
+      sel.append(el("option", { value }, value));
+    }
+    if (old[i] !== undefined) sel.value = old[i];
     table.append(el("tr", {}, el("td", {}, v.activity), el("td", {}, v.property), el("td", {}, sel)));
   });
   if (r.variables.length) out.append(table); else out.append(el("p", {}, "no variables to fill in"));
-  $("save-form").hidden = false;
+  const img = $("infer-picture");
+  img.src = "/pictures/graphs/" + encodeURIComponent(infer.graph) + "?format=svg&highlight=" + encodeURIComponent(r.activities.join(","));
+  img.alt = "the task graph with the inferred path";
+  img.hidden = false;
+}
+
+// fig. 5b's "replace": the chosen step becomes the activity typed (the one to demonstrate)
+function replaceStep() {
+  if (!infer.result) throw new Error("infer a task first");
+  if (infer.chosen === null) throw new Error("select the step to replace first");
+  const cls = $("replace-with").value.trim();
+  if (!cls) throw new Error("type the activity class to put in its place, e.g. Wipe");
+  infer.activities[infer.chosen] = cls;
+  renderInfer();
   $("save-status").textContent = "";
 }
 
 function fmt(x) { return typeof x === "number" ? x.toFixed(3) : String(x); }
+function secs(x) { return typeof x === "number" ? x.toFixed(1) : String(x); }
 
 async function saveInferred() {
   const r = infer.result;
   if (!r) throw new Error("infer a task first");
-  const values = r.variables.map((v, i) => ({ activity: v.activity, property: v.property, value: document.querySelector(`select[data-var="${i}"]`).value }));
+  const values = r.variables.map((v, i) => ({ activity: infer.activities[v.position] || v.activity, property: v.property, position: v.position,
+    value: document.querySelector(`#infer-vars [data-var="${i}"]`).value.trim() }));
   const label = $("save-label").value.trim();
-  const body = { label, activities: r.activities, values };
+  const body = { label, activities: infer.activities, values };
   const objs = $("infer-objects").value.split(",").map((s) => s.trim()).filter(Boolean);
   if (objs.length) body.object = objs[0];
-  const saved = await api("POST", "/graphs/" + encodeURIComponent($("infer-graph").value) + "/tasks", body);
-  $("save-status").textContent = "saved as " + (saved.label || label);
+  $("save-status").textContent = "";
+  const saved = await api("POST", "/graphs/" + encodeURIComponent(infer.graph) + "/tasks", body);
+  const replaced = infer.activities.filter((a, i) => a !== r.activities[i]);
+  $("save-status").textContent = "saved as " + (saved.label || label) +
+    (replaced.length ? " (with " + replaced.join(", ") + " in place of " + r.activities.filter((a, i) => a !== infer.activities[i]).join(", ") + "; the graph learned the new branch)" : "");
 }
 
 // ---------------------------------------------------------------- Run
+// The run streams (POST /run, Accept: text/event-stream): the map arrives first, then each
+// EVENT as it happens and the robot's place every half sim second; the path is drawn as it
+// grows, the progress line gives the sim time; Stop asks the service to end the run.
+const runView = { id: null, ctrl: null, world: null, view: null, path: [], max: 0, stopping: false };
+
+function lastWorlds() { return { taught: taughtWorlds(), last: localStorage.getItem("taskkb-run-world") }; }
+
+// the world to offer for an activity: the one it was taught in, else the last used, else lab
+function worldFor(label, names) {
+  const { taught, last } = lastWorlds();
+  for (const w of [taught[label], last, $("teach-world").value, "lab"]) if (w && names.includes(w)) return w;
+  return names[0];
+}
+
 async function loadRunChoices() {
   const [acts, worldNames] = await Promise.all([api("GET", "/activities"), api("GET", "/console/api/worlds")]);
   $("run-activities").replaceChildren(...acts.map((a) => el("option", { value: a.label })));
   if (!$("run-activity").value && acts.length) $("run-activity").value = acts[0].label;
+  const chosen = $("run-world").dataset.chosen;  // a world the user picked here stays
   fillSelect($("run-world"), worldNames, true);
+  $("run-world").value = chosen && worldNames.includes(chosen) ? chosen : worldFor($("run-activity").value.trim(), worldNames);
+}
+
+function activityChanged() {
+  const names = [...$("run-world").options].map((o) => o.value);
+  const taught = taughtWorlds()[$("run-activity").value.trim()];
+  if (taught && names.includes(taught)) { $("run-world").value = taught; delete $("run-world").dataset.chosen; }
+}
+
+function transcriptRow(ev) {
+  const rest = Object.entries(ev).filter(([k]) => k !== "t" && k !== "event").map(([k, v]) => k + "=" + (typeof v === "string" ? v : JSON.stringify(v)));
+  return el("tr", {}, el("td", {}, secs(ev.t)), el("td", {}, ev.event), el("td", {}, rest.join(" ")));
+}
+
+function drawRun() {
+  const canvas = $("run-map"), w = runView.world;
+  if (!w) return;
+  const v = runView.view = runView.view || mapView({ ...w, targets: w.targets || [], robot: w.robot || {} }, canvas);
+  const g = drawWorld(canvas, w, v, true);
+  const pts = runView.path;
+  g.lineWidth = 2.5;
+  for (let i = 1; i < pts.length; i++) {
+    const f = runView.max ? Math.min(pts[i].t / runView.max, 1) : 0;
+    g.strokeStyle = `hsl(${240 - 200 * f}, 70%, 45%)`;  // blue early, yellow-green late
+    const [a, b] = [v.toPx([pts[i - 1].x, pts[i - 1].y]), v.toPx([pts[i].x, pts[i].y])];
+    g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(b[0], b[1]); g.stroke();
+  }
+  const last = pts[pts.length - 1];
+  if (last) {
+    const [px, py] = v.toPx([last.x, last.y]);
+    g.fillStyle = "#1c5d99"; g.beginPath(); g.arc(px, py, 7, 0, 2 * Math.PI); g.fill();
+    g.fillStyle = "#1c5d99"; g.fillText("robot", px + 9, py - 6);
+  }
+}
+
+function showProgress(t) {
+  $("run-progress").hidden = false;
+  $("run-bar").max = runView.max || 1;
+  $("run-bar").value = Math.min(t, runView.max || t);
+  $("run-time").textContent = "sim time " + t.toFixed(1) + " s of " + (runView.max || "?") + " s";
+}
+
+// read a text/event-stream body: calls on(event, data) per event
+async function readEvents(resp, on) {
+  const reader = resp.body.getReader(), decoder = new TextDecoder();
+  let buf = "";
+  for (;;) {
+    const { value, done } = await reader.read();
+    if (done) break;
+    buf += decoder.decode(value, { stream: true });
+    let cut;
+    while ((cut = buf.indexOf("\n\n")) >= 0) {
+      const block = buf.slice(0, cut); buf = buf.slice(cut + 2);
+      let name = "message"; const data = [];
+      for (const line of block.split("\n")) {
+        if (line.startsWith("event:")) name = line.slice(6).trim();
+        else if (line.startsWith("data:")) data.push(line.slice(5).trim());
+      }
+      if (data.length) on(name, JSON.parse(data.join("\n")));
+    }
+  }
+}
+
+function clearRun() {
+  $("run-status").textContent = "";
+  $("transcript").replaceChildren();
+  $("run-picture").hidden = true; $("run-picture").removeAttribute("src");
+  $("run-progress").hidden = true;
+  Object.assign(runView, { id: null, world: null, view: null, path: [], max: 0, stopping: false });
+  const c = $("run-map"); c.getContext("2d").clearRect(0, 0, c.width, c.height);
 }
 
 async function runActivity() {
+  clearRun();
   const body = { activity: $("run-activity").value.trim(), world: $("run-world").value, picture: true };
-  const max = Number($("run-max").value);
-  if ($("run-max").value !== "") body.max_time = max;
-  $("run-status").textContent = "running " + body.activity + " in " + body.world + "…";
+  if ($("run-max").value !== "") body.max_time = Number($("run-max").value);
+  localStorage.setItem("taskkb-run-world", body.world);
+  $("run-status").textContent = "starting " + body.activity + " in " + body.world + "…";
   $("run-go").disabled = true;
+  $("run-stop").hidden = false;
+  const ctrl = runView.ctrl = new AbortController();
+  const headers = { "Accept": "text/event-stream", "Content-Type": "application/json" };
+  if (token()) headers["Authorization"] = "Bearer " + token();
+  let result = null;
   try {
-    const r = await api("POST", "/run", body);
-    $("run-status").textContent = "status: " + r.status + " after " + fmt(r.sim_time) + " sim seconds";
-    fillTable($("transcript"), ["t", "event", "details"], r.transcript.map((ev) => {
-      const rest = Object.entries(ev).filter(([k]) => k !== "t" && k !== "event").map(([k, v]) => k + "=" + (typeof v === "string" ? v : JSON.stringify(v)));
-      return [fmt(ev.t), ev.event, rest.join(" ")];
-    }));
+    let resp;
+    try {
+      resp = await fetch("/run", { method: "POST", headers, body: JSON.stringify(body), signal: ctrl.signal });
+    } catch (e) {
+      throw new Error(e.name === "AbortError" ? "stopped before the run began" : "the service did not answer (" + e.message + ")");
+    }
+    if (!resp.ok) {
+      const text = await resp.text();
+      let detail = text;
+      try { const d = JSON.parse(text); detail = typeof d.detail === "string" ? d.detail : JSON.stringify(d.detail); } catch (e) { /* not JSON */ }
+      throw new Error(resp.status + ": " + detail);
+    }
+    const rows = $("transcript");
+    fillTable(rows, ["t", "event", "details"], []);
+    try {
+      await readEvents(resp, (name, d) => {
+        if (name === "run") {
+          Object.assign(runView, { id: d.run, world: d.world, max: d.max_time });
+          $("run-status").textContent = "running " + d.activity + " in " + body.world + "…";
+          drawRun();
+        } else if (name === "progress") {
+          runView.path.push(d);
+          showProgress(d.t);
+          drawRun();
+        } else if (name === "message") {
+          rows.append(transcriptRow(d));
+        } else if (name === "result") {
+          result = d;
+        } else if (name === "error") {
+          throw new Error(d.detail);
+        }
+      });
+    } catch (e) {
+      if (e.name !== "AbortError") throw e;
+    }
+    if (!result) throw new Error(runView.stopping ? "stopped; the service did not send the result" : "the run's stream ended without a result");
+    $("run-status").textContent = "status: " + result.status + (result.reason ? " (" + result.reason + ")" : "") + " after " + secs(result.sim_time) + " sim seconds";
+    showProgress(result.sim_time);
     const img = $("run-picture");
-    if (r.picture) { img.src = r.picture; img.alt = "the robot's path"; img.hidden = false; } else img.hidden = true;
+    if (result.picture) { img.src = result.picture; img.alt = "the robot's path"; img.hidden = false; }
   } catch (e) {
-    $("run-status").textContent = "";
+    if (!result) $("run-status").textContent = "";
     throw e;
   } finally {
     $("run-go").disabled = false;
+    $("run-stop").hidden = true;
+    runView.ctrl = null;
   }
+}
+
+async function stopRun() {
+  runView.stopping = true;
+  $("run-status").textContent = "stopping…";
+  if (runView.id) {
+    try { await api("DELETE", "/run/" + encodeURIComponent(runView.id)); return; } catch (e) { /* it ended meanwhile: fall through */ }
+  }
+  if (runView.ctrl) runView.ctrl.abort();  // closing the stream ends the run too
 }
 
 // ---------------------------------------------------------------- SPARQL
@@ -652,8 +741,10 @@ function termText(t) {
 
 async function runSparql() {
   const q = $("sparql-query").value;
-  const r = await api("GET", "/sparql?query=" + encodeURIComponent(q), undefined, "application/sparql-results+json");
   const table = $("sparql-results");
+  $("sparql-status").textContent = "";  // the last answer goes: what shows is this query's
+  table.replaceChildren();
+  const r = await api("GET", "/sparql?query=" + encodeURIComponent(q), undefined, "application/sparql-results+json");
   if (r && typeof r.boolean === "boolean") {
     $("sparql-status").textContent = "ASK: " + r.boolean;
     fillTable(table, ["boolean"], [[String(r.boolean)]]);
@@ -683,20 +774,34 @@ function init() {
     // places are the world's: the next utterance opens a dialog in the new world
     teach.session = null; teach.at = null;
     $("teacher-at").textContent = "not set";
+    keepChat();
     await loadWorld($("teach-world").value);
   }));
   $("browse-refresh").addEventListener("click", guarded(loadActivities));
   $("version-back").addEventListener("click", guarded(showCurrent));
   $("infer-form").addEventListener("submit", guarded(runInfer));
   $("save-form").addEventListener("submit", guarded(saveInferred));
+  $("replace-form").addEventListener("submit", guarded(replaceStep));
   $("run-form").addEventListener("submit", guarded(runActivity));
+  $("run-stop").addEventListener("click", guarded(stopRun));
+  $("run-activity").addEventListener("change", activityChanged);
+  $("run-world").addEventListener("change", () => { $("run-world").dataset.chosen = $("run-world").value; });
   $("sparql-form").addEventListener("submit", guarded(runSparql));
   guarded(async () => {
     const names = await api("GET", "/console/api/worlds");
     fillSelect($("teach-world"), names);
     if (names.includes("lab")) $("teach-world").value = "lab";
+    const kept = keptChat();  // a reload: the same dialog, where it was
+    if (kept) {
+      if (names.includes(kept.world)) $("teach-world").value = kept.world;
+      Object.assign(teach, { session: kept.session, at: kept.at, lines: kept.lines || [] });
+      for (const [cls, text] of teach.lines) sayLine(cls, text);
+      $("chat-mode").textContent = kept.mode || "-";
+      $("chat-training").textContent = kept.training || "-";
+      if (Array.isArray(teach.at)) $("teacher-at").textContent = "[" + teach.at.join(", ") + "]";
+    }
     await loadWorld($("teach-world").value);
-  })();
+  }, "teach")();
 }
 
 document.addEventListener("DOMContentLoaded", init);

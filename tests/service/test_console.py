@@ -123,7 +123,8 @@ class DevTools:
             if value:
                 return value
             if time.monotonic() > deadline:
-                shown = self.js("document.getElementById('error').textContent")
+                shown = self.js("[...document.querySelectorAll('.error')]"
+                                ".map(e => e.textContent).join(' | ')")
                 raise AssertionError(f"timed out waiting for {expression!r}; error box: "
                                      f"{shown!r}")
             time.sleep(0.05)
@@ -139,6 +140,12 @@ class DevTools:
             for kind in ("keyDown", "keyUp"):
                 self.call("Input.dispatchKeyEvent", type=kind, key="Backspace",
                           code="Backspace", windowsVirtualKeyCode=8)
+
+    def type_into(self, selector: str, text: str):
+        """Like :meth:`type`, for an element found by a CSS selector."""
+        self.js(f"(() => {{ const e = document.querySelector({selector!r}); e.focus(); "
+                f"e.select(); }})()")
+        self.call("Input.insertText", text=text)
 
     def click(self, selector: str):
         """A real mouse click at the centre of the element."""
@@ -254,14 +261,26 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     assert "patrol the lab" in cells and "drive around the lab" in cells
     assert page.js("document.querySelector('#sparql-results th').textContent") == "label"
 
-    # a malformed query: the service's detail text shows, nothing else breaks
+    # a malformed query: the service's detail text shows, and only it: the last good table goes
     page.type("sparql-query", "SELECT ?x WHERE {")
     page.click("#sparql-run")
-    error = page.wait("!document.getElementById('error').hidden && "
-                      "document.getElementById('error').textContent")
+    error = page.wait(shown_error("sparql"))
     assert error.startswith("400")
     detail = httpx.get(served.url + "/sparql", params={"query": "SELECT ?x WHERE {"}).json()
     assert detail["detail"] in error
+    assert page.js("document.querySelectorAll('#sparql-results tr').length") == 0
+    assert page.js("document.getElementById('sparql-status').textContent") == ""
+    _screenshot(page, tmp_path / "console-sparql-error.png")
+    # the error is the SPARQL tab's: it does not follow to another tab, and stays on its own
+    page.click("#tabs button[data-tab=teach]")
+    assert page.js("[...document.querySelectorAll('.error')].filter(e => e.offsetParent)"
+                   ".length") == 0
+    page.click("#tabs button[data-tab=sparql]")
+    assert page.js("!document.getElementById('sparql-error').hidden")
+    page.type("sparql-query", "ASK { ?s ?p ?o }")
+    page.click("#sparql-run")
+    page.wait("document.getElementById('sparql-status').textContent === 'ASK: true'")
+    assert page.js("document.getElementById('sparql-error').hidden")  # cleared by the next
 
     # Teach: chat, then click on the map near the QRIOs and say "come here"
     page.click("#tabs button[data-tab=teach]")
@@ -285,6 +304,23 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     stored = httpx.get(served.url + "/activities/errand").json()
     assert [i["params"] for i in stored["items"]] == [{"location": "QRIOs"}]
     _screenshot(page, tmp_path / "console-teach.png")
+    # a reload keeps the chat: the lines, the dialog (its session goes on), where you stand
+    lines = page.js("[...document.querySelectorAll('#chat div')].map(d => d.textContent)")
+    session = page.js("teach.session")
+    page.call("Page.reload")
+    page.wait("document.readyState === 'complete' && teach.world && "
+              "document.querySelectorAll('#chat div').length > 0")
+    assert page.js("[...document.querySelectorAll('#chat div')].map(d => d.textContent)") == lines
+    assert page.js("teach.session") == session
+    assert page.js("document.getElementById('chat-training').textContent") == "errand"
+    assert page.js("teach.at") == at
+    page.type("chat-text", "Say errand done")
+    page.click("#chat-send")
+    page.wait("document.querySelectorAll('#chat .robot').length >= 3")
+    assert page.js("document.getElementById('teach-error').hidden")
+    stored = httpx.get(served.url + "/activities/errand").json()
+    assert [i["params"] for i in stored["items"]][0] == {"location": "QRIOs"}
+    assert len(stored["items"]) == 2
 
     # Browse: every stored activity listed; patrol the lab drawn with its loop and contingency
     page.click("#tabs button[data-tab=browse]")
@@ -293,30 +329,38 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     assert {"patrol the lab", "deliver the box", "errand", "sandwich",
             "talk about the robots", "set the table"} <= set(listed)
     page.click("#activity-list li[data-label='patrol the lab']")
-    page.wait("document.querySelectorAll('#graph svg rect.node').length > 0")
-    nodes = page.js("[...document.querySelectorAll('#graph svg rect.node')]"
-                    ".map(r => r.dataset.label)")
+    page.wait("document.querySelectorAll('#graph svg g.node').length > 0")
+    nodes = page.js(NODE_TEXTS)
     texts = page.js("[...document.querySelectorAll('#graph svg text')].map(t => t.textContent)")
-    assert any(n.startswith("drive around the lab") for n in nodes)
-    assert any(n.startswith("while: Kevin is not here") for n in nodes)
-    assert any(n.startswith("meanwhile if you see someone: sound the alert") for n in nodes)
-    assert "success" in texts and "meanwhile" in texts
+    assert "drive around the lab [while Kevin is not here]" in nodes
+    assert "while Kevin is not here" in nodes
+    assert "meanwhile if you see someone: sound the alert (then resume)" in nodes
+    assert {"yes", "no", "meanwhile"} <= set(texts)
+    # the service drew it (Graphviz): the page shows that SVG, in the font it names
+    assert page.js("document.querySelector('#graph svg text').getAttribute('font-family')"
+                   ) == "DejaVu Sans"
     page.wait("document.getElementById('browse-desc').textContent.length > 0")
     _screenshot(page, tmp_path / "console-browse.png")
     # a behavior network: link types by colour
     page.click("#activity-list li[data-label='deliver the box']")
     page.wait("document.getElementById('browse-title').textContent.startsWith('deliver the box')")
-    strokes = set(page.js("[...document.querySelectorAll('#graph svg path.edge')]"
-                          ".map(p => p.getAttribute('stroke'))"))
+    page.wait("document.querySelectorAll('#graph svg g.edge.link').length > 0")
+    strokes = set(page.js("[...document.querySelectorAll('#graph svg g.edge.link:not(.init) "
+                          "path')].map(p => p.getAttribute('stroke'))"))
+    legend = page.js("[...document.querySelectorAll('#graph svg g.edge.legend text')]"
+                     ".map(t => t.textContent)")
+    assert legend == ["permanent", "enabling", "ordering"]
     links = {lk["type"] for lk in httpx.get(served.url + "/activities/deliver the box")
              .json()["links"]}
     assert len(strokes) == len(links)
     _screenshot(page, tmp_path / "console-network.png")
     # a task graph: weights on the edges
     page.click("#activity-list li[data-label='sandwich']")
-    page.wait("document.getElementById('browse-title').textContent.startsWith('sandwich')")
+    page.wait("document.getElementById('browse-title').textContent.startsWith('sandwich') && "
+              "!!document.querySelector('#graph svg g.node.vertex')")
     texts = page.js("[...document.querySelectorAll('#graph svg text')].map(t => t.textContent)")
     assert any(t.startswith("3") for t in texts)  # Reach -> Take seen in all 3 demonstrations
+    _screenshot(page, tmp_path / "console-task-graph.png")
     # its provenance comes by SPARQL: the three demonstrations it was learned from
     page.wait("document.getElementById('prov-from') && "
               "document.getElementById('prov-from').textContent.includes('demonstration 2')")
@@ -334,20 +378,23 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     assert [r[:3] for r in rows] == [["version 1", "alice", "dialog"],
                                      ["version 2", "bob", "dialog"]]
     assert rows[0][4].startswith("replaced at 20") and rows[1][4] == "current"
-    drawn = "[...document.querySelectorAll('#graph svg rect.node')].map(r => r.dataset.label)"
-    assert page.js(drawn) == ["start", "go to the door", "go to the lab center"]
+    drawn = ITEM_TEXTS
+    page.wait(f"JSON.stringify({drawn}) === "
+              "JSON.stringify(['go to the door', 'go to the lab center'])")
     assert page.js("document.getElementById('version-caption').hidden")
     page.click("#versions button.version-link[data-number='1']")
     page.wait("!document.getElementById('version-caption').hidden")
     caption = page.js("document.getElementById('version-text').textContent")
     assert caption.startswith("version 1 of 2 — replaced at 20") and "alice" in caption
-    assert page.js(drawn) == ["start", "go to the door", "go to the QRIOs", "go to the AIBOs"]
+    page.wait(f"{drawn}.length === 3")
+    assert page.js(drawn) == ["go to the door", "go to the QRIOs", "go to the AIBOs"]
     assert page.js("document.querySelector('#versions tr.shown').dataset.number") == "1"
     assert page.js("document.getElementById('provenance').hidden")  # bob's line is not v1's
     _screenshot(page, tmp_path / "console-version.png")
     page.click("#version-back")
     page.wait("document.getElementById('version-caption').hidden")
-    assert page.js(drawn) == ["start", "go to the door", "go to the lab center"]
+    page.wait(f"{drawn}.length === 2")
+    assert page.js(drawn) == ["go to the door", "go to the lab center"]
     assert page.js("document.querySelector('#versions tr.shown').dataset.number") == "2"
     assert not page.js("document.getElementById('provenance').hidden")
     # an activity with one version: the table says so, its sources are its demonstration
@@ -360,6 +407,9 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     # Infer: key, stop and the scene; a select of candidates; save under a label
     page.click("#tabs button[data-tab=infer]")
     page.wait("document.getElementById('infer-graph').options.length > 0")
+    # before any inference there is nothing to label, replace or save: none of it shows
+    for form in ("save-form", "replace-form"):
+        assert page.js(f"getComputedStyle(document.getElementById('{form}')).display") == "none"
     page.type("infer-key", "PutSomethingSomewhere")
     page.type("infer-stop", "Release")
     page.type("infer-objects", "Orange, Box, Trash, SqueezeArea, Table")
@@ -400,41 +450,85 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     page.type("infer-start", "Take")
     page.type("infer-objects", "")
     page.click("#infer-go")
-    page.wait("document.getElementById('infer-matches').textContent.includes('Unwrap')")
+    page.wait("document.getElementById('infer-matches')?.textContent.includes('Unwrap')")
     assert page.js("document.getElementById('infer-matches').textContent").startswith(
         "key ≈ Unwrap (0.400, backtrack: Wipe → Clean → RemoveSomething)")
+    # fig. 5b's "replace": Unwrap (the step found for Wipe) stands selected, Wipe in the box;
+    # Replace puts Wipe in its place, Save stores the task and the graph learns the branch
+    assert page.js("document.querySelector('#infer-steps button.chosen').textContent") == \
+        "Unwrap"
+    assert page.js("document.getElementById('replace-with').value") == "Wipe"
+    page.click("#replace-go")
+    page.wait("document.getElementById('infer-activities').textContent.includes('Wipe')")
+    assert page.js("document.getElementById('infer-activities').textContent") == \
+        "activities: Take → PutSomethingSomewhere → Wipe → PutSomethingSomewhere → Release"
+    for i, value in enumerate(["Plate", "Sink"]):  # no such object seen: typed in
+        page.type_into(f"#infer-vars [data-var='{i}']", value)
+    page.type("save-label", "clean the plate")
+    page.wait("!document.getElementById('infer-picture').hidden && "
+              "document.getElementById('infer-picture').naturalWidth > 0")
+    _screenshot(page, tmp_path / "console-infer-replace.png")
+    page.click("#save-go")
+    page.wait("document.getElementById('save-status').textContent.startsWith('saved')")
+    assert "with Wipe in place of Unwrap" in page.js(
+        "document.getElementById('save-status').textContent")
+    plate = httpx.get(served.url + "/activities/clean the plate").json()
+    assert [i["activity"].casefold() for i in plate["items"]][2] == "wipe"
+    assert "Wipe" in httpx.get(served.url + "/graphs/sandwich").json()["nodes"]
 
-    # Run: a stored activity in a built-in world, the transcript and the path picture
+    # Run: the world menu starts on the world the task was taught in (errand: the lab)
     page.click("#tabs button[data-tab=run]")
     page.wait("document.getElementById('run-world').options.length > 0")
+    page.type("run-activity", "errand")
+    page.js("document.getElementById('run-activity').dispatchEvent(new Event('change'))")
+    assert page.js("document.getElementById('run-world').value") == "lab"
+    # a run shows as it happens: the path grows on the map, the progress line counts sim time
     page.type("run-activity", "drive around the lab")
-    page.js("document.getElementById('run-world').value = 'lab'")
     page.type("run-max", "120")
     page.click("#run-go")
+    page.wait("runView.path.length > 5 && !document.getElementById('run-progress').hidden", 120)
+    assert page.js("document.getElementById('run-time').textContent").startswith("sim time ")
     page.wait("document.getElementById('run-status').textContent.startsWith('status')", 180)
     events = page.js("[...document.querySelectorAll('#transcript tr')].slice(1)"
                      ".map(tr => tr.children[1].textContent)")
     assert "goto" in events
     assert page.js("document.getElementById('run-picture').src.startsWith('data:image/png')")
     assert page.js("document.getElementById('run-picture').naturalWidth") > 0
+    assert page.js("runView.path.length") > 20
     _screenshot(page, tmp_path / "console-run.png")
 
-    # an unknown activity: the detail shows, nothing is stored
+    # Stop: a patrol that would go on for 600 sim s ends when asked, in the service too
+    page.type("run-activity", "patrol the lab")
+    page.type("run-max", "600")
+    page.click("#run-go")
+    page.wait("runView.path.length > 0 && runView.path[runView.path.length - 1].t >= 3", 120)
+    assert httpx.get(served.url + "/run").json() == [page.js("runView.id")]
+    _screenshot(page, tmp_path / "console-run-live.png")
+    page.click("#run-stop")
+    page.wait("document.getElementById('run-status').textContent.startsWith('status')", 60)
+    assert page.js("document.getElementById('run-status').textContent").startswith(
+        "status: fail (stopped) after ")
+    assert httpx.get(served.url + "/run").json() == []
+
+    # an unknown activity: the detail shows, the last run's transcript and picture do not
     page.type("run-activity", "juggle")
     page.click("#run-go")
-    error = page.wait("!document.getElementById('error').hidden && "
-                      "document.getElementById('error').textContent")
+    error = page.wait(shown_error("run"))
     assert error.startswith("404") and "juggle" in error
+    assert page.js("document.querySelectorAll('#transcript tr').length") == 0
+    assert page.js("document.getElementById('run-picture').hidden")
+    assert page.js("document.getElementById('run-status').textContent") == ""
     assert httpx.get(served.url + "/activities/juggle").status_code == 404
+    _screenshot(page, tmp_path / "console-run-error.png")
 
     # without the token a write is refused and the page says why; nothing is stored
     page.type("token", "")
     page.js("document.getElementById('token').blur()")
     assert page.js("sessionStorage.getItem('taskkb-token')") == ""
     page.click("#tabs button[data-tab=teach]")
+    assert page.js("document.getElementById('run-error').offsetParent") is None
     page.click("#chat-new")
-    error = page.wait("!document.getElementById('error').hidden && "
-                      "document.getElementById('error').textContent")
+    error = page.wait(shown_error("teach"))
     assert error.startswith("401") and "Authorization: Bearer" in error
     # a world with other places: the dialog opened there grounds the click to them
     page.type("token", TOKEN)
@@ -458,6 +552,19 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     items = httpx.get(served.url + "/activities/fetch").json()["items"]
     assert [i["params"] for i in items] == [{"location": label}]
     assert httpx.delete(served.url + "/activities/errand", headers=auth).status_code == 204
+
+
+#: the text of each node of the structure drawn in Browse (a Graphviz node: its lines joined)
+NODE_TEXTS = ("[...document.querySelectorAll('#graph svg g.node')].map(g => "
+              "[...g.querySelectorAll('text')].map(t => t.textContent).join(' '))")
+#: the same for a task's items only (no start and end dots)
+ITEM_TEXTS = NODE_TEXTS.replace("g.node')", "g.node.item')")
+
+
+def shown_error(tab: str) -> str:
+    """JS: the text of ``tab``'s error box once it shows (falsy until then)."""
+    return (f"!document.getElementById('{tab}-error').hidden && "
+            f"document.getElementById('{tab}-error').textContent")
 
 
 def _screenshot(page: DevTools, path: Path) -> None:
