@@ -68,7 +68,10 @@ def demo(output: Path = typer.Option(Path("taskkb-report"), "--output", "-o",
          quiet: bool = typer.Option(False, "--quiet", help="print only the report's path")):
     """The main job: a fresh embedded KB, the seed scenarios stored and queried, a report."""
     from service.demo import run_demo
-    report = run_demo(output, echo=(lambda *_: None) if quiet else typer.echo)
+    from service.progress import progress
+    with progress("demo", total=None) as bar:
+        report = run_demo(output, echo=(lambda *_: None) if quiet else bar.print,
+                          step=lambda done, total, what: bar.update(done, total, what))
     typer.echo(f"report written to {report}")
 
 
@@ -330,15 +333,10 @@ def export_cmd(kb: Optional[str] = KbOption,
 def import_cmd(file: Path = typer.Argument(..., help="a Turtle or RDF/XML file"),
                kb: Optional[str] = KbOption):
     """Merge a Turtle or RDF/XML file (e.g. an export) into the KB."""
-    from rich.progress import Progress
+    from service.progress import progress
     with _open(kb) as store:
-        with Progress(transient=True) as progress:
-            bar = progress.add_task(f"importing {file.name}", total=None)
-
-            def report(done: int, total: int) -> None:
-                progress.update(bar, completed=done, total=total)
-
-            added = store.import_file(file, progress=report)
+        with progress(f"importing {file.name}", transient=True) as bar:
+            added = store.import_file(file, progress=lambda done, total: bar.update(done, total))
     typer.echo(f"imported {added} triples from {file}")
 
 

@@ -60,9 +60,20 @@ def scenario_modules() -> list:
     return modules_with(scenarios, "run")
 
 
-def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
+def run_demo(output: Path, echo: Callable[[str], None] = print,
+             step: Callable[[int, int, str], None] | None = None) -> Path:
     """Run the demo, writing ``output/report.html`` (every transcript and picture; the same
-    text as ``report.md``) and ``kb.sqlite3``, ``kb.ttl`` there; returns the HTML page's path."""
+    text as ``report.md``) and ``kb.sqlite3``, ``kb.ttl`` there; returns the HTML page's path.
+
+    ``step(done, total, what)`` is told as each part begins (the progress bar of
+    ``taskkb demo``)."""
+    scenarios = scenario_modules()
+    total = len(scenarios) + 2
+
+    def begin(done: int, what: str) -> None:
+        if step is not None:
+            step(done, total, what)
+
     output.mkdir(parents=True, exist_ok=True)
     kb_file = output / "kb.sqlite3"
     for stale in (kb_file, output / "kb.ttl"):
@@ -74,6 +85,7 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
         lines.append(text)
 
     t0 = time.perf_counter()
+    begin(0, "the seed structures, read back by SPARQL")
     with KnowledgeBase.open(kb_file) as kb:
         classes = kb.classes()
         say(f"## A fresh knowledge base: {kb_file}")
@@ -113,10 +125,12 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
         say("(the hand-written structures are removed again: the scenarios below teach their "
             "own)")
         say("")
-        for scenario in scenario_modules():
+        for n, scenario in enumerate(scenarios, 1):
+            begin(n, scenario.TITLE.split(":")[0])
             say(f"## {scenario.TITLE}")
             scenario.run(kb, say, output)
             say("")
+        begin(total - 1, "the export and the report")
         say("## Everything the robot learned, in one knowledge base")
         for a in kb.structures():
             say(f"- {a.kind} '{a.label}'")
@@ -127,4 +141,6 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
     say(f"Finished in {time.perf_counter() - t0:.1f} s.")
     (output / "report.md").write_text("\n".join(lines) + "\n")
     from service.report import write_html
-    return write_html(lines, output)
+    page = write_html(lines, output)
+    begin(total, "done")
+    return page

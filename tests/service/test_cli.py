@@ -59,6 +59,8 @@ def test_export_then_import(tmp_path):
     r = taskkb("import", str(out), "--kb", str(b))
     assert r.returncode == 0, r.stderr
     assert "imported" in r.stdout
+    # off a terminal the progress is plain lines on stderr (service/progress.py)
+    assert "importing kb.ttl: done, " in r.stderr and "\x1b[" not in r.stderr
     r = taskkb("sparql", 'SELECT ?l WHERE { kb:kevin rdfs:label ?l }', "--kb", str(b),
                "--format", "tsv")
     assert r.stdout.splitlines() == ["l", "Kevin"]
