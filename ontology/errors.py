@@ -67,3 +67,9 @@ class BackendUnavailableError(TaskKBError):
     """The remote SPARQL server holding the KB did not answer; nothing was half-written."""
 
     status_code = 503
+
+
+class ToolMissingError(TaskKBError):
+    """A program taskkb runs is not installed (Graphviz's ``dot`` for structure pictures)."""
+
+    status_code = 503

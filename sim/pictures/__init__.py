@@ -110,6 +110,13 @@ def text(label: str, width: int = 28) -> str:
 
 def render_dot(g, fmt: str = "svg") -> bytes:
     """Lay out and draw a Graphviz graph as SVG or PNG bytes with ``dot``."""
+    import graphviz
+
+    from ontology.errors import ToolMissingError
     if fmt not in FORMATS:
         raise ValueError(f"a picture is png or svg, not {fmt!r}")
-    return g.pipe(format=fmt, engine="dot")
+    try:
+        return g.pipe(format=fmt, engine="dot")
+    except graphviz.ExecutableNotFound:
+        raise ToolMissingError("pictures of structures need Graphviz's dot, which is not on "
+                               "the PATH (Debian: apt-get install graphviz)") from None

@@ -146,3 +146,9 @@ def test_picture_format_and_unknowns(client):
     assert r.status_code == 422 and "format" in str(r.json()["detail"])
     r = client.get("/pictures/activities/x?version=0")
     assert r.status_code == 422
+
+
+def test_without_dot_a_picture_is_a_503_that_says_why(taught, monkeypatch):
+    monkeypatch.setenv("PATH", "/nonexistent")  # no dot to be found
+    r = taught.get("/pictures/graphs/sandwich")
+    assert r.status_code == 503 and "apt-get install graphviz" in r.json()["detail"]
