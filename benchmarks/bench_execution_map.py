@@ -106,18 +106,22 @@ def main() -> None:
     objects = [10, 50, 100] if args.quick else [10, 25, 50, 100, 200, 400, 800]
     zones = [1, 4] if args.quick else [1, 2, 4, 8]
     results = {"machine": machine(), "quick": args.quick, "planning": []}
-    print("| objects | " + " | ".join(f"{z} zone{'s' if z > 1 else ''}" for z in zones) + " |")
-    print("| --- |" + " --- |" * len(zones))
-    for n in objects:
-        cells = []
-        for z in zones:
-            repeat = 20 if n <= 100 else 7 if n <= 200 else 3
-            ms, nsteps, times = time_plan(n, z, repeat=repeat)
-            results["planning"].append({"objects": n, "zones": z, "median_ms": ms,
-                                        "runs": repeat, "steps": nsteps,
-                                        "min_ms": min(times), "max_ms": max(times)})
-            cells.append(f"{ms:.2f} ms ({nsteps} steps)")
-        print(f"| {n} | " + " | ".join(cells) + " |", flush=True)
+    from service.progress import progress
+    with progress("execution maps", total=len(objects) * len(zones)) as bar:
+        bar.print("| objects | " + " | ".join(f"{z} zone{'s' if z > 1 else ''}"
+                                             for z in zones) + " |")
+        bar.print("| --- |" + " --- |" * len(zones))
+        for n in objects:
+            cells = []
+            for z in zones:
+                repeat = 20 if n <= 100 else 7 if n <= 200 else 3
+                ms, nsteps, times = time_plan(n, z, repeat=repeat)
+                results["planning"].append({"objects": n, "zones": z, "median_ms": ms,
+                                            "runs": repeat, "steps": nsteps,
+                                            "min_ms": min(times), "max_ms": max(times)})
+                cells.append(f"{ms:.2f} ms ({nsteps} steps)")
+                bar.advance(note=f"{n} objects, {z} zones")
+            bar.print(f"| {n} | " + " | ".join(cells) + " |")
     if not args.no_sim:
         sim_s, wall_s, status = time_table_setting()
         results["table_setting"] = {"status": status, "sim_s": sim_s, "wall_s": wall_s,

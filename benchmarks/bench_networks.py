@@ -255,15 +255,24 @@ def main() -> None:
         args.no_ttr = True
     rows: list = []
     results: dict = {"machine": machine(), "quick": args.quick}
-    results.update(bench_learning(rows, args.quick))
-    results.update(bench_activation(rows, args.quick))
+    from service.progress import progress
+    stages = 2 + (0 if args.no_sim else 2 + (0 if args.no_ttr else 1))
     ttr_lines: list[str] = []
-    if not args.no_sim:
-        results.update(bench_delivery(rows))
-        ttr_lines += bench_learning_rate(rows, args.trials, results)
-        noises = [(2.0, 0.03)] if args.quick else [(0.0, 0.0), (2.0, 0.03), (5.0, 0.08)]
-        if not args.no_ttr:
-            ttr_lines += bench_ttr(rows, args.trials, noises, args.max_links, results)
+    with progress("behavior networks", total=stages) as bar:
+        bar.update(0, note="learning")
+        results.update(bench_learning(rows, args.quick))
+        bar.advance(note="activation")
+        results.update(bench_activation(rows, args.quick))
+        if not args.no_sim:
+            bar.advance(note="the delivery run")
+            results.update(bench_delivery(rows))
+            bar.advance(note="learning rate")
+            ttr_lines += bench_learning_rate(rows, args.trials, results)
+            noises = [(2.0, 0.03)] if args.quick else [(0.0, 0.0), (2.0, 0.03), (5.0, 0.08)]
+            if not args.no_ttr:
+                bar.advance(note="robot-to-robot chains")
+                ttr_lines += bench_ttr(rows, args.trials, noises, args.max_links, results)
+        bar.advance(note="")
     write_results("networks", results, merge=True)
     out = ["| measurement | result | target |", "| --- | --- | --- |"]
     out += [f"| {a} | {b} | {c} |" for a, b, c in rows]
