@@ -42,7 +42,11 @@ FIELDS = ("activity", "world", "max_time", "params", "picture")
              description=f"`max_time` defaults to {DEFAULT_MAX_TIME:g} and is capped at "
                          f"{MAX_TIME_CAP:g} sim seconds (the answer's `max_time` is the limit "
                          "used); an activity still running then ends with status `timeout`. "
-                         "Unknown activity: 404; bad world or max_time: 422.")
+                         "Unknown activity: 404; bad world or max_time: 422. With "
+                         "`Accept: text/event-stream` the run streams as Server-Sent Events: "
+                         "`run` (its id and map), each EVENT as it happens (unnamed), "
+                         "`progress` (`t`, `x`, `y` every half sim second), `result` last; "
+                         "`DELETE /run/{id}` stops it.")
 def post_run(kb: KB, request: Request, body: Any = Body(..., examples=[_EXAMPLE])):
     if not isinstance(body, dict):
         raise ValidationError(f"body: expected an object with 'activity', got "
