@@ -73,3 +73,9 @@ class ToolMissingError(TaskKBError):
     """A program taskkb runs is not installed (Graphviz's ``dot`` for structure pictures)."""
 
     status_code = 503
+
+
+class BusyError(TaskKBError):
+    """The service already does as much of some work as it takes at once (streaming runs)."""
+
+    status_code = 503

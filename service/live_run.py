@@ -15,7 +15,8 @@ the HTTP stream through a queue, as Server-Sent Events (the WHATWG HTML standard
 A run ends by itself, when ``max_time`` is reached, when the client goes away (the stream is
 closed: the next write fails and the run is told to stop), or on ``DELETE /run/{ID}``. A stopped
 run's result has status ``fail`` and reason ``stopped``. Bad requests (unknown activity, bad
-world) fail before the stream opens, with the usual 4xx.
+world) fail before the stream opens, with the usual 4xx; beyond :data:`MAX_LIVE` runs streaming
+at once, a new one is a 503 (each is a thread with a simulator of its own).
 """
 
 from __future__ import annotations
@@ -27,12 +28,13 @@ import threading
 import uuid
 from typing import Any, AsyncIterator, Callable
 
-from ontology.errors import NotFoundError
+from ontology.errors import BusyError, NotFoundError
 
 #: live runs by id, so ``DELETE /run/{id}`` can reach them
 _RUNS: dict[str, "LiveRun"] = {}
 _LOCK = threading.Lock()
 POLL = 0.02  # seconds between looks at the queue: a stream is a few dozen events a second
+MAX_LIVE = 8  # streaming runs at once (each is a thread with its own simulator); more: 503
 
 
 def sse(data: Any, event: str | None = None) -> str:
@@ -81,6 +83,9 @@ class LiveRun:
     def start(self) -> "LiveRun":
         """Start the run; wait until it runs (or raise what stopped it from starting)."""
         with _LOCK:
+            if len(_RUNS) >= MAX_LIVE:
+                raise BusyError(f"{len(_RUNS)} runs are streaming already (at most {MAX_LIVE} "
+                                "at once); try again when one has ended")
             _RUNS[self.id] = self
         self.thread.start()
         self.started.wait()

@@ -149,3 +149,12 @@ def test_closing_the_stream_ends_the_run(server):
     while httpx.get(server.url + "/run").json():
         assert time.monotonic() < deadline, "the run went on after its stream closed"
         time.sleep(0.1)
+
+
+def test_too_many_streaming_runs_is_a_503(stored, monkeypatch):
+    from service import live_run
+    monkeypatch.setattr(live_run, "MAX_LIVE", 0)
+    r = stored.post("/run", json={"activity": "say", "params": {"text": "hi"}}, headers=SSE)
+    assert r.status_code == 503 and "at most 0" in r.json()["detail"]
+    assert stored.post("/run", json={"activity": "say", "params": {"text": "hi"}}
+                       ).status_code == 200  # the plain answer is not limited by it
