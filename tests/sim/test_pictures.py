@@ -199,3 +199,21 @@ def test_a_label_with_backslashes_and_quotes_draws_as_written():
     texts = " ".join(svg_texts(structure_bytes(t, "svg")))
     assert 'task \u201csay &quot;hi&quot; \\n there\u201d' in texts
     assert 'say a &quot;b&quot; \\ c' in texts
+
+
+def test_network_picture_leaves_out_implied_orderings_and_inits_arrows():
+    from kb.structures import BehaviorNetwork, NetworkLink, NetworkNode
+    from sim.pictures.network import implied_orderings
+    nodes = [NetworkNode(i, b) for i, b in (("A", "Track(a)"), ("B", "Track(b)"),
+                                            ("C", "Track(c)"), ("Init", "Init"))]
+    links = [NetworkLink("A", "B", "ordering"), NetworkLink("B", "C", "enabling"),
+             NetworkLink("A", "C", "ordering"), NetworkLink("C", "A", "permanent")] + \
+        [NetworkLink(x, "Init", "ordering") for x in "ABC"]
+    net = BehaviorNetwork("abc", nodes, links)
+    # A before C follows from A before B before C; nothing else is implied (the cycle through
+    # the permanent C -> A link does not make A -> B redundant: A -> C -> ... needs A -> B)
+    assert implied_orderings(net) == {("A", "C")}
+    svg = structure_bytes(net, "svg").decode()
+    assert svg.count('class="edge link') == 3  # A->B, B->C, C->A; none to Init, not A->C
+    texts = " ".join(svg_texts(svg.encode()))
+    assert "1 implied ordering links not drawn" in texts and "every behavior precedes it" in texts
