@@ -44,9 +44,12 @@ matplotlib.rcParams.update({
 })
 
 
-def figure(width: float = 7.0, height: float = 5.5) -> Figure:
-    """A new figure of ``width`` x ``height`` inches (at :data:`DPI` pixels an inch)."""
-    return Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+def figure(width: float = 7.0, height: float = 5.5, layout: str | None = "constrained"
+           ) -> Figure:
+    """A new figure of ``width`` x ``height`` inches (at :data:`DPI` pixels an inch);
+    ``layout=None`` when the caller places its axes itself (cheaper: matplotlib's constrained
+    layout measures every text twice)."""
+    return Figure(figsize=(width, height), dpi=DPI, layout=layout)
 
 
 def format_of(path: str | Path) -> str:

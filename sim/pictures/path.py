@@ -23,6 +23,18 @@ INTERRUPT = "#d62828"
 CMAP = "viridis"
 
 
+def _thinned(path, step: float = 0.03):
+    """The path's samples at least ``step`` metres apart (and its last): a robot standing still
+    for a minute is 600 samples in one place, and every segment is drawn."""
+    kept = []
+    for p in path:
+        if not kept or (p[1] - kept[-1][1]) ** 2 + (p[2] - kept[-1][2]) ** 2 >= step * step:
+            kept.append(p)
+    if path and kept[-1] is not path[-1]:
+        kept.append(path[-1])
+    return kept
+
+
 def _near(path, t):
     return min(path, key=lambda p: abs(p[0] - t), default=None)
 
@@ -48,16 +60,19 @@ def draw_path(ax, result, title: str | None = None, colorbar: bool = True) -> No
         ax.annotate(f"{person.name} ({person.start:g}\u2013{until} s)", (x, y), xytext=(8, -12),
                     textcoords="offset points", fontsize=9, color=colour, zorder=6,
                     fontweight="bold")
-    pts = np.asarray([(p[1], p[2]) for p in result.path], float).reshape(-1, 2)
-    ts = np.asarray([p[0] for p in result.path], float)
+    thin = _thinned(result.path)
+    pts = np.asarray([(p[1], p[2]) for p in thin], float).reshape(-1, 2)
+    ts = np.asarray([p[0] for p in thin], float)
     if len(pts) > 1:
         segments = np.stack([pts[:-1], pts[1:]], axis=1)
         line = LineCollection(segments, cmap=CMAP, lw=2.5, zorder=3)
         line.set_array(ts[:-1])
         line.set_clim(0, max(ts[-1], 1e-6))
         ax.add_collection(line)
-        if colorbar:
-            bar = ax.figure.colorbar(line, ax=ax, shrink=0.8, pad=0.02)
+        if colorbar:  # beside the map, as tall as it, wherever the equal aspect put it
+            from mpl_toolkits.axes_grid1 import make_axes_locatable
+            cax = make_axes_locatable(ax).append_axes("right", size="3%", pad=0.12)
+            bar = ax.figure.colorbar(line, cax=cax)
             bar.set_label("sim time (s)")
     if len(pts):
         ax.plot(*pts[0], "s", color="#333", ms=8, zorder=5, label="start")
@@ -95,8 +110,9 @@ def path_figure(result, title: str | None = None):
     ys = [p[1] for ob in sc.obstacles for p in ob] + [v[1] for v in sc.locations.values()] or [0, 1]
     aspect = (max(ys) - min(ys) + 1) / max(max(xs) - min(xs) + 1, 1e-6)
     width = 8.0
-    fig = figure(width, min(max(width * aspect * 0.85, 3.5), 9.0))
-    draw_path(fig.add_subplot(), result, title)
+    fig = figure(width, min(max(width * aspect * 0.85, 3.5), 9.0), layout=None)
+    # placed by hand: matplotlib's constrained layout cost 40% of the picture's time
+    draw_path(fig.add_axes((0.08, 0.09, 0.8, 0.84)), result, title)
     return fig
 
 
