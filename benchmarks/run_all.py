@@ -33,6 +33,7 @@ BENCHMARKS = {
     "bench_networks.py": ([], ["--quick"]),
     "bench_sim.py": ([], ["--repeat", "1"]),
     "bench_http.py": ([], ["--quick"]),
+    "bench_pictures.py": ([], ["--quick"]),
 }
 
 
