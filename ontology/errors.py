@@ -85,3 +85,15 @@ class BackendUnavailableError(TaskKBError):
     """The remote SPARQL server holding the KB did not answer; nothing was half-written."""
 
     status_code = 503
+
+
+class ToolMissingError(TaskKBError):
+    """A program taskkb runs is not installed (Graphviz's ``dot`` for structure pictures)."""
+
+    status_code = 503
+
+
+class BusyError(TaskKBError):
+    """The service already does as much of some work as it takes at once (streaming runs)."""
+
+    status_code = 503

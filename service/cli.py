@@ -68,7 +68,10 @@ def demo(output: Path = typer.Option(Path("taskkb-report"), "--output", "-o",
          quiet: bool = typer.Option(False, "--quiet", help="print only the report's path")):
     """The main job: a fresh embedded KB, the seed scenarios stored and queried, a report."""
     from service.demo import run_demo
-    report = run_demo(output, echo=(lambda *_: None) if quiet else typer.echo)
+    from service.progress import progress
+    with progress("demo", total=None) as bar:
+        report = run_demo(output, echo=(lambda *_: None) if quiet else bar.print,
+                          step=lambda done, total, what: bar.update(done, total, what))
     typer.echo(f"report written to {report}")
 
 
@@ -330,15 +333,10 @@ def import_cmd(file: Path = typer.Argument(..., help="a Turtle, N-Triples, RDF/X
                                            "N-Quads file"),
                kb: Optional[str] = KbOption):
     """Merge an RDF file (e.g. an export) into the KB: every triple lands, or none does."""
-    from rich.progress import Progress
+    from service.progress import progress
     with _open(kb) as store:
-        with Progress(transient=True) as progress:
-            bar = progress.add_task(f"importing {file.name}", total=None)
-
-            def report(done: int, total: int) -> None:
-                progress.update(bar, completed=done, total=total)
-
-            added = store.import_file(file, progress=report)
+        with progress(f"importing {file.name}", transient=True) as bar:
+            added = store.import_file(file, progress=lambda done, total: bar.update(done, total))
     typer.echo(f"imported {added} triples from {file}")
 
 
@@ -349,13 +347,10 @@ def migrate(old: Path = typer.Argument(..., help="a KB file of the earlier owlre
             new: Path = typer.Argument(..., help="where the converted KB goes (a new "
                                        "directory)")):
     """Convert a KB of the earlier format: every structure, version and provenance record."""
-    from rich.progress import Progress
-
     from kb.migrate import migrate as convert
-    with Progress(transient=True) as progress:
-        bar = progress.add_task(f"migrating {old.name}", total=None)
-        counts = convert(old, new, progress=lambda done, total: progress.update(
-            bar, completed=done, total=total))
+    from service.progress import progress
+    with progress(f"migrating {old.name}", transient=True) as bar:
+        counts = convert(old, new, progress=lambda done, total: bar.update(done, total))
     typer.echo(f"migrated {old} to {new}: {counts['structures']} structures, "
                f"{counts['versions']} earlier versions, {counts['triples']} triples")
 
