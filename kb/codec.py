@@ -22,7 +22,8 @@ from functools import lru_cache
 from typing import Any, Callable, Iterable
 from urllib.parse import quote
 
-from kb.structures import (BehaviorNetwork, Condition, Contingency, InferredTask, NetworkLink,
+from kb.structures import (CONDITION_CLASSES, BehaviorNetwork, Condition, Contingency,
+                           InferredTask, NetworkLink,
                            NetworkNode, ObjectState, Step, Structure, Task, TaskGraph, TaskItem,
                            TaskMap,
                            Todolist, TodoItem, Transition, TransitionProperty, ZoneState,
@@ -99,7 +100,10 @@ class _Writer:
 
     def condition(self, iri: str, c: Condition, position: int = 0) -> str:
         self.node(iri, TK.Condition)
+        self.add(iri, RDF_TYPE, IRI(TK[CONDITION_CLASSES[c.predicate]]))
         self.add(iri, TK.predicate, c.predicate)
+        if c.zone:
+            self.add(iri, TK.zone, c.zone)
         self.add(iri, TK.subject, c.subject)
         self.add(iri, TK.negated, c.negated)
         self.add(iri, TK.position, position)
@@ -395,7 +399,8 @@ def _most_specific_kind(types) -> str | None:
 
 def _condition(n: _Node) -> Condition:
     return Condition(str(n.one(TK.predicate)), str(n.one(TK.subject)),
-                     bool(n.one(TK.negated, False)), str(n.one(TK.text, "")))
+                     bool(n.one(TK.negated, False)), str(n.one(TK.text, "")),
+                     str(n.one(TK.zone, "")))
 
 
 def _decode_task(r: _Node, label: str) -> Task:

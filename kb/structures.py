@@ -123,22 +123,38 @@ def _label(value: Any, where: str) -> str:
 
 # --------------------------------------------------------------------------- tasks (seed 000)
 
-CONDITION_PREDICATES = ("sees", "present")
+#: what a condition can assert (seed 000 section VI, StateChecker(a)): about people -- "you see
+#: P", "P is here" -- and about the world -- "the door is open", "the cup is on the table"
+#: (a zone of seed 001), "you are holding the cup"; ``ontology/taskkb.owl`` has a class for each
+CONDITION_PREDICATES = ("sees", "present", "door_open", "in_zone", "holding")
+#: the TBox class of each predicate's conditions
+CONDITION_CLASSES = {"sees": "SeesCondition", "present": "PresenceCondition",
+                     "door_open": "DoorCondition", "in_zone": "ZoneCondition",
+                     "holding": "HoldingCondition"}
 ITEM_KINDS = ("activity", "if", "while", "exit", "fail")
 
 
 @dataclass
 class Condition:
-    """An assertion StateChecker evaluates: "you see Kevin", "Kevin is not here"."""
+    """An assertion StateChecker evaluates: "you see Kevin", "Kevin is not here", "the door is
+    open", "the cup is on the table" (``zone`` = "table"), "you are holding the cup".
 
-    predicate: str  # "sees" | "present"
-    subject: str  # a person's name, or "someone"
+    ``subject`` is a person's name or "someone" (sees, present), a door ("door"), or an object
+    by id, type or kind ("cup", "dishes", "anything") for in_zone and holding.
+    """
+
+    predicate: str
+    subject: str
     negated: bool = False
     text: str = ""
+    zone: str = ""
 
     def to_dict(self) -> dict:
-        return {"predicate": self.predicate, "subject": self.subject, "negated": self.negated,
-                "text": self.text}
+        d = {"predicate": self.predicate, "subject": self.subject, "negated": self.negated,
+             "text": self.text}
+        if self.zone:
+            d["zone"] = self.zone
+        return d
 
     @classmethod
     def from_dict(cls, d: Any, where: str = "condition") -> Condition:
@@ -146,9 +162,12 @@ class Condition:
         if pred not in CONDITION_PREDICATES:
             raise ValidationError(f"{_at(where, 'predicate')}: {pred!r} is not one of "
                                   f"{', '.join(CONDITION_PREDICATES)}")
+        zone = _str(d.get("zone", ""), _at(where, "zone"), allow_empty=True)
+        if pred == "in_zone" and not zone:
+            raise ValidationError(f"{_at(where, 'zone')}: an in_zone condition needs the zone")
         return cls(pred, _str(_need(d, "subject", where), _at(where, "subject")),
                    _bool(d.get("negated", False), _at(where, "negated")),
-                   _str(d.get("text", ""), _at(where, "text"), allow_empty=True))
+                   _str(d.get("text", ""), _at(where, "text"), allow_empty=True), zone)
 
 
 @dataclass

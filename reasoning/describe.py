@@ -57,6 +57,32 @@ def _place(location) -> str:
     return f"the {loc}"
 
 
+def place_phrase(location) -> str:
+    """A grounded place as said back: "the QRIOs", "(3.5, 2)"."""
+    return _place(location)
+
+
+def commands_phrase(commands) -> str:
+    """A reading of an utterance (``reasoning.utterance.Utterance`` list) in plain words, for
+    asking which of two readings the teacher meant."""
+    out = []
+    for u in commands:
+        if u.kind == "activity":
+            times = "" if u.count == 1 else f" {u.count} times"
+            out.append(activity_phrase(u.activity or "", u.params) + times)
+        elif u.kind == "flow" and u.condition is not None:
+            word = {"if": "if", "while": "while", "meanwhile": "whenever"}.get(u.command, "if")
+            out.append(f"{word} {condition_phrase(u.condition)}")
+        elif u.kind == "flow":
+            out.append({"after_that": "after that", "exit": "exit the task",
+                        "fail": "the task has failed"}.get(u.command, u.command or ""))
+        elif u.kind == "unrecognised":
+            out.append(u.text)
+        else:
+            out.append(u.text or (u.command or ""))
+    return ", ".join(p for p in out if p)
+
+
 def activity_phrase(activity: str, params: dict | None = None) -> str:
     """The command that runs ``activity`` with ``params``: "go to the door", "say hi Kevin"."""
     p = params or {}

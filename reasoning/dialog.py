@@ -56,8 +56,9 @@ from kb.structures import Condition, Structure, Todolist, normalize_label
 from ontology.errors import NotFoundError, ValidationError
 from reasoning import describe as desc
 from reasoning.task_builder import FlowError, TaskBuilder, TodolistBuilder
-from reasoning.utterance import (Utterance, classify, ground_label, is_nothing, nearest_label,
-                                 parse_number, split_commands, task_label, tidy)
+from reasoning.grammar import HELP
+from reasoning.utterance import (MAX_COUNT, Utterance, ground_label, interpret, is_nothing,
+                                 nearest_label, parse_number, task_label, tidy)
 
 #: longest utterance a session accepts (characters)
 MAX_UTTERANCE = 1000
@@ -73,6 +74,31 @@ TODO_DONE = "To-do list training is complete. Thank you."
 TRIES_Q = "How many times shall I attempt each item before giving up?"
 NOT_UNDERSTOOD = "I did not understand. Could you please repeat that?"
 NOT_TRAINING = "We are not training anything right now."
+WHERE_ARE_YOU = ("I do not know where you are standing yet. Show me where you are (click the "
+                 "map in the console, or type @ and the place in the terminal), or say go to "
+                 "and the place.")
+
+
+def _times(n: int) -> str:
+    return {1: "once", 2: "twice"}.get(n, f"{n} times")
+
+
+def help_text(mode: str = "training") -> str:
+    """What "help" says: the phrases of the grammar, by kind (``reasoning.grammar.HELP``)."""
+    parts = [f"{kind.capitalize()}: " + "; ".join(f"'{p}'" for p in phrases)
+             for kind, phrases in HELP]
+    lead = ("You can say, while teaching:" if mode == "training" else
+            "You can ask me to do anything I know, or teach me something new. You can say:")
+    return lead + " " + ". ".join(parts) + "."
+
+
+def closest_phrase(words: str) -> str | None:
+    """The known phrase (of ``help``) nearest to ``words``, when one is reasonably close."""
+    import difflib
+    phrases = [p for _, ps in HELP for p in ps]
+    low = {p.casefold(): p for p in phrases}
+    hit = difflib.get_close_matches(tidy(words).casefold(), list(low), n=1, cutoff=0.75)
+    return low[hit[0]] if hit else None
 
 
 @dataclass
@@ -102,6 +128,16 @@ class _Refuse(Exception):
     """An utterance the robot cannot act on: its message is the reply, nothing changes."""
 
 
+class _Offer(Exception):
+    """Words the robot does not know, in training: nothing of the utterance is applied; the
+    robot offers to teach them (or asks whether a close label was meant) and keeps the
+    commands said before and after them, to apply if the teacher accepts."""
+
+    def __init__(self, reply: str, offer: dict) -> None:
+        super().__init__(reply)
+        self.offer = offer
+
+
 @dataclass
 class _Frame:
     """One training in progress."""
@@ -115,6 +151,9 @@ class _Frame:
     questions: list[str] = field(default_factory=list)  # unspecified if ids still to ask
     prior: Structure | None = None
     saved: bool = False
+    #: commands said after the words this training was offered for, in the same utterance:
+    #: applied to the training below once this one ends
+    then: list = field(default_factory=list)
 
     @property
     def label(self) -> str:
@@ -174,6 +213,11 @@ class Session:
             self._restore(snapshot)
             self._saves, self._deletes, self._run = [], [], None
             replies = [str(why)]
+        except _Offer as offer:
+            self._restore(snapshot)
+            self._saves, self._deletes, self._run = [], [], None
+            self.offer = offer.offer
+            replies = [str(offer)]
         except Exception:
             self._restore(snapshot)
             raise
@@ -276,26 +320,40 @@ class Session:
     def _utterance(self, text: str) -> list[str]:
         if not tidy(text):
             raise _Refuse("I did not hear anything.")
-        frame = self.stack[-1] if self.stack else None
-        asking = self.offer is not None or (frame is not None and frame.state != "build")
-        commands = [tidy(text)] if asking else split_commands(text, self._is_activity)
-        replies: list[str] = []
-        for cmd in commands or [tidy(text)]:
-            replies.extend(self._command(cmd))
+        it = interpret(text, self, self.locations)
+        if it.refusal:
+            raise _Refuse(it.refusal)
+        if it.ambiguous:
+            a, b = (desc.commands_phrase(r) for r in it.ambiguous[:2])
+            raise _Refuse(f"I am not sure what you meant: {a}; or {b}? Please say it again "
+                          "in other words.")
+        replies = self._commands(it.commands)
         if replies == ["\x00repeat"] * len(replies) and replies:
             return ["\x00repeat"]
         replies = [r for r in replies if r != "\x00repeat"]
         real = [r for r in replies if r != OK]
         return real or [OK]
 
-    def _command(self, cmd: str) -> list[str]:
-        u = classify(cmd, self, self.locations)
+    def _commands(self, commands: list[Utterance]) -> list[str]:
+        replies: list[str] = []
+        for n, u in enumerate(commands):
+            try:
+                replies.extend(self._command(u))
+            except _Offer as offer:
+                offer.offer["before"] = commands[:n]
+                offer.offer["after"] = commands[n + 1:]
+                raise
+        return replies
+
+    def _command(self, u: Utterance) -> list[str]:
         if u.kind == "special" and u.command == "repeat":
             return ["\x00repeat"]
         if u.kind == "special" and u.command == "describe":
             if u.error or not u.label:
                 raise _Refuse("What shall I describe? Say describe and a name.")
             return [self._describe(u.label)]
+        if u.kind == "special" and u.command == "help":
+            return [help_text(self.mode)]
         if self.offer is not None:
             answered = self._answer_offer(u)
             if answered is not None:
@@ -322,7 +380,7 @@ class Session:
                 return ["I have not asked you anything."]
             if u.command == "come_here":
                 if self.teacher_at is None:
-                    raise _Refuse("I do not know where you are.")
+                    raise _Refuse(WHERE_ARE_YOU)
                 self._run = {"activity": "go to", "params": {"location": self.teacher_at}}
                 return [f"Ok, I will go to {desc._place(self.teacher_at)}."]
         if u.kind == "flow":
@@ -330,17 +388,21 @@ class Session:
         if u.kind == "activity":
             if u.error:
                 raise _Refuse(f"Sorry, {u.error}.")
+            if self._run is not None:
+                raise _Refuse("Please ask me for one thing at a time, or teach me a task that "
+                              "does them all.")
             self._run = {"activity": u.activity, "params": dict(u.params)}
-            return [f"Ok, I will {desc.activity_phrase(u.activity, u.params)}."]
+            if u.count > 1:
+                self._run["count"] = u.count
+            times = "" if u.count == 1 else f" {_times(u.count)}"
+            return [f"Ok, I will {desc.activity_phrase(u.activity, u.params)}{times}."]
+        if u.kind == "special" and u.command == "correct":
+            raise _Refuse(NOT_TRAINING + " There is nothing to correct.")
         if u.kind == "empty":
             raise _Refuse("I did not hear anything.")
-        close = self._close_matches(u.text)
-        if close:
-            return [f"I did not understand. Did you mean {close[0].label}? "
-                    "Please say it again."]
-        return [NOT_UNDERSTOOD]
+        raise _Refuse(self._not_understood(u.text))
 
-    def _open(self, u: Utterance) -> list[str]:
+    def _open(self, u: Utterance, replace_ok: bool = False) -> list[str]:
         if u.error:
             raise _Refuse(f"Sorry, {u.error}: say what you will call it.")
         if self.stack:
@@ -349,8 +411,22 @@ class Session:
         kind = "todolist" if u.command == "todolist" else "task"
         frame = self._new_frame(u.label, kind, observe=u.command == "teach_observe",
                                 said=u.label)
+        if frame.prior is not None and not replace_ok:
+            raise _Offer(self._replace_question(frame.prior), {"kind": "replace", "opener": u})
         self.stack.append(frame)
         return [BEGIN]
+
+    def _replace_question(self, prior: Structure) -> str:
+        """"I already know greet, taught by alice. Shall I replace it?" (who taught it is the
+        stored provenance; a label taught in this session is this teacher's own)."""
+        who = None
+        try:
+            prov = self.kb.provenance(prior.label)
+            who = prov.agent if prov is not None else None
+        except Exception:  # noqa: BLE001 - provenance is a courtesy, never a reason to fail
+            who = None
+        by = f", taught by {who}" if who else ""
+        return f"I already know {prior.label}{by}. Shall I replace it?"
 
     def _new_frame(self, label: str, kind: str, observe: bool, said: str) -> _Frame:
         from reasoning.repertoire import normalize
@@ -386,7 +462,13 @@ class Session:
         if u.kind == "activity":
             if u.error:
                 raise _Refuse(f"Sorry, {u.error}.")
-            return self._accept(frame, u.activity, u.params, u.text)
+            if u.count > MAX_COUNT:
+                raise _Refuse(f"Sorry, I can repeat something at most {MAX_COUNT} times in a "
+                              "row. Please teach me a loop instead.")
+            out: list[str] = []
+            for _ in range(u.count):
+                out = self._accept(frame, u.activity, u.params, u.text)
+            return out
         return self._unrecognised(u.text)
 
     def _training_special(self, frame: _Frame, u: Utterance) -> list[str]:
@@ -411,9 +493,22 @@ class Session:
                 raise _Refuse("I am not following you in this training, so I do not know where "
                               "here is. Say go to and the place.")
             if self.teacher_at is None:
-                raise _Refuse("I cannot tell where you are standing. Please tell me the place.")
-            return self._accept(frame, "go to", {"location": self.teacher_at}, u.text)
+                raise _Refuse(WHERE_ARE_YOU)
+            out = self._accept(frame, "go to", {"location": self.teacher_at}, u.text)
+            if out == [OK]:
+                return [f"Ok, {desc.place_phrase(self.teacher_at)}."]
+            return out
+        if c == "correct":
+            return self._correct(frame, u)
         raise _Refuse(NOT_UNDERSTOOD)
+
+    def _correct(self, frame: _Frame, u: Utterance) -> list[str]:
+        """"No, I meant X": the last thing taught is replaced by X."""
+        if frame.state != "build" or not frame.builder.undo_last():
+            raise _Refuse("There is nothing I can correct yet. Please say what to do.")
+        out = self._commands(u.inner)
+        real = [r for r in out if r != OK]
+        return real or [OK]
 
     def _flow(self, frame: _Frame, u: Utterance) -> list[str]:
         if frame.kind == "todolist":
@@ -429,9 +524,9 @@ class Session:
             elif u.command == "otherwise":
                 b.otherwise()
             elif u.command == "before":
-                b.before()
+                b.before(strict=False)
             elif u.command == "after_that":
-                b.after_that()
+                b.after_that(strict=False)
             elif u.command == "exit":
                 b.add_exit(u.text)
             elif u.command == "fail":
@@ -456,10 +551,20 @@ class Session:
     def _unrecognised(self, words: str) -> list[str]:
         close = self._close_matches(words)
         if close:
-            self.offer = {"kind": "mean", "words": words, "match": close[0]}
-            return [f"I don't understand. Did you mean {close[0].label}?"]
-        self.offer = {"kind": "teach", "words": words}
-        return [f"I don't understand. Did you want to teach me {words}?"]
+            raise _Offer(f"I don't understand. Did you mean {close[0].label}?",
+                         {"kind": "mean", "words": words, "match": close[0]})
+        raise _Offer(f"I don't understand. Did you want to teach me {words}?",
+                     {"kind": "teach", "words": words})
+
+    def _not_understood(self, words: str) -> str:
+        """Execution mode (Table II): not understood, with the closest phrase known."""
+        close = self._close_matches(words)
+        if close:
+            return f"I did not understand. Did you mean {close[0].label}? Please say it again."
+        phrase = closest_phrase(words)
+        if phrase:
+            return f"I did not understand. Did you mean something like: {phrase}?"
+        return NOT_UNDERSTOOD
 
     def _where(self, frame: _Frame) -> str:
         last = frame.builder.last_items(2)
@@ -493,20 +598,33 @@ class Session:
     # ------------------------------------------------------------------ questions
     def _answer_offer(self, u: Utterance) -> list[str] | None:
         offer, self.offer = self.offer, None
+        if offer["kind"] == "replace":
+            if u.command == "yes":
+                out = self._open(offer["opener"], replace_ok=True)
+                rest = [r for r in self._commands(offer.get("after", [])) if r != OK]
+                return out if not rest else [" ".join(out + rest)]
+            if u.command == "no":
+                return ["Ok, I keep the one I know. Please choose another name."]
+            return None
         if offer["kind"] == "mean":
             if u.command == "yes":
+                before = self._commands(offer.get("before", []))
                 m = offer["match"]
                 frame = self.stack[-1]
-                return self._accept(frame, m.label, {}, m.label)
+                out = self._accept(frame, m.label, {}, m.label)
+                return [r for r in before + out + self._commands(offer.get("after", []))
+                        if r != OK] or [OK]
             if u.command == "no":
-                self.offer = {"kind": "teach", "words": offer["words"]}
+                self.offer = {**offer, "kind": "teach"}
                 return [f"Did you want to teach me {offer['words']}?"]
             return None
         if u.command == "yes":
+            self._commands(offer.get("before", []))
             parent = self.stack[-1]
             label = task_label(offer["words"])
             child = self._new_frame(label, "task", observe=parent.observe and
                                     parent.kind == "task", said=offer["words"])
+            child.then = list(offer.get("after", []))
             self.stack.append(child)
             return [f"Ok, please begin teaching me {offer['words']}."]
         if u.command == "no":
@@ -638,4 +756,5 @@ class Session:
         out = [f"Thank you. Let's continue training {parent.label}."]
         follow = self._accept(parent, frame.label, {}, frame.said)
         out.extend(r for r in follow if r != OK)
+        out.extend(r for r in self._commands(frame.then) if r != OK)
         return [" ".join(out)]

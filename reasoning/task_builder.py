@@ -75,6 +75,8 @@ class TaskBuilder:
         #: ids of if items closed without an "Otherwise" (asked about in verification)
         self.unspecified: list[str] = []
         self._next = 1
+        #: the builder as it was before the last thing taught ("No, I meant ..." goes back)
+        self._undo: TaskBuilder | None = None
 
     # ------------------------------------------------------------------ appending
     def _new_id(self) -> str:
@@ -88,7 +90,20 @@ class TaskBuilder:
     def _permanent(self) -> list[Condition]:
         return [copy.deepcopy(b.condition) for b in self.blocks if b.kind == "while"]
 
+    def _keep_undo(self) -> None:
+        self._undo = None
+        self._undo = copy.deepcopy(self)
+
+    def undo_last(self) -> bool:
+        """Go back to before the last item or contingency; False when there is none."""
+        if self._undo is None:
+            return False
+        self.__dict__.update(self._undo.__dict__)
+        self._undo = None
+        return True
+
     def _append(self, item: TaskItem, ends: list[Link]) -> TaskItem:
+        self._keep_undo()
         item.permanent = self._permanent() + item.permanent
         if self.first is None:
             self.first = item.id
@@ -127,6 +142,7 @@ class TaskBuilder:
                         resume: bool = True) -> Contingency:
         """"Meanwhile if <event>, <activity>" (section IV-B: event k -> (a, r))."""
         c = Contingency(event, activity, dict(params or {}), resume)
+        self._keep_undo()
         self.contingencies.append(c)
         return c
 
@@ -162,15 +178,23 @@ class TaskBuilder:
         b.true_ends, b.branch = self.pending, "false"
         self.pending = [(b.item, "on_failure")]
 
-    def before(self) -> None:
+    def before(self, strict: bool = True) -> None:
+        """Join the innermost if's branches (Table I); with no open if, plain sequencing
+        unless ``strict``."""
         n = self._find(lambda b: b.kind == "if")
+        if n < 0 and not strict:
+            return
         if n < 0:
             raise FlowError("there is no open if for before to end")
         while len(self.blocks) > n:
             self._close_top()
 
-    def after_that(self) -> None:
+    def after_that(self, strict: bool = True) -> None:
+        """End the innermost while loop (Table I); with no open loop, plain sequencing unless
+        ``strict``."""
         n = self._find(lambda b: b.kind == "while")
+        if n < 0 and not strict:
+            return
         if n < 0:
             raise FlowError("there is no open while loop for after that to end")
         while len(self.blocks) > n:
@@ -193,7 +217,9 @@ class TaskBuilder:
 
     def build(self) -> Task:
         """The task as it would be stored now (open blocks closed), without changing ``self``."""
+        undo, self._undo = self._undo, None
         twin = copy.deepcopy(self)
+        self._undo = undo
         twin.finish()
         return Task(twin.label, twin.items, twin.first, twin.contingencies)
 
@@ -245,6 +271,12 @@ class TodolistBuilder:
         item = TodoItem(activity, dict(params or {}))
         self.items.append(item)
         return item
+
+    def undo_last(self) -> bool:
+        if not self.items:
+            return False
+        self.items.pop()
+        return True
 
     def last_items(self, n: int = 2) -> list[TodoItem]:
         return self.items[-n:]

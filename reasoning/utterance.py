@@ -1,43 +1,41 @@
-"""One user utterance -> special command, flow command, activity with parameters, or nothing.
+"""One user utterance -> the commands it holds (seed 000 section V, fig. 4, Tables I and II).
 
-Seed ``000_d6094fb976a46302.txt`` section V: "Each recognized user utterance is mapped to one of
-three things: (1) an activity in the activity repertoire ..., (2) a control structure ..., or
-(3) a 'special' command". Fig. 4 fixes the order the Speech Parser tries them in, and so does
-:func:`classify`: special commands (Table II and the training keyphrases of section V-A/B),
-then flow commands (Table I), then the repertoire (section III: "Go to" in "Go to the door"
-maps to the navigation behavior with the location parameter "door").
+Seed 000 section V: "Each recognized user utterance is mapped to one of three things: (1) an
+activity in the activity repertoire ..., (2) a control structure ..., or (3) a 'special'
+command". The words are parsed by the teaching-language grammar (:mod:`reasoning.grammar`),
+which returns every reading of the utterance; :func:`interpret` resolves each reading's free
+text against the repertoire (section III: "Go to" in "Go to the door" maps to the navigation
+behavior with the location parameter "door") and keeps the best one:
 
-Readings chosen where the paper is silent (all listed in ``docs/dialog.md``):
+* a reading is scored by its problems -- an activity the repertoire does not know, parameters
+  a behavior cannot take, a condition the robot cannot check -- and then by how many commands
+  it holds (a split into known commands beats one long "say"); quoted speech is one argument,
+  so "say 'Where is Kevin?' before looking for Paul" is a Say and then another activity;
+* when two readings remain equally good and mean different things, the utterance is
+  *ambiguous* and the robot asks (section V-A's robot asks about a missing "otherwise");
+* when the best reading's only problem is a condition, the robot refuses it and lists the
+  kinds of condition it can check (:data:`reasoning.grammar.CONDITION_KINDS`).
 
-* Keyphrases are matched on the whole utterance, case-insensitively, with end punctuation,
-  surrounding quotes and curly apostrophes tidied away: "Say thank you for visiting" is the
-  Say behavior, only "Thank you" itself ends training.
-* One utterance may hold several commands, as in section V-A's "If you see Kevin, say 'Hi
-  Kevin'. Otherwise, say 'Where is Kevin?' before looking for Paul": :func:`split_commands`
-  cuts at sentence ends outside quotes, after the comma of "If/While/Meanwhile if <condition>,"
-  and "Otherwise,"/"After that,", and at an inline "before" that follows a quotation or
-  precedes a known activity.
-* Conditions (StateChecker assertions, section VI): "you (can) see P", "you do not / don't /
-  cannot see P", "P is (not) here / there / around / present", "P isn't ...", "nobody / no one
-  is here". "someone / somebody / anyone / anybody" are the one subject "someone"; a one-word
-  name is capitalised ("kevin" -> "Kevin").
-* Parameters: "go to X" -> ``{"location": X}`` without its article and grounded to the map's
-  label when a map is given ("go to 3.5, 2" -> ``[3.5, 2.0]``, Goto(x, y) of section VI); "say X" -> ``{"text": X}`` (quotes dropped); "ask P to X" ->
-  ``{"person": P, "text": X}`` ("ask P X" when there is no "to"); "follow P" ->
-  ``{"person": P}``; the manipulation behaviors take ``{"object": X}``, "track X"
-  ``{"target": X}``, any other behavior ``{"argument": X}``. Stored activities (tasks,
-  to-do lists, ...) take no parameters, so they must be said exactly (articles and case
-  aside); a known label followed by more words is not that activity.
+Parameters (unchanged readings, listed in ``docs/dialog.md``): "go to X" ->
+``{"location": X}`` grounded to the map's label ("go to 3.5, 2" -> ``[3.5, 2.0]``, Goto(x, y) of
+section VI); "say X" -> ``{"text": X}``; "ask P to X" -> ``{"person": P, "text": X}``; "follow
+P" -> ``{"person": P}``; the manipulation behaviors take ``{"object": X}``, "track X"
+``{"target": X}`` (a colour). A behavior whose argument it cannot take ("track the visitors",
+"check both corners") is not that behavior: the words are unknown, so in training they are
+offered as a new task (section V-A, training "on the fly"). Stored activities take no
+parameters, so they must be said exactly (articles and case aside).
 """
 
 from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 from kb.structures import Condition
+from reasoning import grammar
+from reasoning.grammar import CONDITION_KINDS, Clause, CondSpec, ParseFailure
 
 # --------------------------------------------------------------------------- text tidying
 
@@ -74,41 +72,17 @@ def unquote(text: str) -> str:
     return s.strip(" ,;:")
 
 
-# --------------------------------------------------------------------------- keyphrases
+# --------------------------------------------------------------------------- answers
 
-_YES = {"yes", "yeah", "yep", "yes please", "correct", "that's correct", "that is correct",
-        "that's right", "that is right", "right", "sure", "ok", "okay", "of course",
-        "yes it is", "yes that's right", "affirmative"}
-_NO = {"no", "nope", "no thanks", "no thank you", "incorrect", "that's wrong", "that is wrong",
-       "wrong", "not quite", "no it isn't", "no it is not", "negative"}
 _NOTHING = {"nothing", "do nothing", "nothing else", "nothing at all", "skip it", "skip",
             "just continue", "continue", "carry on", "just carry on", "nothing special",
             "never mind", "nevermind"}
-_REPEAT = {"what did you say", "can you repeat that", "could you repeat that", "repeat that",
-           "please repeat that", "say that again", "can you say that again", "pardon",
-           "pardon me", "sorry", "come again", "what was that"}
-_WHERE = {"where was i", "where were we", "where am i"}
-_THANKS = {"thank you", "thanks", "thank you very much", "thanks a lot", "that's all",
-           "that is all", "that's it", "that is it"}
-_UNDERSTOOD = {"is that understood", "do you understand", "got that", "have you got that",
-               "did you get that", "understood", "is that clear"}
-_COME = {"come here", "come over here", "come", "over here", "follow me here"}
-_OTHERWISE = {"otherwise", "else", "if not", "or else"}
-_AFTER = {"after that", "afterwards", "afterward", "after the loop", "then after that"}
-_EXIT = {"exit task", "exit the task", "exit", "end the task", "the task is done",
-         "the task is finished"}
-_FAIL = {"the task has failed", "task has failed", "the task failed", "task failed",
-         "the task fails", "fail the task"}
 
-_TEACH_OBSERVE = re.compile(r"^(?:let me show you|i(?: will|'ll) show you) what (?:to do|i do)"
-                            r" when i say\s+(?P<label>.+)$", re.I)
-_TEACH = re.compile(r"^when i say\s+(?P<label>.+)$", re.I)
-_TODOLIST = re.compile(r"^let(?:'s| us|s) make an? (?:to-?do[ -]?list|to do list|todolist|list)"
-                       r"\s+(?:called|named)\s+(?P<label>.+)$", re.I)
-_DESCRIBE = re.compile(r"^(?:describe|please describe|can you describe)\s+(?P<label>.+)$", re.I)
-_MEANWHILE = re.compile(r"^meanwhile,?\s+(?:if|when|whenever)\s+(?P<cond>.+)$", re.I)
-_IF = re.compile(r"^if\s+(?P<cond>.+)$", re.I)
-_WHILE = re.compile(r"^(?:while|as long as)\s+(?P<cond>.+)$", re.I)
+
+def is_nothing(text: str) -> bool:
+    """"Nothing" as the answer to "What shall I do if ...?" (the False branch stays empty)."""
+    return key(text) in _NOTHING
+
 
 # --------------------------------------------------------------------------- numbers
 
@@ -131,29 +105,10 @@ def parse_number(text: str) -> int | None:
     return _NUMBERS.get(w) if w not in ("a", "an") else None
 
 
-def is_yes(text: str) -> bool:
-    return key(text) in _YES
-
-
-def is_no(text: str) -> bool:
-    return key(text) in _NO
-
-
-def is_nothing(text: str) -> bool:
-    return key(text) in _NOTHING
-
-
 # --------------------------------------------------------------------------- conditions
 
 _SOMEONE = {"someone", "somebody", "anyone", "anybody", "a person", "people", "a visitor"}
-_NOBODY = {"nobody", "no one", "noone", "nobody else"}
-_PLACES = ("here", "there", "around", "present", "in the lab", "nearby", "in")
-_SEE = re.compile(r"^you (?P<neg>do not |don't |cannot |can't |can not |no longer |)"
-                  r"(?:can )?see\s+(?P<who>.+)$", re.I)
-_PRESENT = re.compile(r"^(?P<who>.+?)\s+(?:is|are)(?P<neg>\s+not|n't)?\s+"
-                      r"(?P<where>here|there|around|present|in the lab|nearby)$", re.I)
-_PRESENT_ISNT = re.compile(r"^(?P<who>.+?)\s+(?:isn't|aren't)\s+"
-                           r"(?P<where>here|there|around|present|in the lab|nearby)$", re.I)
+_NOBODY = {"nobody", "no one", "noone", "no-one", "nobody else"}
 
 
 def _person(who: str) -> str | None:
@@ -168,126 +123,64 @@ def _person(who: str) -> str | None:
     return w[0].upper() + w[1:] if len(w.split()) == 1 else w
 
 
-def parse_condition(text: str) -> Condition | None:
-    """A StateChecker assertion (seed 000 section VI) from the words after "if"/"while".
+CONDITION_HELP = "I can check: " + "; ".join(CONDITION_KINDS) + "."
 
-    ``parse_condition("Kevin is not here")`` -> ``Condition("present", "Kevin", True,
-    "Kevin is not here")``; None when the words are not a condition the robot can check.
-    """
-    s = tidy(text)
-    m = _SEE.match(s)
-    if m:
-        who = _person(m.group("who"))
+
+def condition_from(spec: CondSpec, locations: dict | None = None) -> Condition | None:
+    """The StateChecker assertion (seed 000 section VI) a parsed condition stands for; None
+    when the robot cannot check it."""
+    if spec.predicate == "present" and spec.subject.casefold() in _NOBODY:
+        return Condition("present", "someone", not spec.negated, spec.text)
+    if spec.predicate in ("sees", "present"):
+        who = _person(spec.subject)
         if who is None:
             return None
-        return Condition("sees", who, negated=bool(m.group("neg")), text=s)
-    m = _PRESENT.match(s) or _PRESENT_ISNT.match(s)
-    if m:
-        raw = m.group("who").strip()
-        negated = bool(m.groupdict().get("neg")) or m.re is _PRESENT_ISNT
-        if raw.casefold() in _NOBODY:
-            return Condition("present", "someone", negated=not negated, text=s)
-        who = _person(raw)
-        if who is None:
+        return Condition(spec.predicate, who, spec.negated, spec.text)
+    if spec.predicate == "door_open":
+        return Condition("door_open", spec.subject or "door", spec.negated, spec.text)
+    if spec.predicate == "in_zone":
+        zone = ground_label(spec.zone, locations) if locations else None
+        zone = zone if isinstance(zone, str) else _ARTICLE.sub("", spec.zone).strip()
+        if not zone:
             return None
-        return Condition("present", who, negated=negated, text=s)
+        return Condition("in_zone", spec.subject or "anything", spec.negated, spec.text,
+                         zone=zone)
+    if spec.predicate == "holding":
+        return Condition("holding", spec.subject or "anything", spec.negated, spec.text)
+    if spec.predicate == "unknown" and spec.text:
+        # the lenient grammar's catch-all: words that are a known condition are that condition
+        return parse_condition(spec.text, locations)
+    return None
+
+
+def parse_condition(text: str, locations: dict | None = None) -> Condition | None:
+    """The assertion ``text`` states ("Kevin is not here", "the cup is on the table"), or None
+    when the words are not a condition the robot can check."""
+    try:
+        specs = grammar.readings(text, start="cond")
+    except ParseFailure:
+        return None
+    for spec in specs:
+        c = condition_from(spec, locations)
+        if c is not None:
+            return c
     return None
 
 
 def condition_place_word(cond: Condition) -> str:
     """The place word the teacher used ("there" in "Kevin is there"), default "here"."""
-    m = _PRESENT.match(cond.text or "") or _PRESENT_ISNT.match(cond.text or "")
-    return m.group("where").casefold() if m else "here"
+    words = (cond.text or "").casefold().split()
+    for w in ("there", "around", "present", "nearby", "here"):
+        if w in words:
+            return w
+    return "here"
 
 
-# --------------------------------------------------------------------------- splitting
-
-
-def _outside_quotes(text: str) -> list[tuple[int, str]]:
-    """(index, char) of the characters of ``text`` that are not inside a quotation."""
-    out, quote = [], None
-    for i, ch in enumerate(text):
-        if quote:
-            if ch == quote and (quote == '"' or i + 1 == len(text) or not text[i + 1].isalnum()):
-                quote = None
-            continue
-        if ch == '"' or (ch == "'" and (i == 0 or not text[i - 1].isalnum())):
-            quote = ch
-            continue
-        out.append((i, ch))
-    return out
-
-
-def _sentences(text: str) -> list[str]:
-    cuts, chars = [], _outside_quotes(text)
-    for n, (i, ch) in enumerate(chars):
-        if ch in ".!?;" and (i + 1 == len(text) or text[i + 1] == " "):
-            cuts.append(i + 1)
-    parts, start = [], 0
-    for c in cuts:
-        parts.append(text[start:c])
-        start = c
-    parts.append(text[start:])
-    return [p.strip(" .!?;") if not p.strip().endswith(('"', "'")) else p.strip(" ;")
-            for p in parts if p.strip(" .!?;")]
-
-
-def _first_comma(text: str, start: int) -> int:
-    for i, ch in _outside_quotes(text):
-        if i >= start and ch == ",":
-            return i
-    return -1
-
-
-_LEAD = re.compile(r"^(?:meanwhile,?\s+(?:if|when|whenever)\s|if\s|while\s|as long as\s)", re.I)
-_LEAD_WORD = re.compile(r"^(?P<kw>otherwise|after that|afterwards|else)\b,?\s*(?P<rest>.*)$",
-                        re.I)
-_BEFORE_AFTER_QUOTE = re.compile(r"^(?P<left>.*['\"])\s+before\s+(?P<right>.+)$", re.I)
-_BEFORE = re.compile(r"\s+before\s+", re.I)
-
-
-def split_commands(text: str, is_activity=None) -> list[str]:
-    """The commands one utterance holds, in order (see the module docstring).
-
-    ``is_activity(words) -> bool`` says whether words name a known activity, which lets an
-    unquoted "X before Y" split when Y is one.
-    """
-    out: list[str] = []
-    for sentence in _sentences(tidy(text)):
-        out.extend(_clauses(sentence, is_activity))
-    return out
-
-
-def _clauses(s: str, is_activity) -> list[str]:
-    s = s.strip(" ,")
-    if not s:
-        return []
-    m = _LEAD.match(s)
-    if m:
-        comma = _first_comma(s, m.end())
-        if comma > 0:
-            return [s[:comma].strip()] + _clauses(s[comma + 1:], is_activity)
-        return [s]
-    m = _LEAD_WORD.match(s)
-    if m and m.group("rest"):
-        return [m.group("kw")] + _clauses(m.group("rest"), is_activity)
-    m = _BEFORE_AFTER_QUOTE.match(s)
-    if m:
-        return _clauses(m.group("left"), is_activity) + ["before"] + \
-            _clauses(m.group("right"), is_activity)
-    if is_activity is not None:
-        for b in _BEFORE.finditer(s):
-            left, right = s[:b.start()], s[b.end():]
-            if left and is_activity(right):
-                return _clauses(left, is_activity) + ["before", right.strip()]
-    return [s]
-
-
-# --------------------------------------------------------------------------- classification
+# --------------------------------------------------------------------------- interpretation
 
 
 class Lexicon(Protocol):
-    """What :func:`classify` needs of the repertoire (``reasoning.repertoire.Repertoire``)."""
+    """What :func:`interpret` needs of the repertoire (``reasoning.repertoire.Repertoire``)."""
 
     def exact(self, text: str): ...
 
@@ -296,14 +189,16 @@ class Lexicon(Protocol):
 
 @dataclass
 class Utterance:
-    """One classified command.
+    """One command of an utterance.
 
     ``kind`` is ``special``, ``flow``, ``activity``, ``unrecognised`` or ``empty``;
     ``command`` names the special or flow command (``teach``, ``teach_observe``,
     ``todolist``, ``describe``, ``repeat``, ``where``, ``thanks``, ``understood``, ``yes``,
-    ``no``, ``come_here``; ``if``, ``otherwise``, ``before``, ``while``, ``after_that``,
-    ``meanwhile``, ``exit``, ``fail``). An activity has ``activity`` (its label), ``activity_kind``
-    and ``params``; ``error`` says why words that look like a command cannot be one.
+    ``no``, ``come_here``, ``help``, ``correct``; ``if``, ``otherwise``, ``before``, ``while``,
+    ``after_that``, ``meanwhile``, ``exit``, ``fail``). An activity has ``activity`` (its
+    label), ``activity_kind``, ``params`` and ``count`` (how often in a row); ``error`` says
+    why words that look like a command cannot be one; ``inner`` holds the commands of a
+    correction.
     """
 
     kind: str
@@ -315,10 +210,18 @@ class Utterance:
     activity_kind: str | None = None
     params: dict = field(default_factory=dict)
     error: str | None = None
+    count: int = 1
+    inner: list = field(default_factory=list)
 
 
-CONDITION_HELP = ("I can check: you see NAME, you do not see NAME, NAME is here, NAME is not "
-                  "here (or there / around), you see someone")
+@dataclass
+class Interpretation:
+    """What an utterance means: its ``commands`` in order, or why it cannot be acted on
+    (``refusal``), or the two readings the robot cannot choose between (``ambiguous``)."""
+
+    commands: list[Utterance] = field(default_factory=list)
+    refusal: str | None = None
+    ambiguous: list[list[Utterance]] = field(default_factory=list)
 
 
 def task_label(words: str) -> str:
@@ -337,60 +240,151 @@ def task_label(words: str) -> str:
     return f"{first} {rest}".strip()
 
 
-def classify(text: str, lexicon: Lexicon | None = None, locations: dict | None = None) -> Utterance:
-    """Classify one command (an utterance already cut by :func:`split_commands`)."""
-    s = tidy(text)
-    k = key(s)
-    if not k:
-        return Utterance("empty", s)
-    special = _special(s, k)
-    if special is not None:
-        return special
-    flow = _flow(s, k)
-    if flow is not None:
-        return flow
-    if lexicon is not None:
-        act = _activity(s, lexicon, locations)
-        if act is not None:
-            return act
-    return Utterance("unrecognised", s)
+_SPECIAL = {"yes", "no", "repeat", "where", "thanks", "understood", "come_here", "help"}
+_FLOW = {"otherwise", "after_that", "before", "exit", "fail"}
+#: the most a counted repetition may repeat ("say hi 3 times")
+MAX_COUNT = 20
 
 
-def _special(s: str, k: str) -> Utterance | None:
-    for rx, command in ((_TEACH_OBSERVE, "teach_observe"), (_TEACH, "teach"),
-                        (_TODOLIST, "todolist"), (_DESCRIBE, "describe")):
-        m = rx.match(s)
-        if m:
-            label = task_label(m.group("label"))
-            if not label.strip(_EDGE + "'\""):
-                return Utterance("special", s, command, error="the name is missing")
-            return Utterance("special", s, command, label=label)
-    for words, command in ((_REPEAT, "repeat"), (_WHERE, "where"), (_THANKS, "thanks"),
-                           (_UNDERSTOOD, "understood"), (_YES, "yes"), (_NO, "no"),
-                           (_COME, "come_here")):
-        if k in words:
-            return Utterance("special", s, command)
-    return None
+def _gerund_candidates(words: str) -> list[str]:
+    """"looking for Paul" -> ["look for Paul", ...]: the verb of a gerund, most likely first."""
+    first, _, rest = words.partition(" ")
+    low = first.casefold()
+    if not low.endswith("ing") or len(low) < 5:
+        return []
+    stem = first[:-3]
+    cands = [stem, stem + "e"]
+    if len(stem) > 2 and stem[-1] == stem[-2] and stem[-1].casefold() not in "lsfz":
+        cands.insert(0, stem[:-1])
+    elif len(stem) > 2 and stem[-1] == stem[-2]:
+        cands.append(stem[:-1])
+    return [f"{c} {rest}".strip() for c in cands]
 
 
-def _flow(s: str, k: str) -> Utterance | None:
-    for words, command in ((_OTHERWISE, "otherwise"), (_AFTER, "after_that"), (_EXIT, "exit"),
-                           (_FAIL, "fail"), ({"before"}, "before")):
-        if k in words:
-            return Utterance("flow", s, command)
-    for rx, command in ((_MEANWHILE, "meanwhile"), (_IF, "if"), (_WHILE, "while")):
-        m = rx.match(s)
-        if m:
-            cond = parse_condition(m.group("cond"))
-            if cond is None:
-                return Utterance("flow", s, command,
-                                 error=f"I do not know how to check {m.group('cond')!r}. "
-                                       f"{CONDITION_HELP}")
-            return Utterance("flow", s, command, condition=cond)
-    return None
+def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | None
+                    ) -> Utterance:
+    words = tidy(clause.words)
+    options = _gerund_candidates(words) if clause.gerund else []
+    for cand in options + [words]:
+        u = _activity(cand, lexicon, locations) if lexicon is not None else None
+        if u is not None and u.error is None:
+            return replace(u, text=cand, count=clause.count)
+    u = _activity(words, lexicon, locations) if lexicon is not None else None
+    if u is not None:
+        return replace(u, count=clause.count)
+    return Utterance("unrecognised", options[0] if options else words, count=clause.count)
 
 
-_MANIPULATE = {"pick", "pick up", "place", "drop", "push"}
+def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
+    out = []
+    for c in reading:
+        if c.kind == "action":
+            out.append(_resolve_action(c, lexicon, locations))
+        elif c.kind in ("teach", "teach_observe", "todolist", "describe"):
+            label = task_label(c.label)
+            err = None if label.strip(_EDGE + "'\"") else "the name is missing"
+            out.append(Utterance("special", c.text, c.kind, label=label or None, error=err))
+        elif c.kind in _SPECIAL:
+            out.append(Utterance("special", c.text, c.kind))
+        elif c.kind in _FLOW:
+            out.append(Utterance("flow", c.text, c.kind))
+        elif c.kind in ("if", "while", "meanwhile"):
+            cond = condition_from(c.cond, locations) if c.cond is not None else None
+            err = None if cond is not None else (
+                f"I do not know how to check {c.cond.text!r}. {CONDITION_HELP}")
+            out.append(Utterance("flow", c.text, c.kind, condition=cond, error=err))
+        elif c.kind == "correct":
+            inner = _resolve(c.inner, lexicon, locations)
+            out.append(Utterance("special", c.text, "correct", inner=inner))
+    return out
+
+
+def _problems(commands: list[Utterance]) -> tuple[int, int]:
+    """(conditions that cannot be checked, other problems) of a resolved reading."""
+    conds = other = 0
+    for u in commands:
+        if u.command == "correct":
+            a, b = _problems(u.inner)
+            conds, other = conds + a, other + b
+        elif u.kind == "flow" and u.error:
+            conds += 1
+        elif u.kind == "unrecognised" or u.error:
+            other += 1
+    return conds, other
+
+
+def signature(commands: list[Utterance]) -> tuple:
+    """What a resolved reading means, for telling two readings apart."""
+    return tuple((u.kind, u.command, u.label,
+                  u.condition and tuple(sorted(u.condition.to_dict().items())), u.activity, repr(sorted(u.params.items())), u.count,
+                  signature(u.inner) if u.inner else ()) for u in commands)
+
+
+def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None = None
+              ) -> Interpretation:
+    """What ``text`` means against ``lexicon`` (the repertoire) and the map ``locations``."""
+    if not key(text):
+        return Interpretation([Utterance("empty", tidy(text))])
+    try:
+        strict = grammar.readings(text)
+    except ParseFailure:
+        strict = []
+    scored = []
+    for r in strict:
+        cmds = _resolve(r, lexicon, locations)
+        free = sum(len(c.words.split()) for c in r if c.kind == "action")
+        scored.append((_problems(cmds), -len(cmds), free, cmds))
+    rank = lambda s: (sum(s[0]), s[1], s[2])  # noqa: E731
+    best = min(scored, key=rank) if scored else None
+    if best is None or any(u.kind == "unrecognised" and _COND_WORDS.match(u.text)
+                           for u in _flatten(best[3])):
+        # a condition the strict grammar does not know reads as words: say so, not "unknown"
+        try:
+            lenient = grammar.readings(text, lenient=True)
+        except ParseFailure:
+            lenient = []
+        refusals = []
+        for r in lenient:
+            cmds = _resolve(r, lexicon, locations)
+            (conds, other) = _problems(cmds)
+            if conds and (best is None or other <= best[0][1]):
+                why = next(u.error for u in _flatten(cmds) if u.kind == "flow" and u.error)
+                refusals.append((other, -len(why), why))
+        if refusals:  # the reading that explains the most words as the condition
+            return Interpretation(refusal=min(refusals)[2])
+    if best is None:
+        return Interpretation([Utterance("unrecognised", tidy(text))])
+    top = [s for s in scored if rank(s) == rank(best)]
+    meanings = {}
+    for s in top:
+        meanings.setdefault(signature(s[3]), s[3])
+    if len(meanings) > 1:
+        return Interpretation(ambiguous=list(meanings.values())[:2])
+    return Interpretation(best[3])
+
+
+#: words that start a condition: an unknown command starting so may be a condition not known
+_COND_WORDS = re.compile(r"^(?:if|unless|while|until|till|when|whenever|meanwhile|as long as|"
+                         r"in case|every time|each time)\b", re.I)
+
+
+def _flatten(commands: list[Utterance]) -> list[Utterance]:
+    out = []
+    for u in commands:
+        out.append(u)
+        out.extend(_flatten(u.inner))
+    return out
+
+
+def classify(text: str, lexicon: Lexicon | None = None, locations: dict | None = None
+             ) -> Utterance:
+    """The one command ``text`` holds (the first when it holds several)."""
+    it = interpret(text, lexicon, locations)
+    if it.refusal:
+        return Utterance("flow", tidy(text), error=it.refusal)
+    if it.ambiguous:
+        return it.ambiguous[0][0]
+    return it.commands[0] if it.commands else Utterance("empty", tidy(text))
 
 
 def _activity(s: str, lexicon: Lexicon, locations: dict | None) -> Utterance | None:
@@ -403,9 +397,26 @@ def _activity(s: str, lexicon: Lexicon, locations: dict | None) -> Utterance | N
     match, rest = pre
     if match.kind != "behavior":
         return None  # stored activities take no parameters: extra words mean another activity
+    if match.label.casefold() not in _TAKES_ARGUMENTS:
+        return None if rest.strip() or match.label.casefold() in _NOT_COMMANDS else \
+            Utterance("activity", s, activity=match.label, activity_kind=match.kind)
     params, error = behavior_params(match.label, rest, locations)
+    if error == _NOT_THIS:
+        return None
     return Utterance("activity", s, activity=match.label, activity_kind=match.kind,
                      params=params, error=error)
+
+
+_MANIPULATE = {"pick", "pick up", "place", "drop", "push"}
+#: behaviors a teacher names with arguments; the others are said alone ("open the door")
+_TAKES_ARGUMENTS = {"go to", "say", "ask", "follow", "track"} | _MANIPULATE
+#: behaviors the dialog never runs by name (StateChecker is what "if" runs; the trainers are
+#: what "When I say" runs)
+_NOT_COMMANDS = {"check", "train a task", "train a to-do list", "init"}
+#: what track can follow: the coloured targets of seed 002's arena
+TRACKABLE = {"red", "green", "blue", "yellow", "orange", "purple", "pink", "white", "black",
+             "box", "ball"}
+_NOT_THIS = "\x00not this behavior"
 
 
 _ARTICLE = re.compile(r"^(?:the|a|an)\s+", re.I)
@@ -435,11 +446,16 @@ def behavior_params(behavior: str, rest: str, locations: dict | None = None
         text = unquote(rest)
         if not text:
             return {}, "what shall I say? Say say and the words"
+        r = rest.strip(" ,;:")
+        if r[:1] in "'\"" and (r[-1:] != r[:1] or r[1:-1].count(r[0]) and r[0] == '"'):
+            return {}, _NOT_THIS  # a quotation and more words: the words are another command
         return {"text": text}, None
     if b == "ask":
         if not rest:
             return {}, "whom shall I ask, and what? Say ask NAME to ..."
         who, sep, what = rest.partition(" to ")
+        if sep and len(who.split()) > 3:
+            who, sep, what = "", "", ""
         if not sep:
             who, _, what = rest.partition(" ")
         person = _person(who)
@@ -454,8 +470,16 @@ def behavior_params(behavior: str, rest: str, locations: dict | None = None
         return {"person": person}, None
     if not rest:
         return {}, None
-    name = "object" if b in _MANIPULATE else "target" if b == "track" else "argument"
-    return {name: _ARTICLE.sub("", unquote(rest))}, None
+    value = _ARTICLE.sub("", unquote(rest))
+    if b == "track":
+        words = value.casefold().split()
+        if not words or words[-1] not in TRACKABLE and words[0] not in TRACKABLE:
+            return {}, _NOT_THIS  # "track the visitors" is not tracking a target
+        return {"target": value}, None
+    if b in _MANIPULATE and len(value.split()) > 3:
+        return {}, _NOT_THIS
+    name = "object" if b in _MANIPULATE else "argument"
+    return {name: value}, None
 
 
 # --------------------------------------------------------------------------- places

@@ -130,7 +130,11 @@ def test_is_that_understood_no_restarts_and_forgets_the_draft(t, kb):
 def test_restart_of_a_retrained_task_puts_the_old_one_back(t, kb):
     kb.save(examples.sound_the_alert())
     t.new_session()
-    t.say("When I say sound the alert")
+    ask = t.reply("When I say sound the alert")
+    # who taught it is the stored provenance (an embedded KB's own agent is "local")
+    assert ask == "I already know sound the alert, taught by local. Shall I replace it?"
+    assert t.turn.saves == [] and t.turn.training is None  # nothing happens before the answer
+    assert t.reply("Yes") == "Ok, let's begin."
     t.say("say everybody out")
     assert kb.load("sound the alert").items[0].params == {"text": "everybody out"}
     t.say("Is that understood?")
@@ -309,12 +313,11 @@ def test_a_task_calls_a_todolist_and_a_contingency_taught_on_the_fly(t, kb):
 
 @pytest.mark.parametrize("line, says", [
     ("Otherwise", "I cannot do that: there is no if to add an otherwise to."),
-    ("before", "I cannot do that: there is no open if for before to end."),
-    ("After that", "I cannot do that: there is no open while loop for after that to end."),
-    ("If the moon is blue", "I do not know how to check 'the moon is blue'."),
+    ("If the moon is blue", "I do not know how to check 'the moon is blue'. I can check: you see"),
+    ("If you see Kevin, say hi. Otherwise say", "Sorry, what shall I say?"),
     ("say", "Sorry, what shall I say?"),
     ("go to the kitchen", "Sorry, I do not know a place called 'the kitchen'."),
-    ("Come here", "I cannot tell where you are standing."),
+    ("Come here", "I do not know where you are standing yet. Show me where you are"),
 ])
 def test_refusals_change_nothing(t, kb, line, says):
     t.new_session()
@@ -460,7 +463,7 @@ def test_the_teacher_position_is_remembered(t, kb):
     t.new_session()
     t.say("Let me show you what to do when I say errand")
     assert t.reply("Otherwise", [9.0, 3.0]).startswith("I cannot do that")  # refused ...
-    assert t.reply("Come here") == OK  # ... but the robot saw where the teacher went
+    assert t.reply("Come here") == "Ok, the QRIOs."  # ... but the robot saw where the teacher went
     assert kb.load("errand").items[0].params == {"location": "QRIOs"}
 
 

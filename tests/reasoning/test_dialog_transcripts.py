@@ -34,9 +34,10 @@ FIG7 = [
     ("Drive around the lab", None,
      "I don't understand. Did you want to teach me Drive around the lab?"),
     ("Yes", None, "Ok, please begin teaching me Drive around the lab."),
-    ("Come here", [1.5, 1.4], OK),  # Kevin walks to the door
-    ("Come here", [9.1, 3.0], OK),  # ... to the QRIOs
-    ("Come here", [5.2, 9.0], OK),  # ... to the AIBOs
+    # the paper omits the robot's "ok"s; ours names the place it grounded "here" to
+    ("Come here", [1.5, 1.4], "Ok, the door."),  # Kevin walks to the door
+    ("Come here", [9.1, 3.0], "Ok, the QRIOs."),  # ... to the QRIOs
+    ("Come here", [5.2, 9.0], "Ok, the AIBOs."),  # ... to the AIBOs
     ("Is that understood?", None,
      "Yes. You said go to the door. Go to the QRIOs. Go to the AIBOs. Is this correct?"),
     ("Yes", None, "Thank you. Let's continue training patrol the lab."),
@@ -52,7 +53,7 @@ def tour(who: str, what: str) -> list:
     """Fig. 11 (Kevin, QRIO); the AIBO tour is "trained similarly" with Paul (section VII-B)."""
     return [
         (f"Let me show you what to do when I say give the {what} tour", None, "Ok, let's begin."),
-        ("Come here", f"{what}s", OK),  # Kevin goes to the QRIOs
+        ("Come here", f"{what}s", f"Ok, the {what}s."),  # Kevin goes to the QRIOs
         (f"Say these are the {what}s", None, OK),
         (f"If {who} is there", None, OK),
         (f"ask {who} to talk about the {what}s", None, OK),
@@ -77,10 +78,10 @@ FIG12 = [
 ]
 FIG13 = [
     ("Let me show you what to do when i say give the lab tour", None, "Ok, let's begin."),
-    ("Come here", [1.0, 1.5], OK),  # Kevin goes to the door
+    ("Come here", [1.0, 1.5], "Ok, the door."),  # Kevin goes to the door
     ("Say welcome to the multi-robot lab", None, OK),
     ("Talk about the robots", None, OK),
-    ("Come here", [5.6, 4.8], OK),  # Kevin goes to the lab center
+    ("Come here", [5.6, 4.8], "Ok, the lab center."),  # Kevin goes to the lab center
     ("Say thank you for visiting", None, OK),
 ]
 #: every transcript in the order the paper trains them; each one is its own session

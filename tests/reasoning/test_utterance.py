@@ -8,8 +8,8 @@ import pytest
 from kb import examples
 from kb.structures import Condition
 from reasoning.repertoire import repertoire
-from reasoning.utterance import (classify, ground_label, nearest_label, parse_condition,
-                                 parse_number, split_commands, task_label, tidy)
+from reasoning.utterance import (classify, ground_label, interpret, nearest_label,
+                                 parse_condition, parse_number, task_label, tidy)
 from sim.worlds.lab import SCENARIO
 
 LAB = SCENARIO["locations"]
@@ -72,7 +72,10 @@ def test_flow_commands(rep, text, command, cond):
 def test_a_condition_the_robot_cannot_check(rep):
     u = classify("If it rains", rep)
     assert u.kind == "flow" and u.condition is None and "'it rains'" in u.error
-    assert parse_condition("the door is open") is None
+    assert "the door is open / closed" in u.error  # the kinds it can check are listed
+    assert parse_condition("it rains") is None
+    assert parse_condition("the door is open") == Condition("door_open", "door", False,
+                                                            "the door is open")
 
 
 @pytest.mark.parametrize("text, activity, params", [
@@ -112,29 +115,51 @@ def test_behaviors_missing_a_parameter(rep, text, error):
 def test_unrecognised_and_empty(rep):
     assert classify("Drive around the lab", rep).kind == "unrecognised"
     # a stored activity's label followed by more words is another activity
-    assert classify("sound the alert twice", rep).kind == "unrecognised"
+    assert classify("sound the alert loudly", rep).kind == "unrecognised"
+    # ... unless the words are a count
+    assert classify("sound the alert twice", rep).count == 2
     assert classify("  ?! ", rep).kind == "empty"
     # "say thank you ..." is the say behavior, not the end of training
     assert classify("say thank you", rep).activity == "say"
 
 
-def test_split_commands_paper_section_va():
-    known = {"looking for paul", "do a dance", "charge batteries", "sing a song"}
-    is_act = lambda w: w.casefold().strip() in known  # noqa: E731
-    assert split_commands("If you see Kevin, say 'Hi Kevin'. Otherwise, say 'Where is Kevin?' "
-                          "before looking for Paul", is_act) == [
-        "If you see Kevin", "say 'Hi Kevin'", "Otherwise", "say 'Where is Kevin?'", "before",
-        "looking for Paul"]
-    assert split_commands("While Kevin is around, do a dance. After that charge batteries",
-                          is_act) == ["While Kevin is around", "do a dance", "After that",
-                                      "charge batteries"]
-    assert split_commands("Meanwhile if you see Paul, sing a song", is_act) == [
-        "Meanwhile if you see Paul", "sing a song"]
-    # no split inside quotes, nor at a "before" that ends nothing known
-    assert split_commands("say 'hello. goodbye'") == ["say 'hello. goodbye'"]
-    assert split_commands("say I come before noon", is_act) == ["say I come before noon"]
-    assert split_commands("Let's make a to-do list called chores") == [
-        "Let's make a to-do list called chores"]
+class Known:
+    """A lexicon that knows the stored labels of the paper's examples."""
+
+    def __init__(self, rep, extra):
+        self.rep, self.extra = rep, {e.casefold(): e for e in extra}
+
+    def exact(self, text):
+        from reasoning.repertoire import Match
+        hit = self.extra.get(" ".join(text.casefold().split()))
+        return Match(hit, "task", 1.0) if hit else self.rep.exact(text)
+
+    def prefix(self, text):
+        return self.rep.prefix(text)
+
+
+def _shape(text, lexicon):
+    it = interpret(text, lexicon, LAB)
+    assert not it.refusal and not it.ambiguous, (it.refusal, it.ambiguous)
+    return [u.command or u.activity or u.text for u in it.commands]
+
+
+def test_commands_of_the_paper_section_va(rep):
+    lex = Known(rep, ["look for Paul", "do a dance", "charge batteries", "sing a song"])
+    assert _shape("If you see Kevin, say 'Hi Kevin'. Otherwise, say 'Where is Kevin?' "
+                  "before looking for Paul", lex) == [
+        "if", "say", "otherwise", "say", "before", "look for Paul"]
+    assert _shape("While Kevin is around, do a dance. After that charge batteries",
+                  lex) == ["while", "do a dance", "after_that", "charge batteries"]
+    assert _shape("Meanwhile if you see Paul, sing a song", lex) == ["meanwhile",
+                                                                     "sing a song"]
+    # one quotation is one argument, wherever its full stop is
+    it = interpret("say 'hello. goodbye'", lex, LAB)
+    assert [u.params for u in it.commands] == [{"text": "hello. goodbye"}]
+    # "before" that ends nothing known stays in the words said
+    it = interpret("say I come before noon", lex, LAB)
+    assert [u.params for u in it.commands] == [{"text": "I come before noon"}]
+    assert _shape("Let's make a to-do list called chores", lex) == ["todolist"]
 
 
 @pytest.mark.parametrize("text, n", [("Two", 2), ("2", 2), ("twice", 2), ("three times", 3),

@@ -1,0 +1,679 @@
+"""The teaching language as a grammar: one utterance -> its readings (seed 000 section V, Tables I-II).
+
+Section V-A of seed 000 maps every recognised utterance to an activity, a flow-control
+structure or a "special" command, and names the keyphrases (Tables I and II). People say the
+same things in many ways, and one spoken utterance often holds several commands ("If you see
+Kevin, say 'Hi Kevin'. Otherwise, say 'Where is Kevin?' before looking for Paul"). This module
+writes the language down as a context-free grammar (``reasoning/grammar.lark``, shown whole in
+``docs/dialog.md``) and parses it with lark's Earley parser keeping every reading
+(``ambiguity="explicit"``): free text -- a task's name, what to say -- may contain any word, so
+"say hi then go to the door" is one Say or a Say followed by a Goto, and only the repertoire can
+tell which was meant.
+
+:func:`readings` returns the distinct readings, each a tuple of :class:`Clause`; the caller
+(:mod:`reasoning.utterance`) resolves the free text of each action against the repertoire and
+picks the best reading, or asks the teacher when two remain equally good -- as the paper's robot
+asks about a missing "otherwise".
+
+Readings chosen where the paper is silent (all listed in ``docs/dialog.md``):
+
+* "Let's learn to T", "I'll teach you how to T" and the like open a training in
+  dialog-and-observation mode (the robot follows the teacher, so "come here" works); "When I
+  say T" stays dialog-only (section V-A).
+* "before" with no open ``if`` is plain sequencing ("say hi before going to the door"); a
+  gerund after "before" names the activity by its verb ("before looking for Paul" runs "look
+  for Paul"). "Before X, Y" is Y then X.
+* "unless C" is "if not C"; "until C" is "while not C"; "whenever C", "if at any time C" and
+  "meanwhile if C" are contingencies (Table I's "Meanwhile if"); "when C" could be either, so a
+  sentence starting with it has two readings and the robot asks.
+* "A if C" / "A unless C" / "A until C" / "A while C" are one-item blocks closed at once.
+* "N times" repeats the activity N times in a row (the task graph holds N items; the paper has
+  no counter).
+* "No, I meant X" replaces the last thing taught.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from lark import Lark, Token, Tree
+from lark.exceptions import LarkError
+
+GRAMMAR_FILE = Path(__file__).with_name("grammar.lark")
+#: most readings kept per node while expanding the parse forest (a bound on pathological input)
+MAX_READINGS = 64
+#: longest utterance parsed, in tokens (longer ones are refused before parsing)
+MAX_TOKENS = 80
+
+_NUMBER_WORDS = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
+                 "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "once": 1,
+                 "twice": 2, "thrice": 3}
+
+
+# --------------------------------------------------------------------------- values
+
+
+@dataclass(frozen=True)
+class CondSpec:
+    """A condition as said: ``predicate`` is sees | present | door_open | in_zone | holding |
+    unknown; ``subject`` a person, door or object; ``zone`` where an object is; ``text`` the
+    words as said."""
+
+    predicate: str
+    subject: str = ""
+    negated: bool = False
+    zone: str = ""
+    text: str = ""
+
+    def flipped(self) -> CondSpec:
+        return replace(self, negated=not self.negated)
+
+
+@dataclass(frozen=True)
+class Clause:
+    """One command of a reading.
+
+    ``kind`` is one of: yes, no, teach, teach_observe, todolist, describe, repeat, where,
+    thanks, understood, come_here, help, if, while, meanwhile, otherwise, after_that,
+    before, exit, fail, action, correct. ``words`` holds an action's free text as said
+    (``gerund`` when it followed "before"), ``label`` an opener's or describe's name,
+    ``cond`` the condition of if/while/meanwhile, ``count`` how often an action repeats,
+    ``inner`` the corrected command of ``correct``.
+    """
+
+    kind: str
+    words: str = ""
+    label: str = ""
+    cond: CondSpec | None = None
+    count: int = 1
+    inner: tuple = ()
+    gerund: bool = False
+    text: str = ""
+
+
+# --------------------------------------------------------------------------- tokenising
+
+_QUOTE_CHARS = str.maketrans({"\u2018": "'", "\u2019": "'", "\u201c": '"', "\u201d": '"',
+                              "\u00b4": "'", "`": "'"})
+_TOKEN = re.compile(r"""
+    (?P<coord>\(\s*-?\d+(?:\.\d+)?\s*[,\s]\s*-?\d+(?:\.\d+)?\s*\)
+              | -?\d+(?:\.\d+)?\s*,\s*-?\d+(?:\.\d+)?)
+  | (?P<number>-?\d+(?:\.\d+)?(?![\w']))
+  | (?P<word>[^\W_][\w'\-]*)
+  | (?P<comma>,)
+  | (?P<stop>[.;!?:]+)
+  | (?P<other>\S)
+""", re.X)
+
+
+_LEXABLE = re.compile(r"^[a-z\u00c0-\u024f][a-z0-9\u00c0-\u024f'\-_]*$")
+
+
+@dataclass(frozen=True)
+class Tok:
+    norm: str  # what the grammar sees
+    start: int  # span in the tidied text
+    end: int
+
+
+def _quotations(text: str) -> list[tuple[int, int]]:
+    """Spans of quotations ("..." anywhere, '...' opened at a word start and closed at a word
+    end); an unclosed quote is no quotation."""
+    spans, i, n = [], 0, len(text)
+    while i < n:
+        ch = text[i]
+        if ch == '"' or (ch == "'" and (i == 0 or not text[i - 1].isalnum())):
+            j = i + 1
+            while j < n:
+                if text[j] == ch and (ch == '"' or j + 1 == n or not text[j + 1].isalnum()):
+                    break
+                j += 1
+            if j < n and j > i + 1:
+                spans.append((i, j + 1))
+                i = j + 1
+                continue
+        i += 1
+    return spans
+
+
+def tidy(text: str) -> str:
+    """Whitespace collapsed, curly quotes straightened, quotes around the whole utterance (as
+    the paper's transcripts print every line) dropped."""
+    s = " ".join(str(text).translate(_QUOTE_CHARS).split())
+    while len(s) >= 2 and s[0] == s[-1] == '"' and s.count('"') == 2:
+        s = s[1:-1].strip()
+    return s
+
+
+def tokenize(text: str) -> tuple[str, list[Tok]]:
+    """The tidied text and its tokens (see ``grammar.lark``'s header)."""
+    s = tidy(text)
+    quotes = _quotations(s)
+    toks: list[Tok] = []
+    pos = 0
+    for qs, qe in quotes + [(len(s), len(s))]:
+        for m in _TOKEN.finditer(s, pos, qs):
+            kind = m.lastgroup
+            if kind == "other":
+                continue
+            raw = m.group()
+            norm = {"coord": "\x00coord", "comma": ",", "stop": "."}.get(kind, raw.casefold())
+            if kind == "word" and (norm[0].isdigit() or not _LEXABLE.match(norm)):
+                norm = "w" + re.sub(r"[^a-z0-9'\-_]", "", norm)  # still a WORD, never a keyword
+            toks.append(Tok(norm, m.start(), m.end()))
+        if qs < len(s):
+            toks.append(Tok("\x00quote", qs, qe))
+        pos = qe
+    return s, toks
+
+
+def _normal_form(toks: list[Tok]) -> tuple[str, dict[int, int]]:
+    parts, where, at = [], {}, 0
+    for i, t in enumerate(toks):
+        word = {"\x00quote": f"«{i}»", "\x00coord": f"⟨{i}⟩"}.get(t.norm, t.norm)
+        where[at] = i
+        parts.append(word)
+        at += len(word) + 1
+    return " ".join(parts), where
+
+
+# --------------------------------------------------------------------------- the parser
+
+
+@functools.lru_cache(maxsize=2)
+def grammar_text(lenient: bool = False) -> str:
+    """``grammar.lark`` as lark reads it; ``lenient`` keeps ``unknown_cond`` (any words after
+    "if"), which only the second pass uses, to say which condition was not understood."""
+    src = GRAMMAR_FILE.read_text(encoding="utf-8")
+    if not lenient:
+        src = src.replace(" | unknown_cond", "")
+    return src
+
+
+@functools.lru_cache(maxsize=1)
+def keywords() -> frozenset[str]:
+    """Every literal word of the grammar (the lexer gives each its own token type)."""
+    body = re.sub(r"//[^\n]*", "", GRAMMAR_FILE.read_text(encoding="utf-8"))
+    return frozenset(re.findall(r'"([a-z][a-z\'\-]*)"', body))
+
+
+@functools.lru_cache(maxsize=4)
+def parser(start: str = "start", lenient: bool = False) -> Lark:
+    """The Earley parser (basic lexer, every reading kept).
+
+    The basic lexer gives a keyword ("if", "say", ...) its own token type, so a WORD in the
+    grammar would not match it; free text must hold keywords too. Listing every keyword as an
+    alternative of a ``word`` rule makes the parser predict hundreds of items at each word, so
+    instead the parser's terminal matcher is widened: the terminal WORD matches a keyword's
+    token as well (lark's ``earley.Parser.term_matcher``, read at each parse).
+    """
+    lark = Lark(grammar_text(lenient), start=start, parser="earley", lexer="basic",
+                ambiguity="explicit", keep_all_tokens=True, maybe_placeholders=False,
+                ordered_sets=False)
+    kw_types = {t.name for t in lark.terminals
+                if t.pattern.type == "str" and t.pattern.value[:1].isalpha()}
+
+    def match(term, token) -> bool:
+        return term.name == token.type or (term.name == "WORD" and token.type in kw_types)
+
+    lark.parser.parser.term_matcher = match
+    return lark
+
+
+class ParseFailure(ValueError):
+    """The utterance is not a sentence of the teaching language."""
+
+
+# --------------------------------------------------------------------------- readings
+
+
+class _Interp:
+    """Turns the parse forest into distinct readings (values), bottom up, deduplicated."""
+
+    def __init__(self, text: str, toks: list[Tok], where: dict[int, int]) -> None:
+        self.text, self.toks, self.where = text, toks, where
+
+    # spans -------------------------------------------------------------
+    def span(self, node) -> tuple[int, int]:
+        first = last = None
+        for tok in (node.scan_values(lambda v: isinstance(v, Token))
+                    if isinstance(node, Tree) else [node]):
+            i = self.where.get(tok.start_pos)
+            if i is None:
+                continue
+            first = i if first is None else min(first, i)
+            last = i if last is None else max(last, i)
+        return (first, last) if first is not None else (0, -1)
+
+    def said(self, node) -> str:
+        a, b = self.span(node)
+        if b < a:
+            return ""
+        return self.text[self.toks[a].start:self.toks[b].end]
+
+    def norm(self, node) -> str:
+        a, b = self.span(node)
+        return " ".join(self.toks[i].norm for i in range(a, b + 1))
+
+    # forest --------------------------------------------------------------
+    def values(self, node) -> list:
+        if isinstance(node, Token):
+            return [node]
+        if node.data == "_ambig":
+            out, seen = [], set()
+            for child in node.children:
+                for v in self.values(child):
+                    k = repr(v)
+                    if k not in seen:
+                        seen.add(k)
+                        out.append(v)
+                        if len(out) >= MAX_READINGS:
+                            return out
+            return out
+        handler = getattr(self, "r_" + str(node.data), None)
+        if handler is None:
+            return [node]
+        # rules whose children carry meaning are expanded as a product
+        combos: list[list] = [[]]
+        for child in node.children:
+            vs = self.values(child) if isinstance(child, Tree) else [child]
+            combos = [c + [v] for c in combos for v in vs][:MAX_READINGS]
+        out, seen = [], set()
+        for kids in combos:
+            for v in handler(node, kids):
+                k = repr(v)
+                if k not in seen:
+                    seen.add(k)
+                    out.append(v)
+        return out[:MAX_READINGS]
+
+    # helpers -------------------------------------------------------------
+    @staticmethod
+    def _trees(kids, name=None):
+        """Subtrees named ``name`` among ``kids`` or inside them (first found first)."""
+        out = []
+        for k in kids:
+            if not isinstance(k, Tree):
+                continue
+            if name is None or k.data == name:
+                out.append(k)
+            elif name is not None:
+                out.extend(k.find_data(name))
+        return out
+
+    @staticmethod
+    def _of(kids, cls):
+        return [k for k in kids if isinstance(k, cls)]
+
+    # top level -------------------------------------------------------------
+    def r_start(self, node, kids):
+        seqs = [k for k in kids if isinstance(k, tuple)]
+        yield seqs[0] if seqs else ()
+
+    def r_yes_no(self, node, kids):
+        yield tuple(k for k in kids if isinstance(k, tuple))[0]
+
+    def r_yes(self, node, kids):
+        yield (Clause("yes", text=self.said(node)),)
+
+    def r_no(self, node, kids):
+        yield (Clause("no", text=self.said(node)),)
+
+    def r_opener(self, node, kids):
+        yield next(k for k in kids if isinstance(k, tuple))
+
+    def _label(self, kids) -> str:
+        lab = self._trees(kids, "label")
+        return self.said(lab[0]) if lab else ""
+
+    def r_label(self, node, kids):
+        yield node
+
+    def r_teach(self, node, kids):
+        yield (Clause("teach", label=self._label(kids), text=self.said(node)),)
+
+    def r_teach_observe(self, node, kids):
+        yield (Clause("teach_observe", label=self._label(kids), text=self.said(node)),)
+
+    def r_todolist(self, node, kids):
+        yield (Clause("todolist", label=self._label(kids), text=self.said(node)),)
+
+    # sequences -------------------------------------------------------------
+    def r_command_seq(self, node, kids):
+        out: list[Clause] = []
+        gerund = False
+        for k in kids:
+            if isinstance(k, str) and k == "before":
+                out.append(Clause("before", text="before"))
+                gerund = True
+            elif isinstance(k, tuple):
+                part = list(k)
+                if gerund:
+                    for n, c in enumerate(part):
+                        if c.kind == "action":
+                            part[n] = replace(c, gerund=True)
+                            break
+                        if c.kind not in ("before",):
+                            break
+                gerund = False
+                out.extend(part)
+        yield tuple(out)
+
+    def r_joint(self, node, kids):
+        yield "before" if self._trees(kids, "before_joint") or "before" in kids else "then"
+
+    def r_before_joint(self, node, kids):
+        yield "before"
+
+    def r_part(self, node, kids):
+        out: list[Clause] = []
+        for k in kids:
+            if isinstance(k, tuple):
+                out.extend(k)
+        yield tuple(out)
+
+    def r_head(self, node, kids):
+        yield next((k for k in kids if isinstance(k, tuple)), ())
+
+    def r_order_word(self, node, kids):
+        yield ()
+
+    def r_flow_word(self, node, kids):
+        yield next(k for k in kids if isinstance(k, tuple))
+
+    def r_before_clause(self, node, kids):
+        acts = [k for k in kids if isinstance(k, Clause)]
+        items = [k for k in kids if isinstance(k, tuple)]
+        yield tuple(items[0]) + (Clause("before", text="before"), replace(acts[0], gerund=True))
+
+    def r_item(self, node, kids):
+        k = kids[0]
+        yield k if isinstance(k, tuple) else (k,)
+
+    # flow ----------------------------------------------------------------
+    def _cond(self, kids) -> CondSpec:
+        return next(k for k in kids if isinstance(k, CondSpec))
+
+    def r_cond_head(self, node, kids):
+        yield next(k for k in kids if isinstance(k, tuple))
+
+    def r_if_head(self, node, kids):
+        yield (Clause("if", cond=self._cond(kids), text=self.said(node)),)
+
+    def r_unless_head(self, node, kids):
+        yield (Clause("if", cond=self._cond(kids).flipped(), text=self.said(node)),)
+
+    def r_while_head(self, node, kids):
+        yield (Clause("while", cond=self._cond(kids), text=self.said(node)),)
+
+    def r_until_head(self, node, kids):
+        yield (Clause("while", cond=self._cond(kids).flipped(), text=self.said(node)),)
+
+    def r_whenever_head(self, node, kids):
+        yield (Clause("meanwhile", cond=self._cond(kids), text=self.said(node)),)
+
+    def r_when_head(self, node, kids):
+        c = self._cond(kids)
+        yield (Clause("if", cond=c, text=self.said(node)),)
+        yield (Clause("meanwhile", cond=c, text=self.said(node)),)
+
+    def r_otherwise(self, node, kids):
+        yield (Clause("otherwise", text=self.said(node)),)
+
+    def r_after_that(self, node, kids):
+        yield (Clause("after_that", text=self.said(node)),)
+
+    def r_flow(self, node, kids):
+        yield next(k for k in kids if isinstance(k, tuple))
+
+    def r_exit_task(self, node, kids):
+        yield (Clause("exit", text=self.said(node)),)
+
+    def r_fail_task(self, node, kids):
+        yield (Clause("fail", text=self.said(node)),)
+
+    def r_before_word(self, node, kids):
+        yield (Clause("before", text="before"),)
+
+    # special -------------------------------------------------------------
+    def r_special(self, node, kids):
+        yield next(k for k in kids if isinstance(k, tuple))
+
+    def r_describe(self, node, kids):
+        yield (Clause("describe", label=self._label(kids), text=self.said(node)),)
+
+    def _plain(self, name):
+        def handler(node, kids):
+            yield (Clause(name, text=self.said(node)),)
+        return handler
+
+    def __getattr__(self, name):
+        if name.startswith("r_") and name[2:] in ("repeat", "where", "thanks", "understood",
+                                                  "come_here", "help"):
+            return self._plain(name[2:])
+        raise AttributeError(name)
+
+    def r_correction(self, node, kids):
+        inner = next(k for k in kids if isinstance(k, tuple))
+        yield (Clause("correct", inner=inner, text=self.said(node)),)
+
+    # counted and postfix ---------------------------------------------------
+    def r_count(self, node, kids):
+        n = self.norm(node).split()[0]
+        yield int(float(n)) if n[:1].isdigit() else _NUMBER_WORDS.get(n, 1)
+
+    def r_number_word(self, node, kids):
+        yield node
+
+    def r_counted(self, node, kids):
+        act = self._of(kids, Clause)[0]
+        n = next(k for k in kids if isinstance(k, int) and not isinstance(k, bool))
+        yield (replace(act, count=n),)
+
+    def r_postfix_if(self, node, kids):
+        act, c = self._of(kids, Clause)[0], self._cond(kids)
+        yield (Clause("if", cond=c, text="if " + c.text), act, Clause("before", text=""))
+
+    def r_postfix_unless(self, node, kids):
+        act, c = self._of(kids, Clause)[0], self._cond(kids)
+        yield (Clause("if", cond=c.flipped(), text="unless " + c.text), act,
+               Clause("before", text=""))
+
+    def r_postfix_until(self, node, kids):
+        act, c = self._of(kids, Clause)[0], self._cond(kids)
+        yield (Clause("while", cond=c.flipped(), text="until " + c.text), act,
+               Clause("after_that", text=""))
+
+    def r_postfix_while(self, node, kids):
+        act, c = self._of(kids, Clause)[0], self._cond(kids)
+        yield (Clause("while", cond=c, text="while " + c.text), act,
+               Clause("after_that", text=""))
+
+    def r_postfix_whenever(self, node, kids):
+        act, c = self._of(kids, Clause)[0], self._cond(kids)
+        yield (Clause("meanwhile", cond=c, text="whenever " + c.text), act)
+
+    def r_action(self, node, kids):
+        words = self._trees(kids, "words")
+        yield Clause("action", words=self.said(words[0]), text=self.said(node))
+
+    def r_words(self, node, kids):
+        yield node
+
+    # conditions ------------------------------------------------------------
+    def r_cond(self, node, kids):
+        c = next(k for k in kids if isinstance(k, CondSpec))
+        yield replace(c, text=self.said(node))
+
+    def _who(self, kids) -> str:
+        t = self._trees(kids, "who")
+        return self.said(t[0]) if t else "someone"
+
+    def r_who(self, node, kids):
+        yield node
+
+    def r_sees(self, node, kids):
+        yield CondSpec("sees", self._who(kids))
+
+    def r_not_sees(self, node, kids):
+        yield CondSpec("sees", self._who(kids), True)
+
+    def r_sees_someone(self, node, kids):
+        yield CondSpec("sees", "someone")
+
+    def r_present(self, node, kids):
+        yield CondSpec("present", self._who(kids))
+
+    def r_absent(self, node, kids):
+        yield CondSpec("present", self._who(kids), True)
+
+    def r_absent_all(self, node, kids):
+        yield CondSpec("present", "someone", True)
+
+    def _door(self, node) -> str:
+        words = self.norm(node).split()
+        at = words.index("door")
+        name = [w for w in words[:at] if w not in ("the", "a", "an")]
+        return " ".join(name + ["door"]) if name else "door"
+
+    def _open_word(self, kids) -> bool:
+        st = self._trees(kids, "door_state")
+        return self.norm(st[0]) in ("open", "opened", "ajar") if st else True
+
+    def r_door_is(self, node, kids):
+        yield CondSpec("door_open", self._door(node), not self._open_word(kids))
+
+    def r_door_is_not(self, node, kids):
+        yield CondSpec("door_open", self._door(node), self._open_word(kids))
+
+    def r_door_state(self, node, kids):
+        yield node
+
+    def _thing(self, kids) -> str:
+        t = self._trees(kids, "thing")
+        if not t:
+            return "anything"
+        words = [w for w in self.norm(t[0]).split() if w not in ("the", "a", "an", "your")]
+        return " ".join(words)
+
+    def _zone(self, kids) -> str:
+        z = self._trees(kids, "zone")
+        return self.norm(z[0]) if z else ""
+
+    def r_thing(self, node, kids):
+        yield node
+
+    def r_zone(self, node, kids):
+        yield node
+
+    def r_in_zone(self, node, kids):
+        yield CondSpec("in_zone", self._thing(kids), False, self._zone(kids))
+
+    def r_not_in_zone(self, node, kids):
+        yield CondSpec("in_zone", self._thing(kids), True, self._zone(kids))
+
+    def r_zone_has(self, node, kids):
+        yield CondSpec("in_zone", self._thing(kids), False, self._zone(kids))
+
+    def r_zone_has_not(self, node, kids):
+        yield CondSpec("in_zone", self._thing(kids), True, self._zone(kids))
+
+    def r_zone_empty(self, node, kids):
+        yield CondSpec("in_zone", "anything", True, self._zone(kids))
+
+    def r_zone_not_empty(self, node, kids):
+        yield CondSpec("in_zone", "anything", False, self._zone(kids))
+
+    def r_holding(self, node, kids):
+        yield CondSpec("holding", self._thing(kids))
+
+    def r_not_holding(self, node, kids):
+        yield CondSpec("holding", self._thing(kids), True)
+
+    def r_holding_nothing(self, node, kids):
+        yield CondSpec("holding", "anything", True)
+
+    def r_unknown_cond(self, node, kids):
+        yield CondSpec("unknown")
+
+
+def readings(text: str, start: str = "start", lenient: bool = False) -> list[tuple]:
+    """Every distinct reading of ``text``: a list of tuples of :class:`Clause` (for
+    ``start="cond"``, a list of :class:`CondSpec`). Raises :class:`ParseFailure` when the
+    words are not a sentence of the grammar.
+
+    Sentences (cut at . ; ! ? outside quotations) are parsed one at a time -- no rule spans a
+    sentence end -- and their readings combined; a sentence's readings depend on its words
+    only, so they are kept in a cache.
+    """
+    s, toks = tokenize(text)
+    if not toks:
+        raise ParseFailure("nothing to parse")
+    if len(toks) > MAX_TOKENS:
+        raise ParseFailure(f"more than {MAX_TOKENS} words")
+    if start != "start":
+        return list(_sentence(s, start, lenient))
+    sentences, begin = [], None
+    for t in toks:
+        if t.norm == ".":
+            if begin is not None:
+                sentences.append(s[begin:t.start])
+            begin = None
+        elif begin is None:
+            begin = t.start
+    if begin is not None:
+        sentences.append(s[begin:])
+    combos: list[tuple] = [()]
+    for sentence in sentences:
+        options = _sentence(sentence, start, lenient)
+        combos = [c + o for c in combos for o in options][:MAX_READINGS]
+    return combos
+
+
+@functools.lru_cache(maxsize=4096)
+def _sentence(sentence: str, start: str, lenient: bool) -> tuple:
+    s, toks = tokenize(sentence)
+    normal, where = _normal_form(toks)
+    try:
+        tree = parser(start, lenient).parse(normal)
+    except LarkError as exc:
+        raise ParseFailure(str(exc).splitlines()[0]) from None
+    out = _Interp(s, toks, where).values(tree)
+    return tuple(v for v in out if isinstance(v, (tuple, CondSpec)))
+
+
+def phrases_by_kind() -> dict[str, list[str]]:
+    """Example phrases the grammar accepts, grouped by kind (what "help" lists)."""
+    return dict(HELP)
+
+
+#: what "help" says, by kind; tests/reasoning/test_grammar.py parses every phrase
+HELP: tuple[tuple[str, list[str]], ...] = (
+    ("start teaching", ["When I say greet the visitor", "Let me show you what to do when I say "
+                        "patrol the lab", "Let's learn to patrol the lab",
+                        "I'll teach you how to clean up",
+                        "Let's make a to-do list called chores"]),
+    ("activities", ["go to the door", "say 'hello'", "ask Kevin to talk about the QRIOs",
+                    "follow Paul", "come here", "say hi three times"]),
+    ("sequences", ["say hi then go to the door", "first go to the door, next say hi and "
+                   "finally go to the AIBOs", "say 'Where is Kevin?' before looking for Paul"]),
+    ("conditions", ["if you see Kevin, say hi. Otherwise, say bye", "unless the door is open, "
+                    "say the door is closed", "if the cup is on the table", "before"]),
+    ("loops", ["while Kevin is not here", "until you see Paul", "after that"]),
+    ("contingencies", ["meanwhile if you see someone", "whenever the door is open",
+                       "if at any time you see Paul"]),
+    ("ending a task", ["exit the task", "the task has failed", "thank you",
+                       "is that understood?"]),
+    ("corrections", ["no, I meant go to the QRIOs"]),
+    ("questions", ["describe patrol the lab", "where was I?", "what did you say?", "help"]),
+)
+
+#: the condition kinds the robot can check, as the refusal of an unknown condition lists them
+CONDITION_KINDS: tuple[str, ...] = (
+    "you see NAME (or someone)", "NAME is here / there / around (or not)",
+    "the door is open / closed", "the OBJECT is on / in the ZONE",
+    "there are OBJECTS in the ZONE", "the ZONE is empty", "you are holding OBJECT",
+)
