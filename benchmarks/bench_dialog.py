@@ -14,6 +14,13 @@ of stored activities besides the seed tasks):
 
 Run: ``python benchmarks/bench_dialog.py [--sizes 0,1000,10000] [--repeat 3]``; prints a table
 and writes ``benchmarks/results/dialog.json``.
+
+Issue 13 (the grammar): ``python benchmarks/bench_dialog.py --grammar [--stored 1000]``: parse
+and apply (``Session.hear`` + ``apply_turn``, KB write included) of :data:`VARIED` -- teaching
+utterances in varied wording -- with 1,000 stored activities; target p50 < 5 ms, p99 < 20 ms.
+Measured twice: *cold* (the grammar's per-sentence cache cleared before every utterance: a
+sentence never heard before) and *warm* (each sentence heard before, as when a teacher repeats
+a phrase or a program replays a dialog). Writes ``benchmarks/results/dialog_grammar.json``.
 """
 
 from __future__ import annotations
@@ -75,11 +82,72 @@ def deep(kb, locations, items: int) -> float:
     return (time.perf_counter() - t0) / 20
 
 
+#: one training's utterances in a teacher's own words (issue 13's benchmark)
+VARIED = [
+    "Let's learn to guard the lab", "First go to the door, next say hello and finally go to "
+    "the AIBOs", "If you see Kevin, say 'Hi Kevin'. Otherwise, say 'Where is Kevin?' before "
+    "sounding the alert", "until the door is closed, say please close the door",
+    "whenever you see someone, sound the alert", "yes", "say hi three times",
+    "no, I meant say hello there", "if the bowl is on the sink, say dishes",
+    "otherwise say the table is set", "go to the QRIOs then say these are the QRIOs",
+    "unless Kevin is here, go to the office", "After that", "come here",
+    "could you please go to the lab center", "ask Kevin to talk about the QRIOs",
+    "while there are dishes in the sink, say wash up", "after that say done",
+    "if you are holding the cup, say careful", "Where was I?", "Thank you",
+]
+
+
+def grammar_bench(stored: int, repeat: int) -> dict:
+    from reasoning import grammar
+    from reasoning.dialog import apply_turn
+    from service.routes.dialog import world_locations
+    locations = world_locations("lab")
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        with KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+            filler(kb, stored)
+            from kb import examples
+            kb.save(examples.sound_the_alert())
+            grammar.parser()  # built once per process (~1-2 s), not per utterance
+            grammar.parser(lenient=True)
+            for mode in ("cold", "warm"):
+                if mode == "warm":  # every sentence heard once before
+                    s = Session(kb, locations)
+                    for text in VARIED:
+                        apply_turn(kb, s.hear(text, [9.1, 3.0] if text == "come here" else None))
+                times = []
+                for r in range(repeat):
+                    s = Session(kb, locations)
+                    for n, text in enumerate(VARIED):
+                        if mode == "cold":
+                            grammar.parse_sentence.cache_clear()
+                        t0 = time.perf_counter()
+                        turn = s.hear(text, [9.1, 3.0] if text == "come here" else None)
+                        apply_turn(kb, turn)
+                        times.append(time.perf_counter() - t0)
+                times.sort()
+                out[mode] = {"n": len(times),
+                             "p50_ms": round(statistics.median(times) * 1000, 2),
+                             "p99_ms": round(times[min(len(times) - 1,
+                                                       int(len(times) * 0.99))] * 1000, 2),
+                             "max_ms": round(times[-1] * 1000, 2)}
+    return {"stored": stored, **out}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", default="0,1000,10000")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--grammar", action="store_true", help="issue 13's benchmark")
+    ap.add_argument("--stored", type=int, default=1000)
     args = ap.parse_args()
+    if args.grammar:
+        row = grammar_bench(args.stored, args.repeat)
+        print(json.dumps(row))
+        out = ROOT / "benchmarks" / "results" / "dialog_grammar.json"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(row, indent=1) + "\n")
+        return
     from service.routes.dialog import world_locations
     locations = world_locations("lab")
     rows = []

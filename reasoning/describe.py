@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import networkx as nx
 
-from kb.structures import (BehaviorNetwork, Condition, Task, TaskGraph, TaskItem, TaskMap,
-                           Todolist)
+from kb.structures import (BehaviorNetwork, Condition, InferredTask, Task, TaskGraph, TaskItem,
+                           TaskMap, Todolist)
 from reasoning.utterance import condition_place_word, parse_condition
 
 _WH = ("what", "where", "when", "who", "whom", "why", "how", "whether", "if", "is", "are", "do",
@@ -35,10 +35,26 @@ def condition_phrase(cond: Condition, negate: bool = False) -> str:
     """"you see Kevin", "Kevin is not there"; ``negate`` gives the opposite assertion."""
     neg = cond.negated != negate
     said = parse_condition(cond.text) if cond.text else None
-    if not negate and said is not None and (said.predicate, said.subject, said.negated) == (
-            cond.predicate, cond.subject, cond.negated):
+    if not negate and said is not None and (said.predicate, said.subject.casefold(),
+                                            said.negated, said.zone.casefold()) == (
+            cond.predicate, cond.subject.casefold(), cond.negated, cond.zone.casefold()):
         return cond.text
     who = cond.subject
+    if cond.predicate == "door_open":
+        return f"the {who} is {'closed' if neg else 'open'}"
+    if cond.predicate == "in_zone":
+        thing = who.casefold()
+        if thing in ("anything", "something"):
+            return f"the {cond.zone} is empty" if neg else f"there is something on the {cond.zone}"
+        plural = thing.endswith("s") and not thing.endswith("ss")
+        if plural:
+            return (f"there are no {who} in the {cond.zone}" if neg else
+                    f"there are {who} in the {cond.zone}")
+        return f"the {who} is {'not ' if neg else ''}on the {cond.zone}"
+    if cond.predicate == "holding":
+        if who.casefold() == "anything":
+            return "you are not holding anything" if neg else "you are holding something"
+        return f"you are {'not ' if neg else ''}holding the {who}"
     if cond.predicate == "sees":
         return f"you do not see {who}" if neg else f"you see {who}"
     where = condition_place_word(cond) if cond.text else "here"
@@ -191,6 +207,11 @@ class _Reader:
                 false = self.clauses(it.on_failure, end) if it.on_failure != end else []
                 phrase = prefix + item_phrase(it) + extra + ", " + \
                     _then(true or ["do nothing"])
+                if len(false) > 1 and join is None and stop is None and not _ends(true) \
+                        and not _ends(false):
+                    # each branch runs to the end: say so, or "Otherwise, B, then D" is
+                    # heard as D after both branches
+                    phrase += ", and the task ends"
                 if false:
                     phrase += ". Otherwise, " + _then(false)
                 out.append(phrase)
@@ -198,7 +219,7 @@ class _Reader:
                     break
                 rest = self.clauses(join, stop)
                 if rest:
-                    rest[0] = "then, " + rest[0]
+                    rest[0] = "then, in either case, " + rest[0]
                 out.extend(rest)
                 break
             elif it.kind == "while":
@@ -221,6 +242,33 @@ class _Reader:
         # conditions of every while item whose body could hold this item: the permanents a
         # taught loop applies; any while condition counts
         return [w.condition for w in self.task.items if w.kind == "while" and w.condition]
+
+
+def _ends(clauses: list[str]) -> bool:
+    return bool(clauses) and clauses[-1].endswith(("exit the task", "the task has failed"))
+
+
+def _words(name: str) -> str:
+    """A class name as words: "PutSomethingSomewhere" -> "put something somewhere"."""
+    import re
+    return " ".join(w.casefold() for w in re.findall(r"[A-Z]+(?![a-z])|[A-Z]?[a-z]+|\d+",
+                                                      str(name))) or str(name)
+
+
+def inferred_phrase(item: TaskItem) -> str:
+    """An inferred task's item (seed 003): "put something somewhere: the orange, destination
+    the trash" -- its label once, then the object and the filled-in values as words."""
+    p = dict(item.params)
+    p.pop("class", None)
+    head = item.activity or ""
+    obj = p.pop("object", None)
+    parts = [f"the {_words(obj)}"] if obj else []
+    for prop, value in p.items():
+        name = _words(prop)
+        name = name[4:] if name.startswith("has ") else name
+        parts.append(f"{name} the {_words(value)}" if isinstance(value, str) else
+                     f"{name} {value}")
+    return head + (": " + ", ".join(parts) if parts else "")
 
 
 def task_sentences(task: Task) -> list[str]:
@@ -258,6 +306,12 @@ def _you_said(sentences: list[str]) -> str:
 
 def describe(structure) -> str:
     """What "Describe T" says about a stored structure of any kind."""
+    if isinstance(structure, InferredTask):
+        steps = [inferred_phrase(it) for it in structure.items if it.kind == "activity"]
+        src = f" from the task graph {structure.graph}" if structure.graph else ""
+        if not steps:
+            return f"{structure.label} is an inferred task{src} with no steps."
+        return (f"{structure.label} is a task inferred{src}: " + "; then ".join(steps) + ".")
     if isinstance(structure, Task):
         sentences = task_sentences(structure)
         if not sentences:
@@ -272,13 +326,21 @@ def describe(structure) -> str:
         return head + (": " + ", then ".join(steps) + "." if steps else ", with no steps.")
     if isinstance(structure, BehaviorNetwork):
         order = sorted(structure.nodes, key=lambda n: n.interval[0])
-        return (f"{structure.label} is a behavior network of {len(structure.nodes)} behaviors: "
-                + ", ".join(n.behavior for n in order) + ".")
+        return (f"{structure.label} is a behavior network of {len(structure.nodes)} behaviors, "
+                "learned from a demonstration; in the order they were seen: "
+                + ", then ".join(_behavior_words(n.behavior) for n in order) + ".")
     if isinstance(structure, TaskGraph):
         return (f"{structure.name} is a task graph of {len(structure.vertices)} activities "
                 f"learned from {getattr(structure, 'demonstrations', 0)} demonstrations.")
     label = getattr(structure, "label", "it")
     return f"{label} is a {getattr(structure, 'kind', 'stored activity')}."
+
+
+def _behavior_words(behavior: str) -> str:
+    """ "PickUp(box)" -> "pick up the box"; "Track(light-green)" -> "track the light-green"."""
+    name, _, arg = behavior.partition("(")
+    arg = arg.rstrip(")")
+    return _words(name) + (f" the {arg}" if arg else "")
 
 
 def describe_todolist(todo: Todolist, with_tries: bool = True) -> str:

@@ -363,7 +363,14 @@ class _Interp:
         yield tuple(out)
 
     def r_joint(self, node, kids):
+        for k in kids:
+            if isinstance(k, tuple):  # an otherwise joint
+                yield k
+                return
         yield "before" if self._trees(kids, "before_joint") or "before" in kids else "then"
+
+    def r_otherwise_joint(self, node, kids):
+        yield (Clause("otherwise", text="otherwise"),)
 
     def r_before_joint(self, node, kids):
         yield "before"
@@ -552,12 +559,20 @@ class _Interp:
     def r_door_state(self, node, kids):
         yield node
 
-    def _thing(self, kids) -> str:
+    def _thing(self, kids) -> tuple[str, bool]:
+        """The object a condition names and whether the words deny it ("no dishes",
+        "nothing")."""
         t = self._trees(kids, "thing")
         if not t:
-            return "anything"
+            return "anything", False
         words = [w for w in self.norm(t[0]).split() if w not in ("the", "a", "an", "your")]
-        return " ".join(words)
+        if words in (["nothing"], ["no", "thing"]):
+            return "anything", True
+        if words and words[0] == "no" and len(words) > 1:
+            return " ".join(words[1:]), True
+        if words in (["something"], ["anything"]):
+            return "anything", False
+        return " ".join(words), False
 
     def _zone(self, kids) -> str:
         z = self._trees(kids, "zone")
@@ -570,16 +585,20 @@ class _Interp:
         yield node
 
     def r_in_zone(self, node, kids):
-        yield CondSpec("in_zone", self._thing(kids), False, self._zone(kids))
+        thing, denied = self._thing(kids)
+        yield CondSpec("in_zone", thing, False != denied, self._zone(kids))
 
     def r_not_in_zone(self, node, kids):
-        yield CondSpec("in_zone", self._thing(kids), True, self._zone(kids))
+        thing, denied = self._thing(kids)
+        yield CondSpec("in_zone", thing, True != denied, self._zone(kids))
 
     def r_zone_has(self, node, kids):
-        yield CondSpec("in_zone", self._thing(kids), False, self._zone(kids))
+        thing, denied = self._thing(kids)
+        yield CondSpec("in_zone", thing, False != denied, self._zone(kids))
 
     def r_zone_has_not(self, node, kids):
-        yield CondSpec("in_zone", self._thing(kids), True, self._zone(kids))
+        thing, denied = self._thing(kids)
+        yield CondSpec("in_zone", thing, True != denied, self._zone(kids))
 
     def r_zone_empty(self, node, kids):
         yield CondSpec("in_zone", "anything", True, self._zone(kids))
@@ -588,16 +607,22 @@ class _Interp:
         yield CondSpec("in_zone", "anything", False, self._zone(kids))
 
     def r_holding(self, node, kids):
-        yield CondSpec("holding", self._thing(kids))
+        thing, denied = self._thing(kids)
+        yield CondSpec("holding", thing, denied)
 
     def r_not_holding(self, node, kids):
-        yield CondSpec("holding", self._thing(kids), True)
+        thing, denied = self._thing(kids)
+        yield CondSpec("holding", thing, not denied)
 
     def r_holding_nothing(self, node, kids):
         yield CondSpec("holding", "anything", True)
 
     def r_unknown_cond(self, node, kids):
         yield CondSpec("unknown")
+
+
+_COND_START = re.compile(r"\b(?:if|unless|while|until|till|when|whenever|meanwhile|as long as|"
+                         r"in case|every time|each time|any time|provided|assuming)\b", re.I)
 
 
 def readings(text: str, start: str = "start", lenient: bool = False) -> list[tuple]:
@@ -615,7 +640,7 @@ def readings(text: str, start: str = "start", lenient: bool = False) -> list[tup
     if len(toks) > MAX_TOKENS:
         raise ParseFailure(f"more than {MAX_TOKENS} words")
     if start != "start":
-        return list(_sentence(s, start, lenient))
+        return list(parse_sentence(s, start, lenient))
     sentences, begin = [], None
     for t in toks:
         if t.norm == ".":
@@ -628,14 +653,74 @@ def readings(text: str, start: str = "start", lenient: bool = False) -> list[tup
         sentences.append(s[begin:])
     combos: list[tuple] = [()]
     for sentence in sentences:
-        options = _sentence(sentence, start, lenient)
+        # the lenient grammar is slower: only where a condition may start
+        loose = lenient and bool(_COND_START.search(sentence))
+        options = parse_sentence(sentence, start, loose)
         combos = [c + o for c in combos for o in options][:MAX_READINGS]
     return combos
 
 
+#: the grammar's rules whose every sentence is a fixed phrase (Table II's special commands,
+#: answers, the flow words of Table I): a sentence that is exactly one of them needs no parse
+FIXED = {"yes": "yes", "no": "no", "thanks": "thanks", "understood": "understood",
+         "repeat": "repeat", "where": "where", "come_here": "come_here", "help": "help",
+         "otherwise": "otherwise", "after_that": "after_that", "exit_task": "exit",
+         "fail_task": "fail", "before_word": "before"}
+_MAX_FIXED = 5000
+
+
+@functools.lru_cache(maxsize=1)
+def fixed_phrases() -> dict[str, str]:
+    """Every sentence of the :data:`FIXED` rules (their language, enumerated from the
+    compiled grammar) -> the command it is. Fig. 4's Speech Parser checks special commands
+    first; so does :func:`readings` -- without the Earley parser, which would also find the
+    (losing) reading of the words as an unknown activity. ``tests/reasoning/test_grammar.py``
+    holds every phrase against the parser."""
+    lark = parser()
+    by_origin: dict[str, list] = {}
+    for r in lark.rules:
+        by_origin.setdefault(str(r.origin.name), []).append(r.expansion)
+    values = {t.name: t.pattern.value for t in lark.terminals if t.pattern.type == "str"}
+
+    @functools.lru_cache(maxsize=None)
+    def language(symbol: str) -> tuple | None:
+        if symbol in values:
+            return (values[symbol],)
+        if symbol not in by_origin:
+            return None  # WORD, NUMBER, ...: not a fixed phrase
+        out: set[str] = set()
+        for expansion in by_origin[symbol]:
+            combos = [""]
+            for sym in expansion:
+                lang = language(str(sym.name))
+                if lang is None:
+                    return None
+                combos = [f"{c} {w}".strip() for c in combos for w in lang]
+                if len(combos) > _MAX_FIXED:
+                    return None
+            out.update(combos)
+        return tuple(sorted(out))
+
+    table: dict[str, str] = {}
+    for rule, kind in FIXED.items():
+        for phrase in language(rule) or ():
+            table.setdefault(phrase, kind)
+    return table
+
+
 @functools.lru_cache(maxsize=4096)
-def _sentence(sentence: str, start: str, lenient: bool) -> tuple:
+def parse_sentence(sentence: str, start: str = "start", lenient: bool = False,
+                   fast: bool = True) -> tuple:
+    """The readings of one sentence (no STOP inside); ``fast`` answers a fixed phrase from
+    :func:`fixed_phrases` without parsing."""
     s, toks = tokenize(sentence)
+    if start == "start" and fast:
+        words = [t.norm for t in toks]
+        while words and words[-1] in (",", "."):
+            words.pop()
+        kind = fixed_phrases().get(" ".join(words))
+        if kind is not None:
+            return ((Clause(kind, text=s.strip(" ,.;:!?")),),)
     normal, where = _normal_form(toks)
     try:
         tree = parser(start, lenient).parse(normal)

@@ -141,8 +141,8 @@ def condition_from(spec: CondSpec, locations: dict | None = None) -> Condition |
     if spec.predicate == "in_zone":
         zone = ground_label(spec.zone, locations) if locations else None
         zone = zone if isinstance(zone, str) else _ARTICLE.sub("", spec.zone).strip()
-        if not zone:
-            return None
+        if not zone or zone.split()[-1].casefold() in ("hand", "gripper", "hands"):
+            return None  # "your hand is empty" is about holding, not a zone
         return Condition("in_zone", spec.subject or "anything", spec.negated, spec.text,
                          zone=zone)
     if spec.predicate == "holding":
@@ -261,6 +261,24 @@ def _gerund_candidates(words: str) -> list[str]:
     return [f"{c} {rest}".strip() for c in cands]
 
 
+class _Memo:
+    """The lexicon seen through a cache for one utterance: every reading asks about the same
+    words, and a miss may cost the KB a lookup."""
+
+    def __init__(self, lexicon: Lexicon) -> None:
+        self.lexicon, self._exact, self._prefix = lexicon, {}, {}
+
+    def exact(self, text: str):
+        if text not in self._exact:
+            self._exact[text] = self.lexicon.exact(text)
+        return self._exact[text]
+
+    def prefix(self, text: str):
+        if text not in self._prefix:
+            self._prefix[text] = self.lexicon.prefix(text)
+        return self._prefix[text]
+
+
 def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | None
                     ) -> Utterance:
     words = tidy(clause.words)
@@ -325,6 +343,8 @@ def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None 
     """What ``text`` means against ``lexicon`` (the repertoire) and the map ``locations``."""
     if not key(text):
         return Interpretation([Utterance("empty", tidy(text))])
+    if lexicon is not None:
+        lexicon = _Memo(lexicon)
     try:
         strict = grammar.readings(text)
     except ParseFailure:
@@ -349,9 +369,9 @@ def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None 
             (conds, other) = _problems(cmds)
             if conds and (best is None or other <= best[0][1]):
                 why = next(u.error for u in _flatten(cmds) if u.kind == "flow" and u.error)
-                refusals.append((other, -len(why), why))
+                refusals.append((other, -len(cmds), -len(why), why))
         if refusals:  # the reading that explains the most words as the condition
-            return Interpretation(refusal=min(refusals)[2])
+            return Interpretation(refusal=min(refusals)[3])
     if best is None:
         return Interpretation([Utterance("unrecognised", tidy(text))])
     top = [s for s in scored if rank(s) == rank(best)]
@@ -464,6 +484,8 @@ def behavior_params(behavior: str, rest: str, locations: dict | None = None
             return {}, "whom shall I ask, and what? Say ask NAME to ..."
         return {"person": person, "text": what}, None
     if b == "follow":
+        if rest and len(rest.split()) > 3:
+            return {}, _NOT_THIS  # "follow the visitors around the building" is another task
         person = _person(rest) if rest else None
         if person is None:
             return {}, "whom shall I follow? Say follow NAME"

@@ -211,9 +211,11 @@ def teach(kb: Optional[str] = KbOption,
     with _open(kb) as store:
         session = Session(store, world_locations("lab"))
         interactive = sys.stdin.isatty()
-        typer.echo("Teach me. Say 'When I say T', 'Let me show you what to do when I say T' or "
-                   "\"Let's make a to-do list called L\"; '@door' or '@x y' says where you stand; "
-                   "'bye' ends.")
+        typer.echo("Teach me. Say 'When I say T', \"Let's learn to T\", 'Let me show you what to do "
+                   "when I say T' or \"Let's make a to-do list called L\"; then for example "
+                   "'go to the door then say hello', 'If you see Kevin, say hi. Otherwise, say "
+                   "bye', 'come here', 'Thank you'. 'help' lists every kind of phrase; '@door' "
+                   "or '@x y' says where you stand; 'bye' ends.")
         while True:
             if interactive:
                 typer.echo(f"[{session.training or 'execution'}] you: ", nl=False)
@@ -234,8 +236,8 @@ def teach(kb: Optional[str] = KbOption,
                         typer.echo(f"(you are at {session.move_teacher(at)})")
                     continue
                 turn = session.hear(text, at)
-            except TaskKBError as exc:
-                typer.echo(f"robot: Sorry, {exc}")
+            except TaskKBError as exc:  # "@kitchen" in the lab: say it as the robot would
+                typer.echo(f"robot: Sorry, {str(exc).removeprefix('teacher_at: ')}")
                 continue
             apply_turn(store, turn)
             for reply in turn.replies:

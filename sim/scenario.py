@@ -66,6 +66,9 @@ class Scenario:
     people: list[Person] = field(default_factory=list)
     zones: dict[str, ZoneState] = field(default_factory=dict)
     targets: list[Target] = field(default_factory=list)
+    #: door name -> open (seed 000 conditions "if the door is open"); a door given again in a
+    #: scenario that extends a built-in world changes that door's state only
+    doors: dict[str, bool] = field(default_factory=dict)
 
     def person_at(self, person: Person, t: float) -> Point:
         """Where ``person`` stands at sim time ``t`` (following their walk, if any)."""
@@ -105,6 +108,7 @@ class Scenario:
             "zones": {z: s.to_dict() for z, s in self.zones.items()},
             "targets": [{"name": t.name, "color": t.color, "at": list(t.at)}
                         for t in self.targets],
+            "doors": {d: {"open": v} for d, v in self.doors.items()},
         }
 
 
@@ -159,9 +163,10 @@ def _list(v: Any, where: str) -> list:
     return v
 
 
-KEYS = ("world", "locations", "obstacles", "robot", "people", "zones", "targets")
+KEYS = ("world", "locations", "obstacles", "robot", "people", "zones", "targets", "doors")
 #: the most of each a scenario may hold (a run is bounded in size as well as in time)
-LIMITS = {"locations": 500, "obstacles": 300, "people": 100, "targets": 200, "zones": 50}
+LIMITS = {"locations": 500, "obstacles": 300, "people": 100, "targets": 200, "zones": 50,
+          "doors": 50}
 
 
 def scenario_from(value: Any, where: str = "world") -> Scenario:
@@ -252,6 +257,16 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
         sc.targets.append(Target(_name(td["name"], f"{w}.name"),
                                  _name(td.get("color", td["name"]), f"{w}.color"),
                                  _point(td["at"], f"{w}.at")))
+    doors = value.get("doors", {})
+    if not isinstance(doors, dict):
+        raise ValidationError(f"{where}.doors: expected an object of NAME: {{\"open\": bool}}, "
+                              f"got {_kind(doors)}")
+    for name, state in doors.items():
+        w = f"{where}.doors.{name}"
+        if not isinstance(state, dict) or not isinstance(state.get("open"), bool):
+            raise ValidationError(f"{w}: expected {{\"open\": true or false}}, got "
+                                  f"{_kind(state)}")
+        sc.doors[_name(name, f"{where}.doors")] = state["open"]
     # every label used must be a location
     sc.position(sc.robot_at, f"{where}.robot.at")
     for i, pr in enumerate(sc.people):

@@ -56,8 +56,8 @@ MAX_CONTROL_STEPS = 50
 
 
 def _same(a: Condition, b: Condition) -> bool:
-    return (a.predicate, a.subject.casefold(), a.negated) == (b.predicate, b.subject.casefold(),
-                                                              b.negated)
+    return (a.predicate, a.subject.casefold(), a.negated, a.zone.casefold()) == (
+        b.predicate, b.subject.casefold(), b.negated, b.zone.casefold())
 
 
 class TaskActivity(Activity):

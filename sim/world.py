@@ -221,7 +221,8 @@ class World:
                        people=people, heard=heard, speaking=self.t < self.speaking_until,
                        ranges=ranges, max_range=RANGE_LENGTH, locations=dict(self.locations),
                        obstacles=list(self.obstacles), objects=objects,
-                       holding=self.robot.held_name, end_effector=self.robot.end_effector())
+                       holding=self.robot.held_name, end_effector=self.robot.end_effector(),
+                       extra={"doors": dict(self.scenario.doors)})
 
     # ------------------------------------------------------------------ acting
     def act(self, command: Command) -> None:

@@ -11,6 +11,8 @@ a run's scenario schedules them (``{"world": "lab", "people": [...]}``).
 """
 
 SCENARIO = {
+    # the lab's door (the gap in the bottom wall) is open unless a scenario shuts it
+    "doors": {"door": {"open": True}},
     "locations": {
         "door": [1.2, 1.2],
         "QRIOs": [9.5, 3.2],

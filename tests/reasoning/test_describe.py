@@ -36,7 +36,7 @@ def test_other_kinds_get_a_summary():
     text = describe(examples.set_the_table())
     assert text.startswith("set the table is a task map") and "pick the bowl from the sink" in text
     text = describe(examples.deliver_the_box())
-    assert "7 behaviors" in text and text.index("PickUp(box)") < text.index("Drop(box)")
+    assert "7 behaviors" in text and text.index("pick up the box") < text.index("drop the box")
 
 
 def test_if_join_is_read_as_then():
@@ -48,7 +48,36 @@ def test_if_join_is_read_as_then():
     b.before()
     b.add_activity("go to", {"location": "door"})
     assert describe(b.build()) == ("You said if you see Kevin, say hi Kevin. Otherwise, say "
-                                   "hello. Then, go to the door.")
+                                   "hello. Then, in either case, go to the door.")
+
+
+def test_a_branch_that_runs_to_the_end_says_so():
+    # fig. 6 plus an item after "Otherwise": it belongs to the False branch only (Table I)
+    b = TaskBuilder("greet")
+    b.add_if(Condition("sees", "Kevin", text="you see Kevin"))
+    b.add_activity("say", {"text": "Hi Kevin"})
+    b.otherwise()
+    b.add_activity("say", {"text": "Where is Kevin?"})
+    b.add_activity("greet the visitor")
+    assert describe(b.build()) == ("You said if you see Kevin, say Hi Kevin, and the task ends. "
+                                   "Otherwise, say Where is Kevin?, then greet the visitor.")
+
+
+def test_an_inferred_task_reads_labels_once():
+    from kb.structures import InferredTask
+    task = InferredTask("put the orange into the trash", [
+        TaskItem("1", activity="reach", params={"class": "Reach", "object": "Orange"},
+                 on_success="2"),
+        TaskItem("2", activity="take", params={"class": "Take", "object": "Orange"},
+                 on_success="3"),
+        TaskItem("3", activity="put something somewhere", params={
+            "class": "PutSomethingSomewhere", "object": "Orange", "HasDestination": "Trash"})],
+        "1", [], "sorting")
+    text = describe(task)
+    assert text == ("put the orange into the trash is a task inferred from the task graph "
+                    "sorting: reach: the orange; then take: the orange; then put something "
+                    "somewhere: the orange, destination the trash.")
+    assert "Reach" not in text and "PutSomethingSomewhere" not in text
 
 
 def test_while_then_after_that():
