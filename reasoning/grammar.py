@@ -726,7 +726,10 @@ def parse_sentence(sentence: str, start: str = "start", lenient: bool = False,
         tree = parser(start, lenient).parse(normal)
     except LarkError as exc:
         raise ParseFailure(str(exc).splitlines()[0]) from None
-    out = _Interp(s, toks, where).values(tree)
+    try:
+        out = _Interp(s, toks, where).values(tree)
+    except (StopIteration, RuntimeError, IndexError, ValueError) as exc:  # a shape not foreseen
+        raise ParseFailure(f"no reading of {sentence!r}: {exc}") from None
     return tuple(v for v in out if isinstance(v, (tuple, CondSpec)))
 
 

@@ -281,7 +281,7 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     page.click("#chat-send")
     page.wait("document.querySelectorAll('#chat .robot').length >= 2")
     replies = page.js("[...document.querySelectorAll('#chat .robot')].map(d => d.textContent)")
-    assert replies == ["Ok, let's begin.", "Ok."]
+    assert replies == ["Ok, let's begin.", "Ok, the QRIOs."]
     stored = httpx.get(served.url + "/activities/errand").json()
     assert [i["params"] for i in stored["items"]] == [{"location": "QRIOs"}]
     _screenshot(page, tmp_path / "console-teach.png")
