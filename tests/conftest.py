@@ -40,6 +40,27 @@ def remote_url(oxigraph_server) -> str:
     return oxigraph_server.url
 
 
+@pytest.fixture(scope="session")
+def virtuoso_server():
+    """A real OpenLink Virtuoso 7.2 server on loopback for the session (tests/virtuoso.py),
+    started from an empty database (~5 s on an idle machine, ~20 s on a busy one); the tests
+    that use it are skipped when Debian's ``virtuoso-opensource`` is not installed."""
+    from tests.virtuoso import VirtuosoServer, virtuoso_binaries
+    if virtuoso_binaries() is None:
+        pytest.skip("Virtuoso is not installed (virtuoso-t, isql-vt: apt-get install "
+                    "virtuoso-opensource-7-bin)")
+    with VirtuosoServer() as server:
+        yield server
+
+
+@pytest.fixture
+def virtuoso_url(virtuoso_server) -> str:
+    """The base URL of an emptied Virtuoso server (its own system graphs kept); queries and
+    updates go to ``<url>/sparql``, the Graph Store Protocol to ``<url>/sparql-graph-crud``."""
+    virtuoso_server.clear()
+    return virtuoso_server.url
+
+
 @pytest.fixture(params=["embedded", "remote"])
 def location(request, kb_path: Path):
     """Where a KB lives, once per backend: a file path, or the URL of an emptied SPARQL server.
