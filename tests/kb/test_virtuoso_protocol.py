@@ -8,10 +8,13 @@ backend must work around, and the test fails when a Virtuoso release changes one
 
 from __future__ import annotations
 
+import threading
+import time
+
 import httpx
 import pytest
 
-from tests.virtuoso import SYSTEM_GRAPHS
+from tests.virtuoso import SYSTEM_GRAPHS, VirtuosoServer, virtuoso_binaries
 
 pytestmark = pytest.mark.remote
 
@@ -56,7 +59,8 @@ def test_queries_and_updates_share_the_sparql_endpoint(v):
     ``query=`` (POST or GET)."""
     assert update(v, f'INSERT DATA {{ GRAPH <{EX}g> {{ <{EX}a> <{EX}p> "form" }} }}').status_code \
         == 200
-    r = httpx.post(v.update_url, content=f'INSERT DATA {{ GRAPH <{EX}g> {{ <{EX}a> <{EX}p> "body" }} }}',
+    body = f'INSERT DATA {{ GRAPH <{EX}g> {{ <{EX}a> <{EX}p> "body" }} }}'
+    r = httpx.post(v.update_url, content=body,
                    headers={"Content-Type": "application/sparql-update"}, timeout=30)
     assert r.status_code == 200
     got = rows(query(v, f"SELECT ?o WHERE {{ GRAPH <{EX}g> {{ ?s ?p ?o }} }}"))
@@ -299,3 +303,43 @@ def test_graph_store_auth_endpoint_wants_digest_as_dba(v):
                      auth=httpx.BasicAuth("dba", "dba")).status_code == 401
     assert httpx.put(url, params=g, content=body, headers=nt,
                      auth=httpx.DigestAuth("dba", "dba")).status_code == 201
+
+
+# ---------------------------------------------------------------------- a crash
+def test_a_request_cut_by_a_crash_leaves_nothing_and_the_earlier_writes_stay(tmp_path):
+    """SIGKILL of the server mid-request, restart on the same database: the acknowledged
+    write is there, nothing of the cut request is (its first operation included), and a
+    reader in the middle saw none of it. (Own server: ~2 starts, 20-50 s on a busy machine.)"""
+    if virtuoso_binaries() is None:
+        pytest.skip("Virtuoso is not installed (virtuoso-t, isql-vt)")
+    server = VirtuosoServer(directory=tmp_path / "db").start()
+    try:
+        assert update(server, f'INSERT DATA {{ GRAPH <{EX}acked> {{ <{EX}a> <{EX}p> "kept" }} }}'
+                      ).status_code == 200
+        ops = " ;\n".join(f"INSERT DATA {{ GRAPH <{EX}big> {{\n{triples(1000, k)}\n}} }}"
+                          for k in range(0, 120_000, 1000))
+        body = (BIG_DATA + f'INSERT DATA {{ GRAPH <{EX}first> {{ <{EX}a> <{EX}p> "cut" }} }} ;\n'
+                + ops)
+        answer: list = []
+
+        def send():
+            try:
+                answer.append(httpx.post(server.update_url, data={"update": body}, timeout=120))
+            except httpx.HTTPError as exc:
+                answer.append(exc)
+        writer = threading.Thread(target=send)
+        writer.start()
+        time.sleep(1.0)
+        assert not answer, "the 120,000-triple request finished within 1 s: make it bigger"
+        assert not ask(server, f"ASK {{ GRAPH <{EX}first> {{ ?s ?p ?o }} }}")  # isolated
+        server.proc.kill()
+        server.proc.wait(10)
+        server.proc = None
+        writer.join(30)
+        assert isinstance(answer[0], httpx.HTTPError)
+        server.start()  # the same directory: the database recovers from its log
+        assert ask(server, f'ASK {{ GRAPH <{EX}acked> {{ <{EX}a> <{EX}p> "kept" }} }}')
+        assert not ask(server, f"ASK {{ GRAPH <{EX}first> {{ ?s ?p ?o }} }}")
+        assert not ask(server, f"ASK {{ GRAPH <{EX}big> {{ ?s ?p ?o }} }}")
+    finally:
+        server.stop()
