@@ -219,11 +219,18 @@ class VirtuosoServer:
         return {b["g"]["value"] for b in r.json()["results"]["bindings"]}
 
     def clear(self) -> None:
-        """Drop every graph but Virtuoso's own (a fresh KB for the next test)."""
-        user = sorted(self.graphs() - SYSTEM_GRAPHS)
-        if user:
-            r = httpx.post(self.update_url, timeout=60, data={
-                "update": " ;\n".join(f"DROP SILENT GRAPH <{g}>" for g in user)})
-            if r.status_code != 200:
-                raise RuntimeError(f"Virtuoso refused to drop the graphs ({r.status_code}): "
+        """Drop every graph but Virtuoso's own (a fresh KB for the next test).
+
+        One request a graph, each in row-autocommit mode (``define sql:log-enable 3``): a
+        single request dropping them all is one transaction, which a busy machine ran past
+        the 20 s limit with ~25,000 triples to delete."""
+        for g in sorted(self.graphs() - SYSTEM_GRAPHS):
+            for _ in range(3):
+                r = httpx.post(self.update_url, timeout=120, data={
+                    "update": f"define sql:log-enable 3 DROP SILENT GRAPH <{g}>"})
+                if r.status_code == 200:
+                    break
+                time.sleep(1)
+            else:
+                raise RuntimeError(f"Virtuoso refused to drop <{g}> ({r.status_code}): "
                                    f"{r.text[:500]}")

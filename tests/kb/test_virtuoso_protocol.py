@@ -248,7 +248,8 @@ def test_errors_are_plain_text(v):
 
 def test_a_per_request_timeout_answers_200_with_what_it_has(v):
     """Departure: the ``timeout`` parameter (ms) makes an "anytime" query: past it the answer
-    is a 200 holding a partial (here empty) result, marked only by the header
+    is a 200 holding a partial result (an empty one, or a count far below the true 400
+    million: 1,350,000 in one run), marked only by the header
     ``X-SQL-State: S1TAT``. A backend must not send it, or must check that header. (The ini's
     ``MaxQueryExecutionTime`` instead fails the query: 500 ``SR171: Transaction timed out``.)"""
     r = httpx.put(v.store_url, params={"graph": f"{EX}big"}, content=triples(20000).encode(),
@@ -257,7 +258,8 @@ def test_a_per_request_timeout_answers_200_with_what_it_has(v):
     r = query(v, f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{EX}big> {{ ?a ?p ?b . ?c ?q ?d }} }}",
               timeout="500")
     assert r.status_code == 200 and r.headers["x-sql-state"] == "S1TAT"
-    assert r.json()["results"]["bindings"] == []
+    got = r.json()["results"]["bindings"]
+    assert got == [] or int(got[0]["n"]["value"]) < 20000 * 20000
 
 
 # ---------------------------------------------------------------------- Graph Store Protocol
