@@ -43,7 +43,7 @@ def remote_url(oxigraph_server) -> str:
 @pytest.fixture(scope="session")
 def virtuoso_server():
     """A real OpenLink Virtuoso 7.2 server on loopback for the session (tests/virtuoso.py),
-    started from an empty database (~5 s on an idle machine, ~20 s on a busy one); the tests
+    started from an empty database (4-7 s on an idle machine, 15-40 s on a busy one); the tests
     that use it are skipped when Debian's ``virtuoso-opensource`` is not installed."""
     from tests.virtuoso import VirtuosoServer, virtuoso_binaries
     if virtuoso_binaries() is None:
