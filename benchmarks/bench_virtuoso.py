@@ -137,10 +137,7 @@ def kb_side_by_side(v: VirtuosoServer) -> dict:
     out = {}
     v.clear()
     with OxigraphServer() as ox:
-        for name, url, kw in (("virtuoso", v.url, {"query_url": v.query_url,
-                                                   "update_url": v.update_url,
-                                                   "store_url": v.store_url}),
-                              ("oxigraph", ox.url, {})):
+        for name, url, kw in (("virtuoso", v.url, v.endpoints), ("oxigraph", ox.url, {})):
             t = time.perf_counter()
             kb = RemoteKnowledgeBase.open(url, **kw)
             first = time.perf_counter() - t

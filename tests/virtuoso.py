@@ -96,7 +96,7 @@ def virtuoso_binaries() -> tuple[str, str] | None:
 
 
 class VirtuosoServer:
-    """``with VirtuosoServer() as v: KnowledgeBase.open(v.url, query_url=v.query_url, ...)``.
+    """``with VirtuosoServer() as v: RemoteKnowledgeBase.open(v.url, **v.endpoints)``.
 
     ``timeout_s`` is Virtuoso's ``MaxQueryExecutionTime`` and ``cost_s`` its
     ``MaxQueryCostEstimationTime`` (a query the optimiser expects to run longer is refused before
@@ -117,6 +117,13 @@ class VirtuosoServer:
         self.store_url = self.url + "/sparql-graph-crud"
         self.proc: subprocess.Popen | None = None
         self.startup_time: float | None = None  # seconds from exec to the first answer
+
+    @property
+    def endpoints(self) -> dict[str, str]:
+        """The keywords that point the remote backend at this server:
+        ``RemoteKnowledgeBase.open(v.url, **v.endpoints)``."""
+        return {"query_url": self.query_url, "update_url": self.update_url,
+                "store_url": self.store_url}
 
     # ------------------------------------------------------------------ lifecycle
     def start(self) -> VirtuosoServer:
@@ -177,11 +184,12 @@ class VirtuosoServer:
             if "already have role" not in str(exc):  # a restart on a kept directory
                 raise
 
-    def isql(self, sql: str) -> str:
-        """Run one SQL statement as ``dba`` through ``isql-vt`` on the SQL port."""
+    def isql(self, sql: str, timeout: float = 30) -> str:
+        """Run SQL as ``dba`` through ``isql-vt`` on the SQL port."""
         _, isql = virtuoso_binaries()
         r = subprocess.run([isql, str(self.sql_port), "dba", "dba", f"exec={sql}"],
-                           capture_output=True, text=True, timeout=30, stdin=subprocess.DEVNULL)
+                           capture_output=True, text=True, timeout=timeout,
+                           stdin=subprocess.DEVNULL)
         out = r.stdout + r.stderr
         if r.returncode != 0 or "*** Error" in out:
             raise RuntimeError(f"isql-vt {sql!r} failed: {out.strip()[-500:]}")
@@ -221,16 +229,12 @@ class VirtuosoServer:
     def clear(self) -> None:
         """Drop every graph but Virtuoso's own (a fresh KB for the next test).
 
-        One request a graph, each in row-autocommit mode (``define sql:log-enable 3``): a
-        single request dropping them all is one transaction, which a busy machine ran past
-        the 20 s limit with ~25,000 triples to delete."""
+        One request a graph, in row-autocommit mode (``define sql:log-enable 3``); the time
+        limit bounds updates too, and dropping 20,000 triples took 1-7 s on this machine at load
+        11, so a graph the endpoint cannot drop in time is dropped through isql-vt, which has
+        no limit."""
         for g in sorted(self.graphs() - SYSTEM_GRAPHS):
-            for _ in range(3):
-                r = httpx.post(self.update_url, timeout=120, data={
-                    "update": f"define sql:log-enable 3 DROP SILENT GRAPH <{g}>"})
-                if r.status_code == 200:
-                    break
-                time.sleep(1)
-            else:
-                raise RuntimeError(f"Virtuoso refused to drop <{g}> ({r.status_code}): "
-                                   f"{r.text[:500]}")
+            r = httpx.post(self.update_url, timeout=120, data={
+                "update": f"define sql:log-enable 3 DROP SILENT GRAPH <{g}>"})
+            if r.status_code != 200:
+                self.isql(f"log_enable(3,1); SPARQL DROP SILENT GRAPH <{g}>;", timeout=300)
