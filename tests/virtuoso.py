@@ -129,7 +129,8 @@ class VirtuosoServer:
     def start(self) -> VirtuosoServer:
         found = virtuoso_binaries()
         if found is None:
-            raise RuntimeError("Virtuoso is not installed (apt-get install virtuoso-opensource-7-bin)")
+            raise RuntimeError("Virtuoso is not installed "
+                               "(apt-get install virtuoso-opensource-7-bin)")
         server, _ = found
         if self.dir is None:
             self.dir = Path(tempfile.mkdtemp(prefix="taskkb-virtuoso-"))
