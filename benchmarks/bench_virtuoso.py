@@ -74,7 +74,8 @@ def insert_data(v: VirtuosoServer, client: httpx.Client, repeat: int) -> dict:
                 if status != 200:
                     break
                 times.append(dt)
-            out[f"{n}_{name}"] = statistics.median(times) if status == 200 else f"refused ({status})"
+            out[f"{n}_{name}"] = (statistics.median(times) if status == 200
+                                  else f"refused ({status})")
     return out
 
 
