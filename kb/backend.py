@@ -21,6 +21,7 @@ Writes go as SPARQL Update text, which every backend applies as one transaction:
 from __future__ import annotations
 
 import json
+import re
 from abc import ABC, abstractmethod
 from datetime import datetime
 from decimal import Decimal
@@ -89,13 +90,23 @@ def rdflib_literal(value: str, datatype: str | None, language: str | None) -> Li
     return Literal(value, datatype=URIRef(datatype), normalize=False)
 
 
+def _blank_id(value: str) -> str:
+    """A blank node id that N-Triples can write (Virtuoso answers ``nodeID://b10000``)."""
+    return re.sub(r"[^A-Za-z0-9_]", "_", value)
+
+
+def _is_blank(binding: dict) -> bool:
+    # Virtuoso hands a blank node in object position back as a "uri" named nodeID://...
+    return binding["type"] == "bnode" or binding["value"].startswith("nodeID://")
+
+
 def json_term(binding: dict) -> Any:
     """A SPARQL 1.1 Query Results JSON binding as an rdflib term."""
     kind = binding["type"]
+    if kind in ("uri", "bnode") and _is_blank(binding):
+        return BNode(_blank_id(binding["value"]))
     if kind == "uri":
         return URIRef(binding["value"])
-    if kind == "bnode":
-        return BNode(binding["value"])
     if kind in ("literal", "typed-literal"):
         return rdflib_literal(binding["value"], binding.get("datatype"), binding.get("xml:lang"))
     return None  # an RDF-star triple term: not in taskkb's data
@@ -104,10 +115,10 @@ def json_term(binding: dict) -> Any:
 def json_plain(binding: dict) -> Any:
     """A SPARQL 1.1 Query Results JSON binding as a plain value."""
     kind = binding["type"]
+    if kind in ("uri", "bnode") and _is_blank(binding):
+        return IRI("_:" + _blank_id(binding["value"]))
     if kind == "uri":
         return IRI(binding["value"])
-    if kind == "bnode":
-        return IRI("_:" + binding["value"])
     return plain_literal(binding["value"], binding.get("datatype"), binding.get("xml:lang"))
 
 
@@ -143,6 +154,8 @@ class Backend(ABC):
 
     location: str = ""
     shared: bool = False
+    #: graphs the engine keeps for itself (Virtuoso's), left out of counts, lists and dumps
+    system_graphs: frozenset = frozenset()
 
     @abstractmethod
     def select(self, query: str) -> tuple[list[str], list[list]]:

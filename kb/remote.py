@@ -36,13 +36,28 @@ from ontology.vocab import PREFIXES
 MAX_ANSWER = 256 << 20
 #: what Oxigraph writes at the end of a 200 answer it had to cut at its time limit
 _CANCELLED = b"has been cancelled"
+#: Virtuoso's own graphs, which its union default graph includes
+VIRTUOSO_SYSTEM_GRAPHS = frozenset({"http://www.openlinksw.com/schemas/virtrdf#",
+                                    "http://www.w3.org/ns/ldp#",
+                                    "http://localuriqaserver/sparql"})
+#: where an update without GRAPH writes on Virtuoso, which has no plain default graph
+VIRTUOSO_DEFAULT_GRAPH = "http://taskkb.org/kb/default"
+#: Virtuoso's messages for a query past its time limit (run time, or estimated cost)
+_VIRTUOSO_TIMEOUT = (b"SR171", b"exceeds the limit")
 _JSON = "application/sparql-results+json"
 
 
 class ServerBackend(Backend):
     """A SPARQL server at ``url``. Oxigraph's layout by default (``/query``, ``/update``,
     ``/store``); a URL ending in ``/sparql`` is taken as Virtuoso's (one endpoint for queries
-    and updates, the Graph Store Protocol at ``/sparql-graph-crud``)."""
+    and updates, the Graph Store Protocol at ``/sparql-graph-crud``).
+
+    Virtuoso's differences, handled here (docs/service.md, "Virtuoso"): its default graph
+    without ``FROM`` is the union of every graph, its own system graphs included (left out of
+    counts, lists and dumps); it has no plain default graph, so an update or a Graph Store
+    request for the default graph goes to :data:`VIRTUOSO_DEFAULT_GRAPH`; a long ``INSERT
+    DATA`` needs ``define sql:big-data-const 1``; a query past its time limit is a 500 with
+    ``SR171``, which is the time limit here too."""
 
     shared = True
 
@@ -60,11 +75,14 @@ class ServerBackend(Backend):
             self.store_url = store_url or root + ("/sparql-graph-crud-auth" if auth
                                                    else "/sparql-graph-crud")
             self.union_param: str | None = None
+            self.virtuoso = True
+            self.system_graphs = VIRTUOSO_SYSTEM_GRAPHS
         else:
             self.query_url = query_url or base + "/query"
             self.update_url = update_url or base + "/update"
             self.store_url = store_url or base + "/store"
             self.union_param = "union-default-graph"
+            self.virtuoso = False
         self.url = self.location = base
         self.timeout = timeout
         # no TLS anywhere: skip building the CA-bundle SSL context (0.15-0.3 s of every open)
@@ -143,6 +161,8 @@ class ServerBackend(Backend):
         if r.status_code >= 500 and r.status_code != 500:
             raise BackendUnavailableError(f"the SPARQL server at {self.url} answered "
                                           f"{r.status_code}: {body[:200].decode(errors='replace')}")
+        if r.status_code == 500 and self.virtuoso and any(m in body for m in _VIRTUOSO_TIMEOUT):
+            raise too_slow()
         if r.status_code != 200:
             raise self._refused(query, r.status_code, body, update=False)
         if _CANCELLED in body[-300:]:
@@ -151,6 +171,15 @@ class ServerBackend(Backend):
 
     def _refused(self, text: str, status: int, body: bytes, update: bool) -> SparqlError:
         message = body.decode(errors="replace").strip()
+        if self.virtuoso and status == 400:
+            import re
+            m = re.search(r"SPARQL compiler, line (\d+): (.*?)(?:\s+SPARQL (?:query|update):|$)",
+                          message, re.S)
+            if m is not None:  # its line counts the define it is sent with (updates)
+                line = int(m.group(1)) - (1 if update else 0)
+                what = "update" if update else "query"
+                return SparqlError(f"malformed SPARQL {what} at line {line}, column ?: "
+                                   f"{' '.join(m.group(2).split())[:200]}")
         if 400 <= status < 500 and ("error at" in message or "rror" in message[:80]):
             return syntax_error(text, message, update=update)
         what = "update" if update else "query"
@@ -205,8 +234,18 @@ class ServerBackend(Backend):
 
     # ------------------------------------------------------------------ updates
     def update(self, text: str, timeout: float | None = None) -> None:
+        params = []
+        if self.virtuoso:
+            # long INSERT DATA needs the define; an update that names no graph needs one to
+            # write (but the parameter also confines a GRAPH pattern's WHERE: only without one)
+            import re
+
+            from kb.sparql import blank_lexemes
+            if not re.search(r"\b(GRAPH|WITH|USING)\b", blank_lexemes(text), re.IGNORECASE):
+                params = [("default-graph-uri", VIRTUOSO_DEFAULT_GRAPH)]
+            text = "define sql:big-data-const 1\n" + text
         try:
-            r = self._request("POST", self.update_url, timeout,
+            r = self._request("POST", self.update_url, timeout, params=params,
                               content=text.encode(),
                               headers={"Content-Type": "application/sparql-update"})
         except httpx.TimeoutException:
@@ -219,6 +258,8 @@ class ServerBackend(Backend):
 
     # ------------------------------------------------------------------ graphs
     def _graph_params(self, graph: str | None) -> dict:
+        if graph is None and self.virtuoso:
+            return {"graph": VIRTUOSO_DEFAULT_GRAPH}
         return {"default": ""} if graph is None else {"graph": graph}
 
     def _gsp(self, method: str, graph: str | None, **kw) -> httpx.Response:
@@ -230,6 +271,8 @@ class ServerBackend(Backend):
 
     def get_graph(self, graph: str | None) -> bytes:
         r = self._gsp("GET", graph, headers={"Accept": "application/n-triples"})
+        if r.status_code == 404 and graph is None:
+            return b""  # the default graph always exists, empty when nothing was written
         if r.status_code == 404:
             raise NotFoundError(f"no graph <{graph}> in the KB")
         if r.status_code != 200:
@@ -287,8 +330,13 @@ class ServerBackend(Backend):
             self.update("INSERT DATA {\n" + "\n".join(parts) + "\n}")
 
     def dump(self) -> bytes:
-        body = self._post_query("SELECT ?s ?p ?o ?g WHERE { { ?s ?p ?o } UNION "
-                                "{ GRAPH ?g { ?s ?p ?o } } }", _JSON, [])
+        if self.virtuoso:  # no plain default graph; its union includes the system graphs
+            hidden = ", ".join(f"<{g}>" for g in self.system_graphs)
+            query = ("SELECT ?s ?p ?o ?g WHERE { GRAPH ?g { ?s ?p ?o } "
+                     f"FILTER(?g NOT IN ({hidden})) }}")
+        else:
+            query = "SELECT ?s ?p ?o ?g WHERE { { ?s ?p ?o } UNION { GRAPH ?g { ?s ?p ?o } } }"
+        body = self._post_query(query, _JSON, [])
         import json
         data = json.loads(body)
         out = []

@@ -106,13 +106,20 @@ def _meta_op(key: str, value: str) -> str:
             f"{term_text(value)} }} }}")
 
 
+#: the most triples one INSERT DATA operation carries (Virtuoso's parser gives up near 5,000)
+INSERT_CHUNK = 1000
+
+
 def _insert_ops(triples: Iterable[Triple], graph_for: Callable[[str], str] = graph_of
                 ) -> list[str]:
+    """INSERT DATA operations for ``triples``, each in its subject's graph, at most
+    :data:`INSERT_CHUNK` triples an operation (the codec writes no blank nodes, so a chunk
+    boundary cannot split one)."""
     by_graph: dict[str, list[str]] = collections.defaultdict(list)
     for s, p, o in triples:
         by_graph[graph_for(s)].append(f"<{s}> <{p}> {term_text(o)} .")
-    return [f"INSERT DATA {{ GRAPH <{g}> {{\n" + "\n".join(lines) + "\n} }"
-            for g, lines in by_graph.items()]
+    return [f"INSERT DATA {{ GRAPH <{g}> {{\n" + "\n".join(lines[i:i + INSERT_CHUNK]) + "\n} }"
+            for g, lines in by_graph.items() for i in range(0, len(lines), INSERT_CHUNK)]
 
 
 class KnowledgeBase:
@@ -274,6 +281,10 @@ class KnowledgeBase:
         self._invalidate()
 
     def _has_data(self) -> bool:
+        hidden = self._backend.system_graphs
+        if hidden:
+            listed = ", ".join(f"<{g}>" for g in hidden)
+            return self._backend.ask(f"ASK {{ GRAPH ?g {{ ?s ?p ?o }} FILTER(?g NOT IN ({listed})) }}")
         return self._backend.ask("ASK { ?s ?p ?o }")
 
     def _check_server(self) -> None:
@@ -300,8 +311,10 @@ class KnowledgeBase:
         if meta.get(f"ontology:{key}") == digest:
             return
         _iri, nt, _n = ontology_document(source)
-        self._ops.append(f"DROP SILENT GRAPH <{graph}>")
-        self._ops.append(f"INSERT DATA {{ GRAPH <{graph}> {{\n{nt.decode()}\n}} }}")
+        # the Graph Store Protocol replaces the graph whole (one transaction), blank nodes and
+        # all; the hash follows in the opening update: a crash between the two only loads the
+        # file again next time
+        self._backend.put_graph(graph, nt, "application/n-triples")
         self._ops.append(_meta_op(f"ontology:{key}", digest))
         self._tbox_changed = True
 
@@ -781,6 +794,13 @@ class KnowledgeBase:
                 text = with_using(text, using_graph_uri, using_named_graph_uri)
                 if timeout is not None:
                     self._bound_update(text, timeout)
+                if getattr(self._backend, "virtuoso", False):
+                    # alone: Virtuoso needs a default graph named for an update without GRAPH,
+                    # and naming one would confine the change marks' GRAPH patterns
+                    with self._lock:
+                        self._backend.update(text, timeout)
+                    self._after_bulk_change()
+                    return SparqlResult(form)
                 with self._write(tbox=True):
                     self._ops.append(text.rstrip().rstrip(";") + "\n")
                     self._pending_labels.append(("reset", "", ""))
@@ -891,15 +911,25 @@ class KnowledgeBase:
 
     def graph_names(self) -> list[str]:
         """The names of the dataset's named graphs, sorted."""
-        rows = self._select("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }")
-        return sorted(str(r[0]) for r in rows if r[0] is not None)
+        hidden = self._backend.system_graphs
+        if hidden:  # Virtuoso: GRAPH ?g {} is not answered, DISTINCT ?g is slow
+            rows = self._select("SELECT ?g WHERE { GRAPH ?g { ?s ?p ?o } } GROUP BY ?g")
+        else:
+            rows = self._select("SELECT DISTINCT ?g WHERE { GRAPH ?g { } }")
+        return sorted(str(r[0]) for r in rows if r[0] is not None and str(r[0]) not in hidden)
 
     # ------------------------------------------------------------------ import / export
     def triple_count(self) -> int:
         """The number of distinct triples in the union of all graphs (the RDF merge: a triple
         that two ontologies both state counts once), the meta graph's bookkeeping left out."""
+        hidden = self._backend.system_graphs
+        if hidden:
+            listed = ", ".join(f"<{g}>" for g in hidden | {META_GRAPH})
+            where = f"GRAPH ?g {{ ?s ?p ?o }} FILTER(?g NOT IN ({listed}))"
+        else:
+            where = f"?s ?p ?o FILTER(?s != <{META_GRAPH}>)"
         rows = self._select("SELECT (COUNT(*) AS ?n) WHERE { SELECT DISTINCT ?s ?p ?o "
-                            f"WHERE {{ ?s ?p ?o FILTER(?s != <{META_GRAPH}>) }} }}")
+                            f"WHERE {{ {where} }} }}")
         return int(rows[0][0]) if rows else 0
 
     def rdflib_graph(self):

@@ -61,13 +61,15 @@ def virtuoso_url(virtuoso_server) -> str:
     return virtuoso_server.url
 
 
-@pytest.fixture(params=["embedded", "remote"])
+@pytest.fixture(params=["embedded", "remote", pytest.param("virtuoso", marks=pytest.mark.remote)])
 def location(request, kb_path: Path):
-    """Where a KB lives, once per backend: a file path, or the URL of an emptied SPARQL server.
-    ``KnowledgeBase.open(location)`` opens it; the shared suite (tests/kb/test_backends.py) runs
-    every test on both."""
+    """Where a KB lives, once per backend: a directory, or the URL of an emptied SPARQL server
+    (Oxigraph; Virtuoso, whose URL ends in ``/sparql``). ``KnowledgeBase.open(location)`` opens
+    it; the shared suite (tests/kb/test_backends.py) runs every test on each."""
     if request.param == "embedded":
         return kb_path
+    if request.param == "virtuoso":
+        return request.getfixturevalue("virtuoso_url") + "/sparql"
     return request.getfixturevalue("remote_url")
 
 
