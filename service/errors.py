@@ -11,13 +11,9 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ontology.errors import AuthError, TaskKBError
+from service.schemas import describe
 
 log = logging.getLogger("taskkb.service")
-
-
-def _where(loc: tuple) -> str:
-    parts = [str(p) for p in loc if p not in ("body", "query", "path")]
-    return ".".join(parts) or "body"
 
 
 def install(app: FastAPI) -> None:
@@ -28,14 +24,8 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(request: Request, exc: RequestValidationError) -> JSONResponse:
-        msgs = []
-        for err in exc.errors():
-            msg = err.get("msg", "invalid")
-            if err.get("type") == "json_invalid":
-                msgs.append(f"body is not valid JSON ({err.get('ctx', {}).get('error', msg)})")
-            else:
-                msgs.append(f"{_where(tuple(err.get('loc', ())))}: {msg}")
-        return JSONResponse({"detail": "; ".join(msgs) or "invalid request"}, status_code=422)
+        # the request's shape (service/schemas.py): each bad value named by its path
+        return JSONResponse({"detail": describe(exc.errors())}, status_code=422)
 
     @app.exception_handler(StarletteHTTPException)
     async def http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:

@@ -13,6 +13,8 @@ from typing import Any, Optional
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from service.schemas import Event
+
 
 class ErrorDetail(BaseModel):
     """What every 4xx (and 5xx) answer holds."""
@@ -130,3 +132,15 @@ class InferOut(_Open):
     key_match: Match
     stop_match: Match
     variables: list[Variable]
+
+
+class RunOut(_Open):
+    activity: Optional[str] = Field(None, examples=["give the QRIO tour"])
+    status: str = Field(..., description="success, fail or timeout", examples=["success"])
+    sim_time: float = Field(..., examples=[42.5])
+    max_time: Optional[float] = Field(None, description="the sim-time limit used",
+                                      examples=[120])
+    reason: Optional[str] = Field(None, description="why it failed or timed out")
+    transcript: list[Event]
+    picture: Optional[str] = Field(None, description="a data: URL of a PNG of the robot's "
+                                   "path, when asked for")

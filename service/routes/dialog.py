@@ -23,20 +23,20 @@ import secrets
 import threading
 import time
 from collections import OrderedDict
-from typing import Any, Callable
+from typing import Annotated, Any, Callable, Optional
 
 from fastapi import APIRouter, Body, Request, Response
 
-from ontology.errors import NotFoundError, ValidationError
-from reasoning.dialog import MAX_UTTERANCE, Session, apply_turn
+from ontology.errors import NotFoundError
+from reasoning.dialog import Session, apply_turn
 from service.openapi import errors
+from service.schemas import DialogOpen, Utterance, plain
 from service.deps import KB, Writer
 
 router = APIRouter(tags=["dialog"])
 
 MAX_SESSIONS = 256
 SESSION_TTL = 3600.0
-FIELDS = ("text", "teacher_at", "execute", "max_time")
 
 
 def world_locations(world: Any = "lab") -> dict | None:
@@ -101,17 +101,10 @@ def sessions(request: Request) -> SessionStore:
 
 @router.post("/dialog", dependencies=[Writer], summary="Start a teaching dialog",
              responses=errors(401, 422))
-def open_dialog(request: Request, kb: KB, body: Any = Body(default=None,
-                                                           examples=[{}, {"world": "lab"}])
-                ) -> dict:
-    if body is None:
-        body = {}
-    if not isinstance(body, dict):
-        raise ValidationError(f"body: expected an object, got {type(body).__name__}")
-    unknown = [k for k in body if k != "world"]
-    if unknown:
-        raise ValidationError(f"{unknown[0]}: unknown field (fields: world)")
-    world = body.get("world", "lab")
+def open_dialog(request: Request, kb: KB,
+                body: Annotated[Optional[DialogOpen],
+                                Body(examples=[{}, {"world": "lab"}])] = None) -> dict:
+    world = plain(body).get("world", "lab") if body is not None else "lab"
     locations = world_locations(world)
     sid = sessions(request).open(Session(kb, locations), world)
     return {"session": sid}
@@ -122,34 +115,15 @@ def open_dialog(request: Request, kb: KB, body: Any = Body(default=None,
              description="Answers the robot's replies, whether it is training (and what) or "
                          "in execution mode. What is taught is stored as it is taught.")
 def hear(session_id: str, request: Request, kb: KB,
-         body: Any = Body(..., examples=[{"text": "When I say sound the alert"},
-                                         {"text": "Come here", "teacher_at": "door"}])) -> dict:
+         body: Annotated[Utterance, Body(examples=[{"text": "When I say sound the alert"},
+                                                   {"text": "Come here",
+                                                    "teacher_at": "door"}])]) -> dict:
     session = sessions(request).get(session_id)
-    if not isinstance(body, dict):
-        raise ValidationError(f"body: expected an object with 'text', got "
-                              f"{type(body).__name__}")
-    unknown = [k for k in body if k not in FIELDS]
-    if unknown:
-        raise ValidationError(f"{unknown[0]}: unknown field (fields: {', '.join(FIELDS)})")
-    text = body.get("text")
-    if text is None:
-        raise ValidationError("text: missing")
-    if not isinstance(text, str):
-        raise ValidationError(f"text: expected a string, got {type(text).__name__}")
-    if not text.strip():
-        raise ValidationError("text: must not be empty")
-    if len(text) > MAX_UTTERANCE:
-        raise ValidationError(f"text: longer than {MAX_UTTERANCE} characters ({len(text)})")
-    execute = body.get("execute", False)
-    if not isinstance(execute, bool):
-        raise ValidationError(f"execute: expected true or false, got {execute!r:.40}")
-    max_time = body.get("max_time")
-    if max_time is not None:
-        from sim.runner import check_max_time
-        check_max_time(max_time)
+    text, max_time = body.text, body.max_time
+    execute = bool(body.execute)
     store = sessions(request)
     with store.lock:
-        turn = session.hear(text, body.get("teacher_at"))
+        turn = session.hear(text, body.teacher_at)
         apply_turn(kb, turn)
         world = store.worlds.get(session_id, "lab")
     answer = {"replies": turn.replies, "mode": turn.mode, "training": turn.training,

@@ -2,43 +2,15 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional
-
 from fastapi import APIRouter
-from pydantic import BaseModel, Field
 
 from reasoning.task_graph import learn_demonstrations
 from reasoning.task_inference import infer_task, save_inferred_task
 from service.deps import KB, Writer
 from service.openapi import GraphOut, GraphSummary, InferOut, errors
+from service.schemas import Demonstration, InferRequest, SaveRequest, plain
 
 router = APIRouter(tags=["task graphs"])
-
-
-class Demonstration(BaseModel):
-    steps: Any = Field(..., description="[OBSERVATION]: {activity, properties, objects}",
-                       examples=[[{"activity": "Reach", "objects": ["Orange"]},
-                                  {"activity": "Take", "properties": {"IsInHand": True}}]])
-
-
-class InferRequest(BaseModel):
-    key: Any = Field(..., examples=["Wipe"])
-    stop: Any = Field(..., examples=["Release"])
-    start: Optional[Any] = None
-    properties: Optional[Any] = None
-    objects: Optional[Any] = Field(None, description="what the sensors see now (candidates)")
-
-
-class SaveRequest(BaseModel):
-    label: Any = Field(..., examples=["put the orange into the trash"])
-    activities: Any = Field(..., examples=[["Reach", "Take", "PutSomethingSomewhere",
-                                            "Release"]])
-    values: Optional[Any] = Field(None, examples=[[{"activity": "PutSomethingSomewhere",
-                                                    "property": "HasDestination",
-                                                    "value": "Trash"}]])
-    learn: bool = True
-    object: Optional[Any] = Field(None, description="what the task acts on, e.g. Orange",
-                                  examples=["Orange"])
 
 
 @router.get("/graphs", summary="Every stored task graph",
@@ -58,7 +30,7 @@ def get_graph(name: str, kb: KB) -> dict:
              responses={200: {"model": GraphOut}, **errors(401, 404, 422, e404="an "
                         "activity, property or object class the ontology does not have")})
 def post_demonstration(name: str, body: Demonstration, kb: KB) -> dict:
-    return learn_demonstrations(kb, name, [body.steps]).to_dict()
+    return learn_demonstrations(kb, name, [plain(body)["steps"]]).to_dict()
 
 
 @router.post("/graphs/{name}/infer", summary="Infer a task (seed 003, Algorithm 2)",
@@ -73,5 +45,6 @@ def post_infer(name: str, body: InferRequest, kb: KB) -> dict:
              summary="Save an inferred task with its variables filled (seed 003, fig. 5b)",
              responses=errors(401, 404, 409, 422))
 def post_task(name: str, body: SaveRequest, kb: KB) -> dict:
-    return save_inferred_task(kb, name, body.label, body.activities, body.values,
+    given = plain(body)
+    return save_inferred_task(kb, name, body.label, body.activities, given.get("values"),
                               body.learn, body.object).to_dict()

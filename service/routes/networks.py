@@ -9,7 +9,7 @@ the ``network`` executor (``sim/network_executor.py``).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated
 
 from fastapi import APIRouter, Body
 
@@ -18,6 +18,7 @@ from reasoning.behavior_network import (DEFAULT_EPSILON, DEFAULT_MAX_DISTANCE,
                                         DEFAULT_MIN_DURATION, learn_network)
 from service.openapi import errors
 from service.deps import KB, Writer
+from service.schemas import NetworkRequest, plain
 
 router = APIRouter(tags=["networks"])
 
@@ -39,14 +40,13 @@ _EXAMPLE = {
                          f"{DEFAULT_MIN_DURATION:g} s), \"max_distance\" (default "
                          f"{DEFAULT_MAX_DISTANCE:g} m)}}`. Answers the network; `dropped` lists "
                          "what the off-line filter removed and why.")
-def post_network(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
-    if not isinstance(body, dict):
-        raise ValidationError(f"body: expected an object with 'label' and 'trace', got "
-                              f"{type(body).__name__}")
-    for key in ("label", "trace"):
-        if key not in body:
-            raise ValidationError(f"{key}: missing")
-    learned = learn_network(body["trace"], body["label"], body.get("epsilon"),
-                            body.get("min_duration"), body.get("max_distance"))
+def post_network(kb: KB, body: Annotated[NetworkRequest, Body(examples=[_EXAMPLE])]) -> dict:
+    given = plain(body)
+    if body.trace is None:
+        raise ValidationError("trace: missing (learning from a teacher robot over HTTP is not "
+                              "served yet; send the TRACE it recorded)" if body.teacher else
+                              "trace: missing")
+    learned = learn_network(given["trace"], body.label, body.epsilon, body.min_duration,
+                            body.max_distance)
     kb.save(learned.network)
     return learned.to_dict()
