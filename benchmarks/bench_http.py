@@ -31,6 +31,19 @@ checks keep answering.
 Targets (issue 6): ``/similarity`` and ``/repertoire`` >= 1,000 requests/s; a simple SPARQL
 SELECT p50 < 10 ms on a 100k-task KB; the same against the Oxigraph backend, side by side.
 
+``--ab``: the service beside a trivial FastAPI app (issue 15, "a fast service"). A trivial app
+(one ``async def`` route answering ``{"status": "ok"}``, the first example of FastAPI's own
+tutorial) and ``taskkb serve`` over a KB of the seed cases run at once, each one uvicorn worker
+with the same settings; Apache's ``ab`` (``apache2-utils``, a C load generator: a Python client
+tops out near the server's own rate here) sends ``--ab-requests`` keep-alive requests over
+``--ab-concurrency`` connections to the trivial route, ``/health``, ``/similarity`` and
+``/repertoire`` in turn, ``--rounds`` times, interleaved, so both servers see the same machine.
+Each endpoint's figure is its median round; its ratio is the median over the rounds of its
+requests/s over the trivial app's in the same round (seconds apart, so a shared machine's drift
+mostly cancels).
+Target: ``/similarity`` and ``/repertoire`` >= 80% of the trivial endpoint. Writes
+``benchmarks/results/http_ab.json``.
+
 Run: ``python benchmarks/bench_http.py`` (100k tasks: per backend ~1-2 min to build the KB,
 ~2-3 min of load) or ``--quick`` (2,000 tasks, smaller counts; a smoke run). Writes ``benchmarks/results/http.json``
 and prints a Markdown table. Loopback only; the server is stopped however the run ends.
@@ -393,6 +406,121 @@ def measure(kbs: dict[str, Path | str], work: Path, args, levels: list[int], say
     return out
 
 
+# ------------------------------------------------------------------ ab: beside a trivial app
+TRIVIAL_APP = """
+import sys, uvicorn
+from fastapi import FastAPI
+app = FastAPI()
+
+@app.get("/health")
+async def health():
+    return {"status": "ok"}
+
+uvicorn.run(app, host="127.0.0.1", port=int(sys.argv[1]), log_level="warning")
+"""
+
+
+class TrivialServer(Server):
+    """The trivial FastAPI app under uvicorn, one worker, like ``taskkb serve``."""
+
+    def __init__(self, log: Path) -> None:
+        self.port = free_port()
+        self.log = open(log, "wb")
+        self.proc = subprocess.Popen([sys.executable, "-c", TRIVIAL_APP, str(self.port)],
+                                     stdout=self.log, stderr=subprocess.STDOUT, cwd=ROOT)
+
+
+def ab(port: int, path: str, requests: int, concurrency: int) -> dict:
+    """One ``ab -k`` run; requests/s and mean latency as ab reports them. Any failed or
+    non-2xx request stops the benchmark (a fast error is not speed)."""
+    out = subprocess.run(["ab", "-k", "-q", "-n", str(requests), "-c", str(concurrency),
+                          f"http://127.0.0.1:{port}{path}"], capture_output=True, text=True,
+                         timeout=600)
+    if out.returncode != 0:
+        raise SystemExit(f"ab failed on {path}: {out.stderr.strip() or out.stdout[-300:]}")
+    fields = {}
+    for line in out.stdout.splitlines():
+        name, _, value = line.partition(":")
+        fields[name.strip()] = value.strip()
+    failed = int(fields.get("Failed requests", "0").split()[0])
+    non2xx = int(fields.get("Non-2xx responses", "0").split()[0])
+    if failed or non2xx or int(fields["Complete requests"]) != requests:
+        raise SystemExit(f"ab on {path}: {failed} failed, {non2xx} non-2xx answers")
+    return {"rps": float(fields["Requests per second"].split()[0]),
+            "mean_ms": float(fields["Time per request"].split()[0])}
+
+
+AB_ENDPOINTS = {
+    "trivial app GET /health": None,
+    "GET /health": "/health",
+    "GET /similarity": "/similarity?a=Sweep&b=Wipe",
+    "GET /repertoire": "/repertoire?q=" + quote("patrol the lab"),
+}
+
+
+def ab_side_by_side(args, say) -> dict:
+    from kb import KnowledgeBase, examples
+    if shutil.which("ab") is None:
+        raise SystemExit("ab is not installed (Debian: apt-get install apache2-utils)")
+    work = Path(tempfile.mkdtemp(prefix="taskkb-bench-ab-"))
+    servers: list[Server] = []
+    try:
+        with KnowledgeBase.open(work / "kb.sqlite3") as kb:
+            for make in examples.ALL.values():
+                kb.save(make())
+        trivial = TrivialServer(work / "trivial.log")
+        servers.append(trivial)
+        taskkb = Server(work / "kb.sqlite3", work / "serve.log")
+        servers.append(taskkb)
+        for server in servers:
+            server.wait_ready()
+        ports = {name: (trivial.port, "/health") if path is None else (taskkb.port, path)
+                 for name, path in AB_ENDPOINTS.items()}
+        for port, path in ports.values():  # warm-up: caches, the taxonomy, the repertoire
+            ab(port, path, 200, 1)
+        runs: dict[str, list[dict]] = {name: [] for name in ports}
+        names = list(ports)
+        for rnd in range(args.rounds):
+            # each round visits every endpoint once, starting one further along each time, so
+            # no endpoint always runs first (or right after the trivial app)
+            for name in names[rnd % len(names):] + names[:rnd % len(names)]:
+                port, path = ports[name]
+                r = ab(port, path, args.ab_requests, args.ab_concurrency)
+                runs[name].append(r)
+                say(f"  round {rnd + 1}/{args.rounds} {name:26s} {r['rps']:8,.0f} req/s")
+    finally:
+        for server in servers:
+            server.stop()
+        shutil.rmtree(work, ignore_errors=True)
+    out = {}
+    base = [r["rps"] for r in runs["trivial app GET /health"]]
+    for name, rs in runs.items():
+        rps = [r["rps"] for r in rs]
+        # the ratio within each round (runs seconds apart) cancels most of the drift of a
+        # shared machine's load; the figure is the median of those ratios
+        ratios = sorted(x / b for x, b in zip(rps, base))
+        out[name] = {"rps": statistics.median(rps), "rounds_rps": rps,
+                     "ratio": statistics.median(ratios), "ratio_quartiles": [
+                         ratios[len(ratios) // 4], ratios[(3 * len(ratios)) // 4]]}
+    return {"machine": machine(), "endpoints": out,
+            "settings": {"requests": args.ab_requests, "concurrency": args.ab_concurrency,
+                         "rounds": args.rounds, "kb": "the seed cases (examples.ALL)"}}
+
+
+def ab_markdown(res: dict) -> str:
+    st = res["settings"]
+    lines = [f"`ab -k -n {st['requests']:,} -c {st['concurrency']}`, the median of "
+             f"{st['rounds']} interleaved rounds; the trivial app and `taskkb serve` (KB: "
+             f"{st['kb']}) each one uvicorn worker, run at once on 127.0.0.1 "
+             f"(load average {res['machine']['loadavg_1min']:.1f} at the start).", "",
+             "| endpoint | req/s (median) | of the trivial app (median of the rounds' ratios) "
+             "| quartiles of the ratio |", "| --- | ---: | ---: | ---: |"]
+    for name, r in res["endpoints"].items():
+        q1, q3 = r["ratio_quartiles"]
+        lines.append(f"| {name} | {r['rps']:,.0f} | {r['ratio']:.0%} | {q1:.0%}-{q3:.0%} |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -406,8 +534,23 @@ def main(argv=None) -> int:
     ap.add_argument("--backends", default=",".join(BACKENDS),
                     help="comma-separated, of " + ",".join(BACKENDS) + " (default both)")
     ap.add_argument("--quick", action="store_true", help="2,000 tasks, 500 requests a run")
-    ap.add_argument("--output", type=Path, default=HERE / "results" / "http.json")
+    ap.add_argument("--output", type=Path, default=None,
+                    help="default benchmarks/results/http.json (with --ab: http_ab.json)")
+    ap.add_argument("--ab", action="store_true", help="the service beside a trivial FastAPI "
+                    "app, with Apache's ab (see above)")
+    ap.add_argument("--ab-requests", type=int, default=5000, help="requests per ab run (5000)")
+    ap.add_argument("--ab-concurrency", type=int, default=8, help="ab connections (8)")
     args = ap.parse_args(argv)
+    if args.ab:
+        if args.ab_requests < 1 or args.ab_concurrency < 1 or args.rounds < 1:
+            ap.error("--ab-requests, --ab-concurrency and --rounds must be at least 1")
+        res = ab_side_by_side(args, lambda msg: print(msg, file=sys.stderr, flush=True))
+        output = args.output or HERE / "results" / "http_ab.json"
+        output.parent.mkdir(parents=True, exist_ok=True)
+        output.write_text(json.dumps(res, indent=1))
+        print(ab_markdown(res))
+        return 0
+    args.output = args.output or HERE / "results" / "http.json"
     if args.quick:
         args.tasks, args.count, args.seconds, args.rounds = 2000, 500, 5.0, 1
     levels = [int(c) for c in args.concurrency.split(",") if c.strip()]

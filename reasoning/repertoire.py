@@ -199,6 +199,20 @@ def behavior_entries(kb) -> list[tuple[str, str]]:
 _LOCK = threading.Lock()
 
 
+def cached_repertoire(kb) -> Repertoire | None:
+    """The repertoire of ``kb`` if it is built and current, else None; it never builds or
+    waits (another thread updating it means None), so the service's event loop can call it."""
+    if not _LOCK.acquire(blocking=False):
+        return None
+    try:
+        cached = _CACHE.get(kb)
+        if cached is not None and cached[0] == (kb.label_version, kb.tbox_version):
+            return cached[1]
+        return None
+    finally:
+        _LOCK.release()
+
+
 def repertoire(kb) -> Repertoire:
     """The repertoire of ``kb``: built once, then kept up to date from the KB's label changes
     (``kb.label_changes``); rebuilt when the TBox changed or the changes are not all known."""
@@ -229,6 +243,16 @@ def repertoire(kb) -> Repertoire:
 
 def lookup(kb, text: str, limit: int = 5) -> list[Match]:
     """Best matches for ``text`` in ``kb``'s repertoire (what ``GET /repertoire?q=`` answers)."""
+    _check_query(text)
+    return repertoire(kb).lookup(text, limit=limit)
+
+
+def lookup_in(rep: Repertoire, text: str, limit: int = 5) -> list[Match]:
+    """:func:`lookup` on a repertoire at hand (:func:`cached_repertoire`)."""
+    _check_query(text)
+    return rep.lookup(text, limit=limit)
+
+
+def _check_query(text) -> None:
     if not isinstance(text, str) or not normalize(text):
         raise ValidationError("q: give some words to look up, e.g. 'patrol the lab'")
-    return repertoire(kb).lookup(text, limit=limit)

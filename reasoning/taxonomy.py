@@ -109,6 +109,13 @@ def build_taxonomy(parents: dict[str, tuple[str, ...]]) -> Taxonomy:
 _CACHE: "weakref.WeakKeyDictionary[object, tuple[int, Taxonomy]]" = weakref.WeakKeyDictionary()
 
 
+def cached_taxonomy(kb) -> Taxonomy | None:
+    """The taxonomy of ``kb`` if it is built and current, else None (never builds it): what a
+    caller that must not wait (the service's event loop) can use at once."""
+    cached = _CACHE.get(kb)
+    return cached[1] if cached is not None and cached[0] == kb.tbox_version else None
+
+
 def taxonomy(kb) -> Taxonomy:
     """The taxonomy of ``kb``'s TBox, rebuilt only when ``kb.tbox_version`` moves."""
     version = kb.tbox_version

@@ -11,15 +11,13 @@ from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Mapping
 
-from fastapi import FastAPI, Request
-from fastapi.responses import JSONResponse
+from fastapi import FastAPI
 
 from kb import KnowledgeBase
 from service import errors, identity, routes
 from service.discovery import modules_with
-
-#: the largest request body accepted (bytes); the SPARQL endpoint has its own, smaller limit
-MAX_BODY = 4 * 1024 * 1024
+from service.limits import BodyLimitMiddleware
+from service.settings import is_url
 
 API_DESCRIPTION = """taskkb: teach robots tasks and keep what they learn in one OWL knowledge base.
 
@@ -46,25 +44,38 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
     app = FastAPI(title="taskkb", version="0.1.0", description=API_DESCRIPTION,
                   lifespan=lifespan)
     app.state.kb = kb
+    # a KB on a SPARQL server may answer a cache check with a round trip: its reads stay off
+    # the event loop (service/fastpath.py)
+    app.state.remote = is_url(kb_path)
     app.state.tokens = tokens
     # the one token, for code that predates named tokens (None when there are several or none)
     app.state.token = next(iter(tokens.values())) if len(tokens) == 1 else None
     errors.install(app)
 
-    @app.middleware("http")
-    async def limit_body(request: Request, call_next):
-        # refuse an oversized body before reading it: parsing 40 MB of JSON would hold the
-        # server for seconds (found by the reliability suite)
-        length = request.headers.get("content-length")
-        if length is not None and length.isdigit() and int(length) > MAX_BODY:
-            return JSONResponse({"detail": f"request body of {int(length)} bytes is over the "
-                                           f"limit of {MAX_BODY} bytes"}, status_code=413)
-        return await call_next(request)
-
     for module in route_modules():
         app.include_router(module.router)
-    # outermost, so the agent is set before any route or dependency runs
+    # both pure ASGI (a BaseHTTPMiddleware layer halves a cheap endpoint's throughput); the
+    # identity outermost, so the agent is set before any route or dependency runs
+    app.add_middleware(BodyLimitMiddleware)
     app.add_middleware(identity.ActingAsMiddleware, table=tokens)
+    return app
+
+
+#: the environment variable through which ``taskkb serve --workers N`` hands each worker
+#: process its settings (JSON: kb, tokens, ontology, sparql_timeout)
+WORKER_ENV = "TASKKB_SERVE_WORKER"
+
+
+def from_env() -> FastAPI:
+    """The app of one ``taskkb serve --workers N`` worker process (uvicorn's factory): the
+    settings the parent process checked, from :data:`WORKER_ENV`."""
+    import json
+    import os
+    settings = json.loads(os.environ[WORKER_ENV])
+    app = create_app(settings["kb"], token=settings["tokens"] or None,
+                     ontology=settings["ontology"])
+    if settings.get("sparql_timeout") is not None:
+        app.state.sparql_timeout = settings["sparql_timeout"]
     return app
 
 

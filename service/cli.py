@@ -86,18 +86,25 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
           ontology: Optional[Path] = OntologyOption,
           sparql_timeout: Optional[float] = typer.Option(
               None, "--sparql-timeout", help="seconds a SPARQL query may run (default: "
-              "$TASKKB_SPARQL_TIMEOUT, else 10)")):
+              "$TASKKB_SPARQL_TIMEOUT, else 10)"),
+          workers: int = typer.Option(1, "--workers", help="server processes; more than one "
+                                      "only with --kb URL (a SPARQL server)")):
     """Run the HTTP service (binds to 127.0.0.1 unless --host says otherwise)."""
     import uvicorn
 
-    from service.app import create_app
+    from service.app import WORKER_ENV, create_app
     if not 0 <= port <= 65535:
         _fail(f"--port: {port} is not a TCP port (0-65535)")
+    if workers < 1:
+        _fail(f"--workers: {workers} is not a number of processes (1 or more)")
     if sparql_timeout is not None and not sparql_timeout > 0:
         _fail(f"--sparql-timeout: {sparql_timeout:g} is not a positive number of seconds")
     path = _kb_path(kb)
     if not is_url(path) and not path.parent.is_dir():
         _fail(f"--kb: directory {path.parent} does not exist")
+    if workers > 1 and not is_url(path):
+        _fail(f"--workers {workers}: the KB file {path} can be open in one process only; "
+              "serve a SPARQL server's KB (--kb http://...) to run several workers")
     table: dict[str, str] = {}
     if tokens is not None:  # named callers (service/identity.py); no token generated then
         from service.identity import DEFAULT_NAME, read_tokens_file
@@ -113,7 +120,22 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
         if not token:  # an emptied token file must not switch the write guard off
             _fail(f"the token file {token_file(path)} is empty; delete it to have "
                   "a new token generated, or pass --token")
-    application = create_app(path, token=table or token, ontology=ontology or env_ontology())
+    ontology = ontology or env_ontology()
+    if workers > 1:
+        # each worker process builds its own app from these settings (service.app.from_env);
+        # the KB is checked here first, so a bad URL fails once, with one line
+        create_app(path, token=table or token, ontology=ontology).state.kb.close()
+        os.environ[WORKER_ENV] = json.dumps({
+            "kb": str(path), "tokens": table or {"operator": token}, "ontology":
+            None if ontology is None else str(ontology), "sparql_timeout": sparql_timeout})
+        typer.echo(f"taskkb serving {path} on http://{host}:{port} with {workers} worker "
+                   "processes (writes need the bearer token; SPARQL at /sparql, API "
+                   "documentation at /docs; a dialog session lives in the worker that "
+                   "opened it)", err=True)
+        uvicorn.run("service.app:from_env", factory=True, host=host, port=port,
+                    workers=workers, log_level="warning")
+        return
+    application = create_app(path, token=table or token, ontology=ontology)
     if sparql_timeout is not None:
         application.state.sparql_timeout = sparql_timeout
     typer.echo(f"taskkb serving {path} on http://{host}:{port} (writes need the bearer "

@@ -11,7 +11,9 @@ from ontology.errors import AuthError
 from service.identity import name_of
 
 
-def get_kb(request: Request) -> KnowledgeBase:
+# the dependencies are async: a sync one runs in a worker thread, a hand-off per request for
+# nothing
+async def get_kb(request: Request) -> KnowledgeBase:
     return request.app.state.kb
 
 
@@ -32,4 +34,8 @@ def require_token(request: Request) -> None:
 
 
 KB = Annotated[KnowledgeBase, Depends(get_kb)]
-Writer = Depends(require_token)
+async def _writer(request: Request) -> None:
+    require_token(request)  # on the event loop: a few comparisons, no thread hand-off
+
+
+Writer = Depends(_writer)

@@ -8,5 +8,5 @@ router = APIRouter(tags=["service"])
 
 
 @router.get("/health", summary="Liveness check", responses={200: {"model": Health}})
-def health() -> dict:
+async def health() -> dict:
     return {"status": "ok"}

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
 
 from reasoning import similarity, taxonomy
+from reasoning.similarity import similarity_in
+from reasoning.taxonomy import cached_taxonomy
+from service.fastpath import answer
 from service.deps import KB
 from service.openapi import ClassOut, SimilarityOut, errors
 
@@ -29,6 +32,10 @@ def get_class(name: str, kb: KB) -> dict:
             responses={200: {"model": SimilarityOut},
                        **errors(404, 422, e404="a or b names no class",
                                 e422="a or b missing")})
-def get_similarity(kb: KB, a: str = Query(..., description="a class name, e.g. Sweep"),
-                   b: str = Query(..., description="a class name, e.g. Wipe")) -> dict:
-    return similarity(kb, a, b).to_dict()
+async def get_similarity(request: Request, kb: KB,
+                         a: str = Query(..., description="a class name, e.g. Sweep"),
+                         b: str = Query(..., description="a class name, e.g. Wipe")) -> dict:
+    def fast():
+        tax = cached_taxonomy(kb)
+        return None if tax is None else similarity_in(tax, a, b).to_dict()
+    return await answer(request, fast, lambda: similarity(kb, a, b).to_dict())

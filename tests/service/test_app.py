@@ -103,3 +103,44 @@ def test_labels_with_a_slash_are_addressable(kb_path):
         assert "hi Kevin" in text or "Kevin" in text
         r = client.delete("/activities/check in/out", headers={"Authorization": f"Bearer {TOKEN}"})
         assert r.status_code == 204
+
+
+def test_a_streamed_body_past_the_limit_is_413(client, auth):
+    from service.limits import MAX_BODY
+
+    def chunks():
+        piece = b" " * 65536
+        for _ in range(MAX_BODY // len(piece) + 2):
+            yield piece
+    r = client.post("/networks", content=chunks(),
+                    headers={**auth, "Content-Type": "application/json"})
+    assert r.status_code == 413 and "limit" in r.json()["detail"]
+    assert client.get("/health").json() == {"status": "ok"}
+
+
+def test_no_middleware_is_a_base_http_middleware(client):
+    """Pure ASGI only: a BaseHTTPMiddleware layer costs cheap endpoints half their throughput
+    (docs/performance.md)."""
+    from starlette.middleware.base import BaseHTTPMiddleware
+    assert client.app.user_middleware
+    assert not [m for m in client.app.user_middleware
+                if isinstance(m.cls, type) and issubclass(m.cls, BaseHTTPMiddleware)]
+
+
+def test_the_cached_answers_equal_the_computed_ones(client, auth):
+    """/similarity and /repertoire answer from the cache on the event loop: the same answers,
+    and a label taught since is found (the stale cache is not used)."""
+    from reasoning.repertoire import cached_repertoire
+    kb = client.app.state.kb
+    first = client.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json()
+    assert client.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json() == first
+    assert first["common"] == "Clean"
+    assert client.get("/similarity", params={"a": "Sweepp", "b": "Wipe"}).status_code == 404
+    assert client.get("/repertoire", params={"q": "say"}).json()[0]["kind"] == "behavior"
+    assert cached_repertoire(kb) is not None
+    from kb import examples
+    kb.save(examples.sound_the_alert())
+    assert cached_repertoire(kb) is None
+    got = client.get("/repertoire", params={"q": "sound the alert"}).json()
+    assert got[0] == {"label": "sound the alert", "kind": "task", "score": 1.0}
+    assert client.get("/repertoire", params={"q": "  "}).status_code == 422

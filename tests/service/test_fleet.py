@@ -90,3 +90,48 @@ def test_a_network_one_robot_learned_from_another_lands_for_every_robot(fleet):
     assert r.json()["status"] == "success"
     signals = [e["node"] for e in r.json()["transcript"] if e["event"] == "signal"]
     assert set(signals) == {n.id for n in known.nodes if n.id != "Init"}
+
+
+def _children(pid: int) -> list[int]:
+    from pathlib import Path
+    out = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        children = (task / "children").read_text().split()
+        out += [int(c) for c in children]
+    return out
+
+
+def test_serve_runs_several_workers_on_a_server_kb(remote_url, tmp_path):
+    """``--workers 2`` on a SPARQL server's KB: two worker processes answer, and what one
+    stores the other reads (the KB is the server, not a process's memory)."""
+    with serving(remote_url, "--workers", "2", "--token", "w", log_dir=tmp_path) as server:
+        assert "2 worker processes" in server.output()
+        auth = {"Authorization": "Bearer w"}
+        sid = httpx.post(server.url + "/dialog", json={}, headers=auth).json()["session"]
+        assert len(sid) > 8
+        label = "deliver the box"
+        from tests.reliability.conftest import trace
+        r = httpx.post(server.url + "/networks", json={"label": label, "trace": trace(0),
+                                                       "min_duration": 0.5}, headers=auth)
+        assert r.status_code == 200, r.text
+        pids = set()
+        for _ in range(40):  # a new connection each time: the kernel spreads them
+            with httpx.Client() as c:
+                assert c.get(server.url + f"/activities/{label}").json()["kind"] == "network"
+        deadline = __import__("time").monotonic() + 30
+        while len(pids) < 2 and __import__("time").monotonic() < deadline:
+            pids = set(_children(server.proc.pid)) - {server.proc.pid}
+            pids = {p for p in pids if "python" in open(f"/proc/{p}/cmdline").read()}
+        assert len(pids) >= 2, pids
+
+
+def test_serve_refuses_workers_on_an_embedded_kb(tmp_path):
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "service.cli", "serve", "--kb",
+                        str(tmp_path / "kb.sqlite3"), "--workers", "2", "--token", "t"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--workers 2" in lines[0] and "one process" in lines[0], r.stderr
+    assert not (tmp_path / "kb.sqlite3").exists()
