@@ -34,13 +34,16 @@ SELECT p50 < 10 ms on a 100k-task KB; the same against the Oxigraph backend, sid
 ``--ab``: the service beside a trivial FastAPI app (issue 15, "a fast service"). A trivial app
 (one ``async def`` route answering ``{"status": "ok"}``, the first example of FastAPI's own
 tutorial) and ``taskkb serve`` over a KB of the seed cases run at once, each one uvicorn worker
-with the same settings; Apache's ``ab`` (``apache2-utils``, a C load generator: a Python client
-tops out near the server's own rate here) sends ``--ab-requests`` keep-alive requests over
-``--ab-concurrency`` connections to the trivial route, ``/health``, ``/similarity`` and
-``/repertoire`` in turn, ``--rounds`` times, interleaved, so both servers see the same machine.
-Each endpoint's figure is its median round; its ratio is the median over the rounds of its
-requests/s over the trivial app's in the same round (seconds apart, so a shared machine's drift
-mostly cancels).
+with the same settings. Apache's ``ab`` (``apache2-utils``, a C load generator: a Python client
+tops out near the server's own rate here) loads ``/health``, ``/similarity`` and
+``/repertoire`` and the trivial route for ``--ab-seconds`` each over ``--ab-concurrency``
+keep-alive connections, in ``--rounds`` interleaved rounds. Two ratios to the trivial app per
+endpoint, each the median over the rounds: by wall-clock requests/s, and by the server
+process's CPU time per request (``/proc/PID/stat`` around each run). On an idle machine a
+one-worker server is CPU-bound, so its throughput is 1 / (CPU time a request) and the CPU
+ratio predicts the throughput ratio; on a shared machine whose load swings from second to
+second the wall-clock ratio of runs seconds apart wanders (from 20% to 150% for one endpoint
+here, at a load average of 10 on 2 cores) while the CPU time per request stays put.
 Target: ``/similarity`` and ``/repertoire`` >= 80% of the trivial endpoint. Writes
 ``benchmarks/results/http_ab.json``.
 
@@ -430,24 +433,43 @@ class TrivialServer(Server):
                                      stdout=self.log, stderr=subprocess.STDOUT, cwd=ROOT)
 
 
-def ab(port: int, path: str, requests: int, concurrency: int) -> dict:
-    """One ``ab -k`` run; requests/s and mean latency as ab reports them. Any failed or
-    non-2xx request stops the benchmark (a fast error is not speed)."""
-    out = subprocess.run(["ab", "-k", "-q", "-n", str(requests), "-c", str(concurrency),
-                          f"http://127.0.0.1:{port}{path}"], capture_output=True, text=True,
-                         timeout=600)
-    if out.returncode != 0:
-        raise SystemExit(f"ab failed on {path}: {out.stderr.strip() or out.stdout[-300:]}")
+def _ab_command(port: int, path: str, seconds: float, concurrency: int) -> list[str]:
+    # -t: run for that long (-n only caps it); both servers are loaded over the same seconds
+    return ["ab", "-k", "-q", "-t", f"{seconds:g}", "-n", "10000000", "-c", str(concurrency),
+            f"http://127.0.0.1:{port}{path}"]
+
+
+def _ab_result(path: str, proc: subprocess.CompletedProcess) -> dict:
+    """Requests/s as ab reports it. A failed or non-2xx request stops the benchmark (a fast
+    error is not speed)."""
+    if proc.returncode != 0:
+        raise SystemExit(f"ab failed on {path}: {proc.stderr.strip() or proc.stdout[-300:]}")
     fields = {}
-    for line in out.stdout.splitlines():
+    for line in proc.stdout.splitlines():
         name, _, value = line.partition(":")
         fields[name.strip()] = value.strip()
     failed = int(fields.get("Failed requests", "0").split()[0])
     non2xx = int(fields.get("Non-2xx responses", "0").split()[0])
-    if failed or non2xx or int(fields["Complete requests"]) != requests:
+    if failed or non2xx:
         raise SystemExit(f"ab on {path}: {failed} failed, {non2xx} non-2xx answers")
     return {"rps": float(fields["Requests per second"].split()[0]),
-            "mean_ms": float(fields["Time per request"].split()[0])}
+            "requests": int(fields["Complete requests"])}
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of process ``pid`` so far (``/proc/PID/stat``)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def ab(server: Server, path: str, seconds: float, concurrency: int) -> dict:
+    """One ``ab`` run on ``server``: requests/s, and the server's CPU seconds per request."""
+    before = cpu_seconds(server.proc.pid)
+    proc = subprocess.run(_ab_command(server.port, path, seconds, concurrency),
+                          capture_output=True, text=True, timeout=seconds + 120)
+    out = _ab_result(path, proc)
+    out["cpu_ms"] = (cpu_seconds(server.proc.pid) - before) * 1e3 / out["requests"]
+    return out
 
 
 AB_ENDPOINTS = {
@@ -474,50 +496,52 @@ def ab_side_by_side(args, say) -> dict:
         servers.append(taskkb)
         for server in servers:
             server.wait_ready()
-        ports = {name: (trivial.port, "/health") if path is None else (taskkb.port, path)
-                 for name, path in AB_ENDPOINTS.items()}
-        for port, path in ports.values():  # warm-up: caches, the taxonomy, the repertoire
-            ab(port, path, 200, 1)
-        runs: dict[str, list[dict]] = {name: [] for name in ports}
-        names = list(ports)
+        targets = {name: (trivial, "/health") if path is None else (taskkb, path)
+                   for name, path in AB_ENDPOINTS.items()}
+        for server, path in targets.values():  # warm-up: caches, the taxonomy, the repertoire
+            ab(server, path, 1, 1)
+        runs: dict[str, list[dict]] = {name: [] for name in targets}
+        names = list(targets)
         for rnd in range(args.rounds):
-            # each round visits every endpoint once, starting one further along each time, so
-            # no endpoint always runs first (or right after the trivial app)
+            # each round starts one endpoint further along, so none always runs first
             for name in names[rnd % len(names):] + names[:rnd % len(names)]:
-                port, path = ports[name]
-                r = ab(port, path, args.ab_requests, args.ab_concurrency)
+                r = ab(*targets[name], args.ab_seconds, args.ab_concurrency)
                 runs[name].append(r)
-                say(f"  round {rnd + 1}/{args.rounds} {name:26s} {r['rps']:8,.0f} req/s")
+                say(f"  round {rnd + 1}/{args.rounds} {name:26s} {r['rps']:8,.0f} req/s "
+                    f"{r['cpu_ms']:6.3f} CPU ms a request")
     finally:
         for server in servers:
             server.stop()
         shutil.rmtree(work, ignore_errors=True)
     out = {}
-    base = [r["rps"] for r in runs["trivial app GET /health"]]
+    base = runs["trivial app GET /health"]
     for name, rs in runs.items():
-        rps = [r["rps"] for r in rs]
-        # the ratio within each round (runs seconds apart) cancels most of the drift of a
-        # shared machine's load; the figure is the median of those ratios
-        ratios = sorted(x / b for x, b in zip(rps, base))
-        out[name] = {"rps": statistics.median(rps), "rounds_rps": rps,
-                     "ratio": statistics.median(ratios), "ratio_quartiles": [
-                         ratios[len(ratios) // 4], ratios[(3 * len(ratios)) // 4]]}
+        cpu = sorted(b["cpu_ms"] / r["cpu_ms"] for r, b in zip(rs, base))
+        wall = sorted(r["rps"] / b["rps"] for r, b in zip(rs, base))
+        out[name] = {"rps": statistics.median(r["rps"] for r in rs),
+                     "cpu_ms": statistics.median(r["cpu_ms"] for r in rs),
+                     "ratio_cpu": statistics.median(cpu), "ratio_cpu_range": [cpu[0], cpu[-1]],
+                     "ratio_wall": statistics.median(wall),
+                     "ratio_wall_range": [wall[0], wall[-1]], "rounds": rs}
     return {"machine": machine(), "endpoints": out,
-            "settings": {"requests": args.ab_requests, "concurrency": args.ab_concurrency,
+            "settings": {"seconds": args.ab_seconds, "concurrency": args.ab_concurrency,
                          "rounds": args.rounds, "kb": "the seed cases (examples.ALL)"}}
 
 
 def ab_markdown(res: dict) -> str:
     st = res["settings"]
-    lines = [f"`ab -k -n {st['requests']:,} -c {st['concurrency']}`, the median of "
+    lines = [f"`ab -k -t {st['seconds']:g} -c {st['concurrency']}` per endpoint, "
              f"{st['rounds']} interleaved rounds; the trivial app and `taskkb serve` (KB: "
-             f"{st['kb']}) each one uvicorn worker, run at once on 127.0.0.1 "
-             f"(load average {res['machine']['loadavg_1min']:.1f} at the start).", "",
-             "| endpoint | req/s (median) | of the trivial app (median of the rounds' ratios) "
-             "| quartiles of the ratio |", "| --- | ---: | ---: | ---: |"]
+             f"{st['kb']}) each one uvicorn worker on 127.0.0.1 (load average "
+             f"{res['machine']['loadavg_1min']:.1f} at the start, "
+             f"{res['machine']['loadavg_1min_at_end']:.1f} at the end).", "",
+             "| endpoint | req/s | server CPU ms a request | throughput ratio by CPU (median, "
+             "range) | by wall req/s (median, range) |",
+             "| --- | ---: | ---: | ---: | ---: |"]
     for name, r in res["endpoints"].items():
-        q1, q3 = r["ratio_quartiles"]
-        lines.append(f"| {name} | {r['rps']:,.0f} | {r['ratio']:.0%} | {q1:.0%}-{q3:.0%} |")
+        (c0, c1), (w0, w1) = r["ratio_cpu_range"], r["ratio_wall_range"]
+        lines.append(f"| {name} | {r['rps']:,.0f} | {r['cpu_ms']:.3f} | {r['ratio_cpu']:.0%} "
+                     f"({c0:.0%}-{c1:.0%}) | {r['ratio_wall']:.0%} ({w0:.0%}-{w1:.0%}) |")
     return "\n".join(lines)
 
 
@@ -538,13 +562,15 @@ def main(argv=None) -> int:
                     help="default benchmarks/results/http.json (with --ab: http_ab.json)")
     ap.add_argument("--ab", action="store_true", help="the service beside a trivial FastAPI "
                     "app, with Apache's ab (see above)")
-    ap.add_argument("--ab-requests", type=int, default=5000, help="requests per ab run (5000)")
+    ap.add_argument("--ab-seconds", type=float, default=5.0, help="seconds per ab run (5)")
     ap.add_argument("--ab-concurrency", type=int, default=8, help="ab connections (8)")
     args = ap.parse_args(argv)
     if args.ab:
-        if args.ab_requests < 1 or args.ab_concurrency < 1 or args.rounds < 1:
-            ap.error("--ab-requests, --ab-concurrency and --rounds must be at least 1")
+        if not args.ab_seconds > 0 or args.ab_concurrency < 1 or args.rounds < 1:
+            ap.error("--ab-seconds must be positive, --ab-concurrency and --rounds at least 1")
+        started = machine()
         res = ab_side_by_side(args, lambda msg: print(msg, file=sys.stderr, flush=True))
+        res["machine"] = {**started, "loadavg_1min_at_end": os.getloadavg()[0]}
         output = args.output or HERE / "results" / "http_ab.json"
         output.parent.mkdir(parents=True, exist_ok=True)
         output.write_text(json.dumps(res, indent=1))

@@ -11,6 +11,7 @@ import json
 import os
 import secrets
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Optional
 
@@ -230,17 +231,14 @@ def teach(kb: Optional[str] = KbOption,
         except ValueError:
             return words.strip()
 
-    with _open(kb) as store:
+    with _open(kb) as store, TerminalLines() as lines:
         session = Session(store, world_locations("lab"))
-        interactive = sys.stdin.isatty()
         typer.echo("Teach me. Say 'When I say T', 'Let me show you what to do when I say T' or "
                    "\"Let's make a to-do list called L\"; '@door' or '@x y' says where you stand; "
                    "'bye' ends.")
         while True:
-            if interactive:
-                typer.echo(f"[{session.training or 'execution'}] you: ", nl=False)
-            line = sys.stdin.readline()
-            if not line:
+            line = lines.read(f"[{session.training or 'execution'}] you: ")
+            if line is None:
                 break
             text = line.strip()
             if text.casefold().strip(" .!") in ("bye", "goodbye", "quit", "exit"):
@@ -263,10 +261,11 @@ def teach(kb: Optional[str] = KbOption,
             for reply in turn.replies:
                 typer.echo(f"robot: {reply}")
             if execute and turn.run is not None:
-                from sim.runner import run
                 try:
-                    result = run(store, turn.run["activity"], "lab", max_time,
-                                 params=turn.run["params"])
+                    with c_output_silenced():  # pybullet's banner and log lines
+                        from sim.runner import run
+                        result = run(store, turn.run["activity"], "lab", max_time,
+                                     params=turn.run["params"])
                 except TaskKBError as exc:
                     typer.echo(f"robot: I cannot do that: {exc}")
                     continue
@@ -278,6 +277,101 @@ def teach(kb: Optional[str] = KbOption,
                 typer.echo(f"robot: {turn.run['activity']}: {result.status} after "
                            f"{result.sim_time:.1f} sim seconds.")
     typer.echo("robot: Goodbye.")
+
+
+def history_file() -> Path:
+    """Where ``taskkb teach`` keeps the lines you said: ``$XDG_STATE_HOME/taskkb/teach_history``
+    (default ``~/.local/state/taskkb/teach_history``)."""
+    base = Path(os.environ.get("XDG_STATE_HOME") or Path.home() / ".local" / "state")
+    return base / "taskkb" / "teach_history"
+
+
+class TerminalLines:
+    """The dialog's input. On a terminal: GNU readline's line editing (arrows, Ctrl-A/E, ...)
+    and a history kept across sessions (:func:`history_file`; Up recalls what you said); Ctrl-C
+    drops the line being typed, end of input (Ctrl-D) ends. Otherwise (a pipe, a file): plain
+    lines, no prompt."""
+
+    HISTORY_LENGTH = 1000
+
+    def __init__(self) -> None:
+        self.interactive = sys.stdin.isatty() and sys.stdout.isatty()
+        self.readline = None
+
+    def __enter__(self) -> "TerminalLines":
+        if self.interactive:
+            try:
+                import readline
+            except ImportError:  # a Python without readline: no editing, still a prompt
+                return self
+            self.readline = readline
+            readline.set_history_length(self.HISTORY_LENGTH)
+            try:
+                readline.read_history_file(history_file())
+            except OSError:
+                pass  # no history yet
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.readline is not None:
+            try:
+                history_file().parent.mkdir(parents=True, exist_ok=True)
+                self.readline.write_history_file(history_file())
+            except OSError:
+                pass  # a history that cannot be saved loses nothing that was taught
+
+    def read(self, prompt: str) -> str | None:
+        """The next line (None at the end of input)."""
+        if not self.interactive:
+            line = sys.stdin.readline()
+            return line if line else None
+        while True:
+            try:
+                return input(prompt)  # with readline imported, input() edits and recalls
+            except EOFError:
+                typer.echo()
+                return None
+            except KeyboardInterrupt:  # as in a shell: drop the line, ask again
+                typer.echo()
+
+
+@contextmanager
+def c_output_silenced():
+    """Send what C code writes to the terminal to /dev/null for the block: pybullet prints its
+    build banner (to standard error) when imported and log lines when it connects, with
+    ``printf`` past Python's ``sys.stdout``/``sys.stderr``, into the middle of the dialog.
+    Python's own output is flushed first; the block's own output (there should be none: errors
+    come out as exceptions) goes the same way."""
+    streams = [s for s in (sys.stdout, sys.stderr) if _fileno(s) is not None]
+    if not streams:  # no real file descriptors (captured output): nothing reaches a terminal
+        yield
+        return
+    import ctypes
+    libc = ctypes.CDLL(None)
+    for stream in streams:
+        stream.flush()
+    libc.fflush(None)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    saved = [(_fileno(s), os.dup(_fileno(s))) for s in streams]
+    try:
+        for fd, _ in saved:
+            os.dup2(devnull, fd)
+        yield
+    finally:
+        libc.fflush(None)  # what C buffered inside the block goes to /dev/null too
+        for stream in streams:
+            stream.flush()
+        for fd, copy in saved:
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+def _fileno(stream) -> int | None:
+    try:
+        return stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return None
 
 
 @app.command()

@@ -9,14 +9,21 @@ returns None when it cannot: a cache to build, a lock another thread holds), and
 in a worker thread otherwise, so the event loop never waits on the store. With the KB on a
 SPARQL server (``app.state.remote``) even a cache check may be a round trip, so every call
 takes the thread.
+
+Such a route also reads its few query parameters itself (:func:`query`) instead of declaring
+them as ``Query(...)`` arguments: FastAPI's parameter resolution costs about as much as the
+whole trivial request. :func:`documented` puts them in the OpenAPI document all the same, and
+a missing or bad one is a 422 naming it, as the declared kind would be.
 """
 
 from __future__ import annotations
 
-from typing import Callable, Optional, TypeVar
+from typing import Any, Callable, Optional, TypeVar
 
 from fastapi import Request
 from starlette.concurrency import run_in_threadpool
+
+from ontology.errors import ValidationError
 
 T = TypeVar("T")
 
@@ -27,3 +34,29 @@ async def answer(request: Request, fast: Callable[[], Optional[T]], slow: Callab
         if got is not None:
             return got
     return await run_in_threadpool(slow)
+
+
+def query(request: Request, name: str, default: Any = ..., minimum: int | None = None,
+          maximum: int | None = None) -> Any:
+    """Query parameter ``name`` (a string; an int when ``minimum``/``maximum`` are given);
+    ValidationError (422) naming it when it is missing or out of range."""
+    value = request.query_params.get(name)
+    if value is None:
+        if default is ...:
+            raise ValidationError(f"{name}: missing")
+        return default
+    if minimum is None and maximum is None:
+        return value
+    try:
+        number = int(value)
+    except ValueError:
+        raise ValidationError(f"{name}: expected a whole number, got {value!r:.40}") from None
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
+        raise ValidationError(f"{name}: must be from {minimum} to {maximum}, got {number}")
+    return number
+
+
+def documented(*params: dict) -> dict:
+    """``openapi_extra`` for a route's query parameters, each ``{"name", "description",
+    "schema", "required"}``."""
+    return {"parameters": [{"in": "query", "required": False, **p} for p in params]}

@@ -1,4 +1,13 @@
-"""Shared fixtures: a real on-disk KB, the seed cases, the real FastAPI app."""
+"""Shared fixtures: a real on-disk KB, the seed cases, the real FastAPI app; and the markers.
+
+Markers (registered in pyproject.toml, documented in the README): ``sim`` -- runs the pybullet
+simulator; ``browser`` -- drives headless Chromium; ``remote`` -- needs a SPARQL server
+(Oxigraph, Virtuoso); ``slow`` -- left out of the fast loop (``pytest -m "not slow"``). They are
+given here, by where a test lives and what it uses, so a new test in a marked module or using a
+marked fixture is marked too: see :data:`MODULE_MARKS`, :data:`DIRECTORY_MARKS` and
+:data:`FIXTURE_MARKS`. A module whose every test is deselected by ``-m`` is not even imported
+(:func:`pytest_ignore_collect`), so the fast loop does not pay for hypothesis or schemathesis.
+"""
 
 from __future__ import annotations
 
@@ -90,3 +99,108 @@ def fixture_copy(tmp_path: Path):
 def file_digest(path: Path) -> bytes:
     import hashlib
     return hashlib.sha256(path.read_bytes()).digest()
+
+
+# --------------------------------------------------------------------------- markers
+
+TESTS = Path(__file__).parent
+
+#: every test below these folders (relative to tests/) gets these markers
+DIRECTORY_MARKS = {"sim": ("sim",)}
+
+#: every test of these modules gets these markers: ``slow`` where a module's tests take seconds
+#: each on a 2-core machine (whole demo scenarios, servers started per test, load and soak
+#: tests, fuzzing), ``sim`` where they run the simulator outside tests/sim/
+MODULE_MARKS = {
+    "sim/test_demo_lab.py": ("slow",),
+    "sim/test_lab.py": ("slow",),
+    "sim/test_arena.py": ("slow",),
+    "sim/test_network_run.py": ("slow",),
+    "sim/test_manipulation.py": ("slow",),
+    "sim/test_inferred.py": ("slow",),
+    "reliability/test_soak.py": ("slow", "sim"),
+    "reliability/test_concurrency.py": ("slow",),
+    "reliability/test_crash.py": ("slow",),
+    "reliability/test_limits.py": ("slow", "sim"),
+    "reliability/test_fuzz.py": ("slow", "sim"),
+    "reliability/test_openapi_schemathesis.py": ("slow", "sim"),
+    "reliability/test_remote.py": ("slow",),
+    "service/test_fleet.py": ("slow", "sim"),
+    "service/test_serve.py": ("slow",),
+    "service/test_run.py": ("sim",),
+    "service/test_networks.py": ("sim",),
+    "service/test_taskmaps.py": ("sim",),
+    "service/test_dialog.py": ("sim",),
+    "reasoning/test_dialog_transcripts.py": ("sim",),
+}
+
+#: tests that use one of these fixtures get its marker (``location`` only for its remote case)
+FIXTURE_MARKS = {"oxigraph_server": "remote", "remote_url": "remote", "virtuoso": "remote",
+                 "virtuoso_server": "remote", "browser": "browser"}
+
+#: single tests that take seconds in otherwise quick modules (module::name, parameters aside)
+TEST_MARKS = {
+    "service/test_cli.py::test_demo_writes_a_report": ("slow", "sim"),
+    "service/test_console.py::test_console_in_headless_chromium": ("slow", "sim"),
+    "service/test_cli.py::test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner":
+        ("sim",),
+    "service/test_cli.py::test_teach_from_a_pipe_prints_the_dialog_only": ("sim",),
+}
+
+MARKERS = ("slow", "sim", "browser", "remote")
+
+
+def _where(path: Path) -> str:
+    try:
+        return path.relative_to(TESTS).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
+def _module_marks(where: str) -> set[str]:
+    marks = set(MODULE_MARKS.get(where, ()))
+    for folder, names in DIRECTORY_MARKS.items():
+        if where.startswith(folder + "/"):
+            marks.update(names)
+    return marks
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        where = _where(Path(str(item.path)))
+        marks = _module_marks(where)
+        marks.update(TEST_MARKS.get(f"{where}::{item.originalname}", ()))
+        for fixture, mark in FIXTURE_MARKS.items():
+            if fixture in item.fixturenames:
+                marks.add(mark)
+        callspec = getattr(item, "callspec", None)
+        if callspec is not None and callspec.params.get("location") == "remote":
+            marks.add("remote")
+        for mark in sorted(marks):
+            item.add_marker(mark)
+
+
+def pytest_ignore_collect(collection_path, config):
+    """Skip importing a module whose every test the ``-m`` expression deselects: it is false
+    for the module's marks whatever other markers a test of it adds (``-m "not slow"`` skips a
+    slow module; ``-m browser`` does not skip one whose tests may use the browser fixture)."""
+    expr = config.getoption("markexpr", "")
+    if not expr or collection_path.suffix != ".py" or not collection_path.name.startswith("test_"):
+        return None
+    marks = _module_marks(_where(collection_path))
+    if not marks:
+        return None
+    from itertools import combinations
+
+    from _pytest.mark.expression import Expression
+    others = [m for m in MARKERS if m not in marks]
+    try:
+        compiled = Expression.compile(expr)
+        for n in range(len(others) + 1):
+            for extra in combinations(others, n):
+                have = marks | set(extra)
+                if compiled.evaluate(lambda name, **kw: name in have):
+                    return None
+    except Exception:  # an expression this cannot read: collect as usual
+        return None
+    return True

@@ -2,16 +2,41 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, Request
+from fastapi import APIRouter, Request
 
 from reasoning import similarity, taxonomy
 from reasoning.similarity import similarity_in
 from reasoning.taxonomy import cached_taxonomy
-from service.fastpath import answer
+from service.fastpath import answer, documented, query
 from service.deps import KB
 from service.openapi import ClassOut, SimilarityOut, errors
 
+#: matched before the other routers: routes are tried in order, and /similarity is a hot read should not pay for
+#: trying some thirty others first (docs/performance.md, "A fast service")
+ORDER = 11
+
 router = APIRouter(tags=["ontology"])
+
+
+@router.get("/similarity", summary="Wu-Palmer similarity of two classes (seed 003 eq. 1)",
+            responses={200: {"model": SimilarityOut},
+                       **errors(404, 422, e404="a or b names no class",
+                                e422="a or b missing")},
+            openapi_extra=documented(
+                {"name": "a", "required": True, "description": "a class name, e.g. Sweep",
+                 "schema": {"type": "string"}},
+                {"name": "b", "required": True, "description": "a class name, e.g. Wipe",
+                 "schema": {"type": "string"}}))
+async def get_similarity(request: Request) -> dict:
+    # the parameters and the KB read by hand: FastAPI's resolution of them costs more than the
+    # lookup (service/fastpath.py)
+    a, b = query(request, "a"), query(request, "b")
+    kb = request.app.state.kb
+
+    def fast():
+        tax = cached_taxonomy(kb)
+        return None if tax is None else similarity_in(tax, a, b).to_dict()
+    return await answer(request, fast, lambda: similarity(kb, a, b).to_dict())
 
 
 @router.get("/ontology/classes/{name}", summary="A class with its place in the taxonomy",
@@ -26,16 +51,3 @@ def get_class(name: str, kb: KB) -> dict:
             "parents": list(tax.parents[info.name]), "children": list(tax.children[info.name]),
             "siblings": list(tax.siblings(info.name)), "depth": tax.depth[info.name],
             "root": tax.root_of(info.name)}
-
-
-@router.get("/similarity", summary="Wu-Palmer similarity of two classes (seed 003 eq. 1)",
-            responses={200: {"model": SimilarityOut},
-                       **errors(404, 422, e404="a or b names no class",
-                                e422="a or b missing")})
-async def get_similarity(request: Request, kb: KB,
-                         a: str = Query(..., description="a class name, e.g. Sweep"),
-                         b: str = Query(..., description="a class name, e.g. Wipe")) -> dict:
-    def fast():
-        tax = cached_taxonomy(kb)
-        return None if tax is None else similarity_in(tax, a, b).to_dict()
-    return await answer(request, fast, lambda: similarity(kb, a, b).to_dict())

@@ -2,23 +2,34 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, Request
+from fastapi import APIRouter, Request
 
 from reasoning.repertoire import cached_repertoire, lookup, lookup_in
-from service.fastpath import answer
-from service.deps import KB
+from service.fastpath import answer, documented, query
 from service.openapi import RepertoireMatch, errors
+
+#: matched before the other routers: routes are tried in order, and a hot read should not pay for
+#: trying some thirty others first (docs/performance.md, "A fast service")
+ORDER = 12
 
 router = APIRouter(tags=["repertoire"])
 
 
 @router.get("/repertoire", summary="Find activities by natural-language label",
             responses={200: {"model": list[RepertoireMatch]},
-                       **errors(422, e422="q missing, or limit not in 1..50")})
-async def get_repertoire(request: Request, kb: KB,
-                         q: str = Query(..., description="e.g. 'patrol the lab'"),
-                         limit: int = Query(5, ge=1, le=50)) -> list[dict]:
+                       **errors(422, e422="q missing, or limit not in 1..50")},
+            openapi_extra=documented(
+                {"name": "q", "required": True, "description": "e.g. 'patrol the lab'",
+                 "schema": {"type": "string"}},
+                {"name": "limit", "description": "at most this many matches",
+                 "schema": {"type": "integer", "minimum": 1, "maximum": 50, "default": 5}}))
+async def get_repertoire(request: Request) -> list[dict]:
     """Best first: an exact (case/article-insensitive) match scores 1.0, near misses less."""
+    # the parameters and the KB read by hand: FastAPI's resolution of them costs more than the
+    # lookup (service/fastpath.py)
+    q, limit = query(request, "q"), query(request, "limit", 5, minimum=1, maximum=50)
+    kb = request.app.state.kb
+
     def fast():
         rep = cached_repertoire(kb)
         return None if rep is None else [m.to_dict() for m in lookup_in(rep, q, limit)]

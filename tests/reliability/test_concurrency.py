@@ -1,5 +1,7 @@
-"""8 concurrent writers and readers against one real ``taskkb serve`` for a bounded time
-(issue 7): no 5xx, no lost or torn structure.
+"""8 concurrent writers and readers against one real ``taskkb serve`` (issue 7): no 5xx, no
+lost or torn structure. The load is bounded by request counts, not by time: each writer sends
+:data:`WRITES` writes, and the readers read until the writers are done, so a slow machine
+makes the test take longer, never test less.
 
 Writers: two threads teach demonstrations into one shared task graph (seed 003), one stores
 task maps (seed 001) under new labels, one stores behavior networks (seed 002) and flips one
@@ -22,7 +24,7 @@ import httpx
 from tests.reliability.conftest import (AUTH, DEMOS, TOKEN, reach_take_weight, serving,
                                         snapshots, trace)
 
-DURATION = 15.0  # seconds of load
+WRITES = 15  # writes per writer thread (the network writer also flips a label each time)
 GRAPH = "shared"
 FLIP = "flip the table"
 
@@ -53,7 +55,7 @@ def _same(kind: str, got: dict, sent: dict) -> bool:
 
 def demo_writer(c: httpx.Client, s: Shared, n: int) -> None:
     i = n
-    while not s.stop.is_set():
+    for _ in range(WRITES):
         with s.lock:
             s.demos_sent += 1
         r = c.post(f"/graphs/{GRAPH}/demonstrations", json={"steps": DEMOS[i % 2]})
@@ -67,7 +69,7 @@ def demo_writer(c: httpx.Client, s: Shared, n: int) -> None:
 
 def map_writer(c: httpx.Client, s: Shared, n: int) -> None:
     i = 0
-    while not s.stop.is_set():
+    for _ in range(WRITES):
         label = f"map {i}"
         r = c.post("/taskmaps", json={"label": label, "snapshots": snapshots(i % 50)})
         if s.check(r, "taskmap"):
@@ -80,7 +82,7 @@ def map_writer(c: httpx.Client, s: Shared, n: int) -> None:
 
 def network_writer(c: httpx.Client, s: Shared, n: int) -> None:
     i = 0
-    while not s.stop.is_set():
+    for _ in range(WRITES):
         label = f"net {i}"
         r = c.post("/networks", json={"label": label, "trace": trace(i)})
         if s.check(r, "network"):
@@ -147,8 +149,8 @@ def query_reader(c: httpx.Client, s: Shared, n: int) -> None:
                       headers={"Accept": "application/sparql-results+json"}), "sparql")
 
 
-THREADS = [demo_writer, demo_writer, map_writer, network_writer,
-           structure_reader, flip_reader, graph_reader, query_reader]
+WRITERS = [demo_writer, demo_writer, map_writer, network_writer]
+READERS = [structure_reader, flip_reader, graph_reader, query_reader]
 
 
 def test_eight_concurrent_writers_and_readers(tmp_path, location):
@@ -162,13 +164,17 @@ def test_eight_concurrent_writers_and_readers(tmp_path, location):
                     fn(c, s, n)
             except Exception as exc:  # a transport error is a failure too
                 s.errors.append(f"{fn.__name__}: {type(exc).__name__}: {exc}")
-        threads = [threading.Thread(target=work, args=(fn, n)) for n, fn in enumerate(THREADS)]
+        writers = [threading.Thread(target=work, args=(fn, n)) for n, fn in enumerate(WRITERS)]
+        readers = [threading.Thread(target=work, args=(fn, n))
+                   for n, fn in enumerate(READERS, len(WRITERS))]
         started = time.monotonic()
-        for t in threads:
+        for t in writers + readers:
             t.start()
-        s.stop.wait(DURATION)
-        s.stop.set()
-        for t in threads:
+        for t in writers:
+            t.join(timeout=600)
+            assert not t.is_alive()
+        s.stop.set()  # the readers stop once every write is answered
+        for t in readers:
             t.join(timeout=120)
             assert not t.is_alive()
         took = time.monotonic() - started
@@ -182,7 +188,7 @@ def test_eight_concurrent_writers_and_readers(tmp_path, location):
     print(f"\nreliability/concurrency ({backend}): 8 threads for {took:.1f} s, {s.requests} requests "
           f"({s.requests / took:.0f}/s), {s.demos_acked} demonstrations, {len(s.stored)} "
           "structures stored, no 5xx, none lost or torn")
-    assert s.demos_acked > 10 and len(s.stored) > 10
+    assert s.demos_acked == 2 * WRITES and len(s.stored) == 2 * WRITES
 
 
 def _flip_maps(tmp_path) -> list[dict]:

@@ -1,10 +1,12 @@
 """A bounded soak of mixed operations against one real ``taskkb serve``: memory stays flat.
 
-Two client threads loop for ``DURATION`` seconds over a fixed mix -- teach a demonstration,
+Two client threads each run :data:`ROUNDS` rounds of a fixed mix -- teach a demonstration,
 re-learn one of a few task maps (so the KB's size stays bounded and what grows is only what
 leaks), a short ``POST /run``, a dialog opened, taught and closed, a SPARQL SELECT, a
-repertoire query. After a warm-up the server's resident memory (``/proc/PID/status`` VmRSS) is
-sampled every second; the last samples may exceed the first ones by at most ``GROWTH_LIMIT``.
+repertoire query. After :data:`WARMUP` rounds the server's resident memory (``/proc/PID/status``
+VmRSS) is sampled after every round of the first thread; the last samples may exceed the first
+ones by at most ``GROWTH_LIMIT``. Bounded by request counts, not by time: a slow machine takes
+longer, it does not test less.
 """
 
 from __future__ import annotations
@@ -17,8 +19,8 @@ import httpx
 
 from tests.reliability.conftest import AUTH, DEMOS, TOKEN, serving, snapshots
 
-WARMUP = 4.0
-DURATION = 16.0
+ROUNDS = 20  # rounds of the mix per thread (10 requests each)
+WARMUP = 5  # rounds before memory is sampled
 GROWTH_LIMIT = 40 * 1024  # kB between the first and the last samples
 
 
@@ -29,10 +31,11 @@ def rss_kb(pid: int) -> int:
     raise AssertionError("no VmRSS")
 
 
-def mixed(url: str, n: int, stop: threading.Event, counts: dict, errors: list) -> None:
+def mixed(url: str, n: int, counts: dict, errors: list, sample) -> None:
     with httpx.Client(base_url=url, headers=AUTH, timeout=60) as c:
-        i = 0
-        while not stop.is_set():
+        for i in range(ROUNDS):
+            if errors:
+                return
             answers = [
                 c.post("/graphs/soak/demonstrations", json={"steps": DEMOS[i % 2]}),
                 c.post("/taskmaps", json={"label": f"soak map {i % 5}",
@@ -51,32 +54,29 @@ def mixed(url: str, n: int, stop: threading.Event, counts: dict, errors: list) -
                     errors.append(f"{r.request.method} {r.request.url.path}: {r.status_code} "
                                   f"{r.text[:200]}")
             counts[n] = counts.get(n, 0) + len(answers) + 1
-            i += 1
+            if n == 0 and i >= WARMUP:
+                sample()
 
 
 def test_soak_of_mixed_operations_keeps_memory_flat(tmp_path):
     counts: dict = {}
     errors: list = []
-    stop = threading.Event()
+    samples: list[int] = []
     with serving(tmp_path / "kb.sqlite3", "--token", TOKEN) as server:
         pid = server.proc.pid
-        threads = [threading.Thread(target=mixed, args=(server.url, n, stop, counts, errors))
+        started = time.monotonic()
+        threads = [threading.Thread(target=mixed, args=(server.url, n, counts, errors,
+                                                        lambda: samples.append(rss_kb(pid))))
                    for n in range(2)]
         for t in threads:
             t.start()
-        time.sleep(WARMUP)
-        samples = []
-        end = time.monotonic() + DURATION
-        while time.monotonic() < end and not errors:
-            samples.append(rss_kb(pid))
-            time.sleep(1.0)
-        stop.set()
         for t in threads:
-            t.join(timeout=120)
+            t.join(timeout=600)
             assert not t.is_alive()
+        took = time.monotonic() - started
     assert not errors, errors[:5]
     first, last = min(samples[:3]), max(samples[-3:])
-    print(f"\nreliability/soak: {sum(counts.values())} requests in {WARMUP + DURATION:.0f} s, "
+    print(f"\nreliability/soak: {sum(counts.values())} requests in {took:.0f} s, "
           f"server RSS {first // 1024} MB -> {last // 1024} MB (peak "
           f"{max(samples) // 1024} MB, {len(samples)} samples)")
     assert last - first < GROWTH_LIMIT, samples

@@ -144,3 +144,23 @@ def test_the_cached_answers_equal_the_computed_ones(client, auth):
     got = client.get("/repertoire", params={"q": "sound the alert"}).json()
     assert got[0] == {"label": "sound the alert", "kind": "task", "score": 1.0}
     assert client.get("/repertoire", params={"q": "  "}).status_code == 422
+
+
+@pytest.mark.parametrize("path, params, words", [
+    ("/similarity", {"b": "Wipe"}, "a: missing"),
+    ("/repertoire", {}, "q: missing"),
+    ("/repertoire", {"q": "say", "limit": "0"}, "limit: must be from 1 to 50, got 0"),
+    ("/repertoire", {"q": "say", "limit": "many"}, "limit: expected a whole number"),
+])
+def test_hand_read_query_parameters_are_422_naming_them(client, path, params, words):
+    r = client.get(path, params=params)
+    assert r.status_code == 422 and words in r.json()["detail"]
+
+
+def test_hand_read_query_parameters_are_in_the_document(client):
+    paths = client.get("/openapi.json").json()["paths"]
+    sim = {p["name"]: p for p in paths["/similarity"]["get"]["parameters"]}
+    assert sim["a"]["required"] and sim["b"]["required"] and sim["a"]["in"] == "query"
+    rep = {p["name"]: p for p in paths["/repertoire"]["get"]["parameters"]}
+    assert rep["q"]["required"] and rep["limit"]["schema"]["maximum"] == 50
+    assert len(client.get("/repertoire", params={"q": "go", "limit": 2}).json()) <= 2

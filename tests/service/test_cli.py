@@ -120,3 +120,65 @@ def test_an_unreachable_server_is_one_line():
     r = taskkb("sparql", "ASK {}", "--kb", f"http://127.0.0.1:{free_port()}")
     assert_one_line_failure(r)
     assert "is not answering" in r.stderr
+
+
+def _read_until(fd: int, needle: bytes, seen: bytearray, limit: float = 240) -> None:
+    import select
+    import time
+    deadline = time.monotonic() + limit
+    while needle not in seen:
+        left = deadline - time.monotonic()
+        assert left > 0, f"{needle!r} not seen in {bytes(seen)[-400:]!r}"
+        ready, _, _ = select.select([fd], [], [], min(left, 1.0))
+        if ready:
+            try:
+                seen += os.read(fd, 4096)
+            except OSError:  # the child closed the terminal
+                assert needle in seen, bytes(seen)[-400:]
+                return
+
+
+def test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner(kb_path, tmp_path):
+    """``taskkb teach`` on a real pseudo-terminal: Up recalls the last line (GNU readline), the
+    line can be edited before Enter, pybullet's banner stays out of the dialog, and the
+    history is kept for the next session."""
+    import pty
+    master, slave = pty.openpty()
+    env = {**os.environ, "XDG_STATE_HOME": str(tmp_path / "state"), "TERM": "xterm"}
+    proc = subprocess.Popen([sys.executable, "-m", "service.cli", "teach", "--kb", str(kb_path),
+                             "--max-time", "20"], stdin=slave, stdout=slave, stderr=slave,
+                            env=env, close_fds=True)
+    os.close(slave)
+    seen = bytearray()
+    try:
+        _read_until(master, b"you: ", seen)
+        os.write(master, b"say hi\r")
+        _read_until(master, b"success after", seen)
+        _read_until(master, b"you: ", seen)
+        # Up: the last line again; Ctrl-E, then "there" appended: "say hi there"
+        os.write(master, b"\x1b[A\x05 there\r")
+        _read_until(master, b"<hi there>", seen)
+        _read_until(master, b"you: ", seen)
+        os.write(master, b"bye\r")
+        _read_until(master, b"Goodbye", seen)
+        assert proc.wait(timeout=60) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    text = bytes(seen).decode(errors="replace")
+    assert "pybullet build time" not in text and "^[[A" not in text
+    assert text.count("success after") == 2
+    history = (tmp_path / "state" / "taskkb" / "teach_history").read_text().splitlines()
+    assert history[-3:] == ["say hi", "say hi there", "bye"]
+
+
+def test_teach_from_a_pipe_prints_the_dialog_only(kb_path):
+    r = subprocess.run([sys.executable, "-m", "service.cli", "teach", "--kb", str(kb_path),
+                        "--max-time", "20"], input="say hello\nbye\n", capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "pybullet" not in r.stdout + r.stderr
+    assert r.stdout.splitlines()[-4:] == ["robot: Ok, I will say hello.", "     0.0 s  <hello>",
+                                          "robot: say: success after 0.9 sim seconds.",
+                                          "robot: Goodbye."]
