@@ -66,10 +66,15 @@ def _open(kb: Optional[str], ontology: Optional[Path] = None):
 @one_line_errors
 def demo(output: Path = typer.Option(Path("taskkb-report"), "--output", "-o",
                                      help="folder for the report"),
-         quiet: bool = typer.Option(False, "--quiet", help="print only the report's path")):
+         quiet: bool = typer.Option(False, "--quiet", help="print only the report's path"),
+         only: Optional[str] = typer.Option(None, "--only", help="run only these scenarios "
+                                            "(comma-separated: dialog, lab, set_the_table, "
+                                            "arena, task_graphs, fleet; or none)")):
     """The main job: a fresh embedded KB, the seed scenarios stored and queried, a report."""
-    from service.demo import run_demo
-    report = run_demo(output, echo=(lambda *_: None) if quiet else typer.echo)
+    from service.demo import run_demo, select_scenarios
+    chosen = select_scenarios(only)
+    report = run_demo(output, echo=(lambda *_: None) if quiet else typer.echo,
+                      scenarios=chosen)
     typer.echo(f"report written to {report}")
 
 

@@ -60,8 +60,39 @@ def scenario_modules() -> list:
     return modules_with(scenarios, "run")
 
 
-def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
-    """Run the demo, writing ``output/report.md`` (and ``kb.sqlite3``, ``kb.ttl``) there."""
+def scenario_name(module) -> str:
+    """A scenario's short name: its module's name without the ordering prefix (``10_lab``:
+    ``lab``)."""
+    return module.__name__.rsplit(".", 1)[1].split("_", 1)[-1]
+
+
+def select_scenarios(only: str | None) -> list:
+    """The scenario modules ``--only`` names (comma-separated short names; ``none`` for no
+    scenario; None for all), in their usual order. ValidationError names an unknown one."""
+    import pkgutil
+
+    from ontology.errors import ValidationError
+    from service import scenarios
+    if only is None:
+        return scenario_modules()
+    wanted = [w.strip() for w in only.split(",") if w.strip()]
+    if wanted == ["none"]:
+        return []
+    # the names are checked before any scenario is imported (importing one loads pybullet,
+    # which prints a banner: a refused option must stay one line)
+    names = [info.name.split("_", 1)[-1] for info in
+             sorted(pkgutil.iter_modules(scenarios.__path__), key=lambda m: m.name)]
+    unknown = [w for w in wanted if w not in names]
+    if unknown or not wanted:
+        raise ValidationError(f"--only: {unknown[0] if unknown else only!r} is not a scenario "
+                              f"(scenarios: {', '.join(names)}, or none)")
+    return [m for m in scenario_modules() if scenario_name(m) in wanted]
+
+
+def run_demo(output: Path, echo: Callable[[str], None] = print,
+             scenarios: list | None = None) -> Path:
+    """Run the demo, writing ``output/report.md`` (and ``kb.sqlite3``, ``kb.ttl``) there;
+    ``scenarios`` (default: every one) are the scenario modules to run."""
     output.mkdir(parents=True, exist_ok=True)
     kb_file = output / "kb.sqlite3"
     for stale in (kb_file, output / "kb.ttl"):
@@ -112,9 +143,11 @@ def run_demo(output: Path, echo: Callable[[str], None] = print) -> Path:
         say("(the hand-written structures are removed again: the scenarios below teach their "
             "own)")
         say("")
-        for scenario in scenario_modules():
+        for scenario in scenario_modules() if scenarios is None else scenarios:
+            started = time.perf_counter()
             say(f"## {scenario.TITLE}")
             scenario.run(kb, say, output)
+            say(f"({scenario_name(scenario)}: {time.perf_counter() - started:.1f} s)")
             say("")
         say("## Everything the robot learned, in one knowledge base")
         for a in kb.structures():

@@ -112,7 +112,7 @@ DIRECTORY_MARKS = {"sim": ("sim",)}
 #: each on a 2-core machine (whole demo scenarios, servers started per test, load and soak
 #: tests, fuzzing), ``sim`` where they run the simulator outside tests/sim/
 MODULE_MARKS = {
-    "sim/test_demo_lab.py": ("slow",),
+    "sim/test_demo_lab.py": ("slow",),  # the whole `taskkb demo`, once
     "sim/test_lab.py": ("slow",),
     "sim/test_arena.py": ("slow",),
     "sim/test_network_run.py": ("slow",),
@@ -140,7 +140,6 @@ FIXTURE_MARKS = {"oxigraph_server": "remote", "remote_url": "remote", "virtuoso"
 
 #: single tests that take seconds in otherwise quick modules (module::name, parameters aside)
 TEST_MARKS = {
-    "service/test_cli.py::test_demo_writes_a_report": ("slow", "sim"),
     "service/test_console.py::test_console_in_headless_chromium": ("slow", "sim"),
     "service/test_cli.py::test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner":
         ("sim",),

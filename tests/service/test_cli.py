@@ -87,11 +87,30 @@ def test_help_lists_every_subcommand():
 
 
 def test_demo_writes_a_report(tmp_path):
-    r = taskkb("demo", "--output", str(tmp_path / "out"))
+    """The demo's knowledge-base part alone (``--only none``): the whole demo, scenarios and
+    all, runs once in tests/sim/test_demo_lab.py."""
+    from kb import examples
+    from service.demo import QUERIES
+    out = tmp_path / "out"
+    r = taskkb("demo", "--output", str(out), "--only", "none")
     assert r.returncode == 0, r.stderr
-    report = (tmp_path / "out" / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert r.stdout.splitlines()[-1] == f"report written to {out / 'report.md'}"
     assert "Sim(Sweep, Wipe) = 0.67" in report and "Sim(Unwrap, Wipe) = 0.40" in report
-    assert "ROUND TRIP DIFFERS" not in report and "round trip identical" in report
+    assert "ROUND TRIP DIFFERS" not in report
+    assert report.count("round trip identical") == len(examples.ALL)
+    for title, _query in QUERIES:
+        assert f"### {title}" in report
+    assert "ASK: is there a todolist with two tries per item? true" in report
+    assert "tk:Wipe" in report.split("### Every kind of cleaning")[1]
+    assert (out / "kb.ttl").read_bytes().lstrip().startswith(b"@prefix")
+    assert report.rstrip().splitlines()[-1].startswith("Finished in ")
+
+
+def test_demo_names_its_scenarios_when_one_is_unknown(tmp_path):
+    r = taskkb("demo", "--output", str(tmp_path / "out"), "--only", "lab,moon")
+    assert_one_line_failure(r)
+    assert "'moon' is not a scenario" in r.stderr and "set_the_table" in r.stderr
 
 
 def test_every_kb_command_takes_a_sparql_server_url(remote_url, tmp_path):

@@ -1,26 +1,62 @@
-"""The lab demo scenario end to end: tasks taught by dialog (figs. 6, 7, 11-13) run on the
-robot like the hand-written ones, and the pictures are written."""
+"""``taskkb demo`` end to end, run once (it is the slowest thing the suite does) and checked
+through what it leaves: the report, the pictures, the KB and its export.
+
+The lab scenario is checked in detail here (tasks taught by dialog, figs. 6, 7, 11-13, run on
+the robot like the hand-written ones); the other scenarios' algorithms have their own tests,
+so here each must only have run, in order, and left its section and timing in the report.
+``tests/service/test_cli.py`` checks the demo's knowledge-base part alone (``--only none``)."""
 
 from __future__ import annotations
 
-import importlib
 import struct
+import subprocess
+import sys
 
-from kb import KnowledgeBase, examples
+import pytest
 
-demo = importlib.import_module("service.scenarios.10_lab")
+from kb import KnowledgeBase
+from service.demo import scenario_modules, scenario_name
 
 
-def test_lab_demo_teaches_by_dialog_and_runs_both_experiments(tmp_path):
-    lines: list[str] = []
-    with KnowledgeBase.open(tmp_path / "kb.sqlite3") as kb:
-        # as in `taskkb demo`, the KB already holds the hand-written seed copies
-        for make in (examples.drive_around_the_lab, examples.patrol_the_lab,
-                     examples.talk_about_the_robots):
-            kb.save(make())
-        demo.run(kb, lines.append, tmp_path)
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    """The folder ``taskkb demo`` wrote, and its report's text."""
+    out = tmp_path_factory.mktemp("demo")
+    r = subprocess.run([sys.executable, "-m", "service.cli", "demo", "--output", str(out),
+                        "--quiet"], capture_output=True, text=True, timeout=1800)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"report written to {out / 'report.md'}"
+    return out, (out / "report.md").read_text()
+
+
+def test_the_report_has_every_scenario_in_order_with_its_time(demo):
+    _, report = demo
+    positions = []
+    for module in scenario_modules():
+        assert f"## {module.TITLE}" in report, module.__name__
+        positions.append(report.index(f"## {module.TITLE}"))
+        assert f"({scenario_name(module)}: " in report
+    assert positions == sorted(positions)
+    assert "Sim(Sweep, Wipe) = 0.67" in report and "ROUND TRIP DIFFERS" not in report
+    assert report.rstrip().splitlines()[-1].startswith("Finished in ")
+
+
+def test_the_kb_it_leaves_holds_what_the_scenarios_taught(demo):
+    out, report = demo
+    with KnowledgeBase.open(out / "kb.sqlite3") as kb:
         assert kb.load("patrol the lab").contingencies[0].activity == "sound the alert"
-    text = "\n".join(lines)
+        labels = {a.label for a in kb.structures()}
+    listed = report.split("## Everything the robot learned, in one knowledge base")[1]
+    for label in labels:
+        assert f"'{label}'" in listed
+    assert (out / "kb.ttl").stat().st_size > 10_000
+
+
+def test_lab_demo_teaches_by_dialog_and_runs_both_experiments(demo):
+    tmp_path, report = demo
+    lab_title = next(m.TITLE for m in scenario_modules() if scenario_name(m) == "lab")
+    text = report.split(f"## {lab_title}")[1].split("\n## ")[0]
+    lines = text.splitlines()
     # fig. 7 trained while the robot followed Kevin: the on-the-fly offer, the readback of
     # the three "come here"s grounded where Kevin stood, and the resume question
     assert "<I don't understand. Did you want to teach me Drive around the lab?>" in text
