@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import Any, Callable, Optional, TypeVar
 
 from fastapi import Request
+from fastapi.responses import JSONResponse
 from starlette.concurrency import run_in_threadpool
 
 from ontology.errors import ValidationError
@@ -28,12 +29,16 @@ from ontology.errors import ValidationError
 T = TypeVar("T")
 
 
-async def answer(request: Request, fast: Callable[[], Optional[T]], slow: Callable[[], T]) -> T:
+async def answer(request: Request, fast: Callable[[], Optional[T]],
+                 slow: Callable[[], T]) -> JSONResponse:
+    """``fast()`` at once when it answers, else ``slow()`` in a worker thread; the JSON answer
+    is made here (plain data needs none of FastAPI's encoding, which costs as much again)."""
+    got = None
     if not getattr(request.app.state, "remote", True):
         got = fast()
-        if got is not None:
-            return got
-    return await run_in_threadpool(slow)
+    if got is None:
+        got = await run_in_threadpool(slow)
+    return JSONResponse(got)
 
 
 def query(request: Request, name: str, default: Any = ..., minimum: int | None = None,

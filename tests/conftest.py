@@ -141,6 +141,27 @@ FIXTURE_MARKS = {"oxigraph_server": "remote", "remote_url": "remote", "virtuoso"
 #: single tests that take seconds in otherwise quick modules (module::name, parameters aside)
 TEST_MARKS = {
     "service/test_console.py::test_console_in_headless_chromium": ("slow", "sim"),
+    # measured over 3 s each in a `-m "not slow"` run (on a loaded 2-core machine): whole runs
+    # of the lab experiments, HermiT classification, whole-KB exports, processes killed
+    "reasoning/test_dialog_transcripts.py::test_taught_lab_tour_runs_like_the_handwritten_one_fig15":
+        ("slow",),
+    "reasoning/test_dialog_transcripts.py::test_taught_patrol_runs_like_the_handwritten_one_fig9":
+        ("slow",),
+    "reasoning/test_dialog_transcripts.py::test_unseen_task_taught_by_dialog_runs_on_the_robot":
+        ("slow",),
+    "reasoning/test_backtracking.py::test_objects_tree_and_fixture_taxonomy": ("slow",),
+    "kb/test_transfer.py::test_export_import_round_trip": ("slow",),
+    "ontology/test_hermit.py::test_inconsistent_extension_is_refused_and_kb_untouched": ("slow",),
+    "ontology/test_hermit.py::test_tbox_classifies_under_hermit": ("slow",),
+    "kb/test_roundtrip.py::test_round_trip_with_extension_terms": ("slow",),
+    "kb/test_roundtrip.py::test_acknowledged_write_survives_kill_9": ("slow",),
+    "kb/test_roundtrip.py::test_survives_the_process": ("slow",),
+    "kb/test_backends.py::test_extension_ontology_is_kept": ("slow",),
+    "kb/test_backends.py::test_export_import_round_trip": ("slow",),
+    "reasoning/test_behavior_network.py::test_learned_network_round_trips_through_the_store":
+        ("slow",),
+    "reasoning/test_describe.py::test_random_builder_scripts_always_read_back": ("slow",),
+    "kb/test_sparql.py::test_update_is_applied_and_persisted": ("slow",),
     "service/test_cli.py::test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner":
         ("sim",),
     "service/test_cli.py::test_teach_from_a_pipe_prints_the_dialog_only": ("sim",),

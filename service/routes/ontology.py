@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse
 
 from reasoning import similarity, taxonomy
 from reasoning.similarity import similarity_in
@@ -27,7 +28,7 @@ router = APIRouter(tags=["ontology"])
                  "schema": {"type": "string"}},
                 {"name": "b", "required": True, "description": "a class name, e.g. Wipe",
                  "schema": {"type": "string"}}))
-async def get_similarity(request: Request) -> dict:
+async def get_similarity(request: Request) -> JSONResponse:
     # the parameters and the KB read by hand: FastAPI's resolution of them costs more than the
     # lookup (service/fastpath.py)
     a, b = query(request, "a"), query(request, "b")

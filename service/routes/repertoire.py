@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse
 
 from reasoning.repertoire import cached_repertoire, lookup, lookup_in
 from service.fastpath import answer, documented, query
@@ -23,7 +24,7 @@ router = APIRouter(tags=["repertoire"])
                  "schema": {"type": "string"}},
                 {"name": "limit", "description": "at most this many matches",
                  "schema": {"type": "integer", "minimum": 1, "maximum": 50, "default": 5}}))
-async def get_repertoire(request: Request) -> list[dict]:
+async def get_repertoire(request: Request) -> JSONResponse:
     """Best first: an exact (case/article-insensitive) match scores 1.0, near misses less."""
     # the parameters and the KB read by hand: FastAPI's resolution of them costs more than the
     # lookup (service/fastpath.py)
