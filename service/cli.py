@@ -11,6 +11,7 @@ import json
 import os
 import secrets
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Optional
 
@@ -65,13 +66,18 @@ def _open(kb: Optional[str], ontology: Optional[Path] = None):
 @one_line_errors
 def demo(output: Path = typer.Option(Path("taskkb-report"), "--output", "-o",
                                      help="folder for the report"),
-         quiet: bool = typer.Option(False, "--quiet", help="print only the report's path")):
+         quiet: bool = typer.Option(False, "--quiet", help="print only the report's path"),
+         only: Optional[str] = typer.Option(None, "--only", help="run only these scenarios "
+                                            "(comma-separated: dialog, lab, set_the_table, "
+                                            "arena, task_graphs, fleet; or none)")):
     """The main job: a fresh embedded KB, the seed scenarios stored and queried, a report."""
-    from service.demo import run_demo
+    from service.demo import run_demo, select_scenarios
     from service.progress import progress
+    chosen = select_scenarios(only)
     with progress("demo", total=None) as bar:
         report = run_demo(output, echo=(lambda *_: None) if quiet else bar.print,
-                          step=lambda done, total, what: bar.update(done, total, what))
+                          step=lambda done, total, what: bar.update(done, total, what),
+                          scenarios=chosen)
     typer.echo(f"report written to {report}")
 
 
@@ -89,13 +95,17 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
           ontology: Optional[Path] = OntologyOption,
           sparql_timeout: Optional[float] = typer.Option(
               None, "--sparql-timeout", help="seconds a SPARQL query may run (default: "
-              "$TASKKB_SPARQL_TIMEOUT, else 10)")):
+              "$TASKKB_SPARQL_TIMEOUT, else 10)"),
+          workers: int = typer.Option(1, "--workers", help="server processes; more than one "
+                                      "share one store process (a KB directory) or the SPARQL server (--kb URL)")):
     """Run the HTTP service (binds to 127.0.0.1 unless --host says otherwise)."""
     import uvicorn
 
-    from service.app import create_app
+    from service.app import WORKER_ENV, create_app
     if not 0 <= port <= 65535:
         _fail(f"--port: {port} is not a TCP port (0-65535)")
+    if workers < 1:
+        _fail(f"--workers: {workers} is not a number of processes (1 or more)")
     if sparql_timeout is not None and not sparql_timeout > 0:
         _fail(f"--sparql-timeout: {sparql_timeout:g} is not a positive number of seconds")
     path = _kb_path(kb)
@@ -116,7 +126,37 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
         if not token:  # an emptied token file must not switch the write guard off
             _fail(f"the token file {token_file(path)} is empty; delete it to have "
                   "a new token generated, or pass --token")
-    application = create_app(path, token=table or token, ontology=ontology or env_ontology(),
+    ontology = ontology or env_ontology()
+    if workers > 1:
+        # each worker process builds its own app from these settings (service.app.from_env);
+        # the KB is checked here first, so a bad URL fails once, with one line
+        from kb import KnowledgeBase
+        from service.settings import sparql_timeout as timeout_setting
+        held = None
+        if is_url(path):
+            create_app(path, token=table or token, ontology=ontology,
+                       sparql_timeout=sparql_timeout).state.kb.close()
+            shared = str(path)
+        else:
+            # a KB directory: one store process for every worker, each worker its client
+            held = KnowledgeBase.serve(path, ontology=ontology, timeout_s=max(
+                1, round(timeout_setting(sparql_timeout))))
+            shared = held.url
+        os.environ[WORKER_ENV] = json.dumps({
+            "kb": shared, "tokens": table or {"operator": token}, "ontology":
+            None if ontology is None else str(ontology), "sparql_timeout": sparql_timeout})
+        typer.echo(f"taskkb serving {path} on http://{host}:{port} with {workers} worker "
+                   "processes (writes need the bearer token; SPARQL at /sparql, API "
+                   "documentation at /docs; a dialog session lives in the worker that "
+                   "opened it)", err=True)
+        try:
+            uvicorn.run("service.app:from_env", factory=True, host=host, port=port,
+                        workers=workers, log_level="warning")
+        finally:
+            if held is not None:
+                held.close()
+        return
+    application = create_app(path, token=table or token, ontology=ontology,
                              sparql_timeout=sparql_timeout)
     typer.echo(f"taskkb serving {path} on http://{host}:{port} (writes need the bearer "
                "token; SPARQL at /sparql, API documentation at /docs)", err=True)
@@ -210,19 +250,16 @@ def teach(kb: Optional[str] = KbOption,
         except ValueError:
             return words.strip()
 
-    with _open(kb) as store:
+    with _open(kb) as store, TerminalLines() as lines:
         session = Session(store, world_locations("lab"))
-        interactive = sys.stdin.isatty()
         typer.echo("Teach me. Say 'When I say T', \"Let's learn to T\", 'Let me show you what to do "
                    "when I say T' or \"Let's make a to-do list called L\"; then for example "
                    "'go to the door then say hello', 'If you see Kevin, say hi. Otherwise, say "
                    "bye', 'come here', 'Thank you'. 'help' lists every kind of phrase; '@door' "
                    "or '@x y' says where you stand; 'bye' ends.")
         while True:
-            if interactive:
-                typer.echo(f"[{session.training or 'execution'}] you: ", nl=False)
-            line = sys.stdin.readline()
-            if not line:
+            line = lines.read(f"[{session.training or 'execution'}] you: ")
+            if line is None:
                 break
             text = line.strip()
             if text.casefold().strip(" .!") in ("bye", "goodbye", "quit", "exit"):
@@ -245,10 +282,11 @@ def teach(kb: Optional[str] = KbOption,
             for reply in turn.replies:
                 typer.echo(f"robot: {reply}")
             if execute and turn.run is not None:
-                from sim.runner import run
                 try:
-                    result = run(store, turn.run["activity"], "lab", max_time,
-                                 params=turn.run["params"])
+                    with c_output_silenced():  # pybullet's banner and log lines
+                        from sim.runner import run
+                        result = run(store, turn.run["activity"], "lab", max_time,
+                                     params=turn.run["params"])
                 except TaskKBError as exc:
                     typer.echo(f"robot: I cannot do that: {exc}")
                     continue
@@ -260,6 +298,101 @@ def teach(kb: Optional[str] = KbOption,
                 typer.echo(f"robot: {turn.run['activity']}: {result.status} after "
                            f"{result.sim_time:.1f} sim seconds.")
     typer.echo("robot: Goodbye.")
+
+
+def history_file() -> Path:
+    """Where ``taskkb teach`` keeps the lines you said: ``$XDG_STATE_HOME/taskkb/teach_history``
+    (default ``~/.local/state/taskkb/teach_history``)."""
+    base = Path(os.environ.get("XDG_STATE_HOME") or Path.home() / ".local" / "state")
+    return base / "taskkb" / "teach_history"
+
+
+class TerminalLines:
+    """The dialog's input. On a terminal: GNU readline's line editing (arrows, Ctrl-A/E, ...)
+    and a history kept across sessions (:func:`history_file`; Up recalls what you said); Ctrl-C
+    drops the line being typed, end of input (Ctrl-D) ends. Otherwise (a pipe, a file): plain
+    lines, no prompt."""
+
+    HISTORY_LENGTH = 1000
+
+    def __init__(self) -> None:
+        self.interactive = sys.stdin.isatty() and sys.stdout.isatty()
+        self.readline = None
+
+    def __enter__(self) -> "TerminalLines":
+        if self.interactive:
+            try:
+                import readline
+            except ImportError:  # a Python without readline: no editing, still a prompt
+                return self
+            self.readline = readline
+            readline.set_history_length(self.HISTORY_LENGTH)
+            try:
+                readline.read_history_file(history_file())
+            except OSError:
+                pass  # no history yet
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.readline is not None:
+            try:
+                history_file().parent.mkdir(parents=True, exist_ok=True)
+                self.readline.write_history_file(history_file())
+            except OSError:
+                pass  # a history that cannot be saved loses nothing that was taught
+
+    def read(self, prompt: str) -> str | None:
+        """The next line (None at the end of input)."""
+        if not self.interactive:
+            line = sys.stdin.readline()
+            return line if line else None
+        while True:
+            try:
+                return input(prompt)  # with readline imported, input() edits and recalls
+            except EOFError:
+                typer.echo()
+                return None
+            except KeyboardInterrupt:  # as in a shell: drop the line, ask again
+                typer.echo()
+
+
+@contextmanager
+def c_output_silenced():
+    """Send what C code writes to the terminal to /dev/null for the block: pybullet prints its
+    build banner (to standard error) when imported and log lines when it connects, with
+    ``printf`` past Python's ``sys.stdout``/``sys.stderr``, into the middle of the dialog.
+    Python's own output is flushed first; the block's own output (there should be none: errors
+    come out as exceptions) goes the same way."""
+    streams = [s for s in (sys.stdout, sys.stderr) if _fileno(s) is not None]
+    if not streams:  # no real file descriptors (captured output): nothing reaches a terminal
+        yield
+        return
+    import ctypes
+    libc = ctypes.CDLL(None)
+    for stream in streams:
+        stream.flush()
+    libc.fflush(None)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    saved = [(_fileno(s), os.dup(_fileno(s))) for s in streams]
+    try:
+        for fd, _ in saved:
+            os.dup2(devnull, fd)
+        yield
+    finally:
+        libc.fflush(None)  # what C buffered inside the block goes to /dev/null too
+        for stream in streams:
+            stream.flush()
+        for fd, copy in saved:
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+def _fileno(stream) -> int | None:
+    try:
+        return stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return None
 
 
 @app.command()
