@@ -25,6 +25,7 @@ import math
 from typing import Any
 
 from kb.structures import Condition
+from ontology.errors import ValidationError
 from sim import navigation, robot as robot_mod
 from sim.activity import Activity, Command, Sensors
 from sim.perception import holds
@@ -57,6 +58,42 @@ def steer(sensors: Sensors, goal: tuple[float, float], slow_down: bool = True
     return v, w
 
 
+#: what each primitive behavior cannot run without (a tuple of alternatives, each a tuple of
+#: parameter names that must all be given and non-empty)
+NEEDS: dict[str, tuple[tuple[str, ...], ...]] = {
+    "Goto": (("location",), ("x", "y"), ("to",)), "Say": (("text",),),
+    "Ask": (("person", "text"),), "Follow": (("person",),)}
+
+
+def missing_params(class_name: str, params: dict | None) -> str | None:
+    """What a call of behavior ``class_name`` with ``params`` lacks ("params.text"), or None
+    when it has what it needs (or the behavior needs nothing)."""
+    needs = NEEDS.get(class_name)
+    if not needs:
+        return None
+    params = params or {}
+
+    def given(name: str) -> bool:
+        v = params.get(name)
+        return v is not None and not (isinstance(v, str) and not v.strip())
+    if any(all(given(n) for n in alt) for alt in needs):
+        return None
+    return "params." + next(n for n in needs[0] if not given(n))
+
+
+def _required(label: str, params: dict | None, *names: str) -> dict:
+    """``params`` if each of ``names`` is a non-empty value in it, else a ValidationError that
+    names what the behavior needs (seed 000 section III: a behavior's parameters are what
+    its label is called with; "say" without text has nothing to do)."""
+    params = params or {}
+    for name in names:
+        value = params.get(name)
+        if value is None or (isinstance(value, str) and not value.strip()):
+            raise ValidationError(f"params.{name}: {label!r} needs a {name} "
+                                  f"(params: {', '.join(names)})")
+    return params
+
+
 class Goto(Activity):
     """Drive to ``params["location"]`` (a map label or [x, y]); also ``x``/``y`` params."""
 
@@ -72,6 +109,10 @@ class Goto(Activity):
             self.location = [params["x"], params["y"]]
         else:
             self.location = params.get("to")
+        if self.location is None or (isinstance(self.location, str)
+                                     and not self.location.strip()):
+            raise ValidationError(f"params.location: {label!r} needs a place to go to "
+                                  "(params: location, or x and y)")
 
     #: detours around what the map does not show: turn until the rays are clear for CLEAR m,
     #: then drive on for PASS s curving slightly back, then follow the plan again
@@ -157,7 +198,7 @@ class Say(Activity):
 
     def __init__(self, label: str = "say", params: dict | None = None) -> None:
         super().__init__(label)
-        self.text = str((params or {}).get("text", ""))
+        self.text = str(_required(label, params, "text")["text"])
 
     def initialise(self) -> None:
         self.until: float | None = None
@@ -189,9 +230,9 @@ class Ask(Activity):
 
     def __init__(self, label: str = "ask", params: dict | None = None) -> None:
         super().__init__(label)
-        params = params or {}
-        self.person = str(params.get("person", ""))
-        self.text = str(params.get("text", ""))
+        params = _required(label, params, "person", "text")
+        self.person = str(params["person"])
+        self.text = str(params["text"])
 
     def initialise(self) -> None:
         self.asked = False
@@ -229,7 +270,7 @@ class Follow(Activity):
 
     def __init__(self, label: str = "follow", params: dict | None = None) -> None:
         super().__init__(label)
-        self.person = str((params or {}).get("person", ""))
+        self.person = str(_required(label, params, "person")["person"])
 
     def initialise(self) -> None:
         self.started = False

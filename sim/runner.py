@@ -41,11 +41,15 @@ class RunResult:
     snapshot: Any = None  # an (h, w, 3) render of the final scene when asked for
 
     max_time: float = DEFAULT_MAX_TIME
+    reason: str | None = None  # why it did not succeed (None on success)
 
     def to_dict(self) -> dict:
-        return {"activity": self.activity, "status": self.status,
-                "sim_time": round(self.sim_time, 2), "max_time": self.max_time,
-                "transcript": self.transcript}
+        out = {"activity": self.activity, "status": self.status,
+               "sim_time": round(self.sim_time, 2), "max_time": self.max_time,
+               "transcript": self.transcript}
+        if self.status != "success":
+            out["reason"] = self.reason or f"{self.activity!r} ended with {self.status}"
+        return out
 
     def events(self, name: str) -> list[dict]:
         return [e for e in self.transcript if e["event"] == name]
@@ -81,11 +85,18 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
     if isinstance(activity, str):
         top = resolver(activity, params)
         label = activity
+        if resolver.behavior_class(activity) is None and kb is not None:
+            check_calls(resolver, kb.load(activity))
     else:
         top = resolver.build(activity, params)
         label = activity.label
+        check_calls(resolver, activity)
     wall = time.perf_counter()
     transcript: list[dict] = []
+    if scenario.seed is not None:  # the scenario's own seed wins: same scenario, same run
+        seed = scenario.seed
+    if getattr(top, "name", None) == "network":  # its tracker's noise draws follow the seed
+        top.params.setdefault("seed", seed)
     with World(scenario, seed=seed) as w:
         selector = ActivitySelector()
         selector.start(top, priority=0)
@@ -115,7 +126,65 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
         if snapshot:
             from sim.picture import scene_image
             image = scene_image(w)
+    reason = None if status == "success" else end_reason(status, transcript, label, limit)
     return RunResult(status, sim_time, transcript, label, path, scenario,
-                     time.perf_counter() - wall, said, image, limit)
+                     time.perf_counter() - wall, said, image, limit, reason)
+
+
+def check_calls(resolver: Resolver, structure, seen: set | None = None) -> None:
+    """Refuse, before anything runs, a stored task or todolist that calls a primitive
+    behavior without what it needs ("say" with no text, "go to" with no place:
+    :data:`sim.behaviors.NEEDS`), with a ValidationError naming the activity, the item and
+    the parameter. Stored sub-activities are checked too. Parameters that are given but
+    wrong still fail their item at run time (a status, seed 000)."""
+    seen = set() if seen is None else seen
+    if structure.label in seen:
+        return
+    seen.add(structure.label)
+    from sim.behaviors import missing_params
+    calls = [(f"item {getattr(it, 'id', i + 1)}", it.activity, getattr(it, "params", {}))
+             for i, it in enumerate(getattr(structure, "items", []))
+             if getattr(it, "activity", None)]
+    calls += [(f"contingency {i}", c.activity, c.params)
+              for i, c in enumerate(getattr(structure, "contingencies", []) or [])
+              if getattr(c, "activity", None)]
+    for where, label, params in calls:
+        cls = resolver.behavior_class(label)
+        if cls is not None:
+            missing = missing_params(cls, params)
+            if missing is not None:
+                raise ValidationError(f"activity {structure.label!r}, {where}: {label!r} is "
+                                      f"called without {missing}, which it needs")
+        elif resolver.kb is not None and resolver.kb.exists(label):
+            check_calls(resolver, resolver.kb.load(label), seen)
+
+
+def end_reason(status: str, transcript: list[dict], label: str, limit: float) -> str:
+    """Why a run did not succeed, for every fail and timeout (DESIGN.md: ``reason`` unless
+    success). A fail takes the reason of the top activity's ``task_end``, else of the last
+    event that failed with one; a timeout names the limit and what was still running. A
+    ``task_end`` that failed without a reason is given this one, so the transcript says it
+    too."""
+    if status == "timeout":
+        started = [e for e in transcript if not e["event"].endswith("_end")
+                   and e["event"] not in ("plan", "signal", "fault")]
+        doing = f"; still doing {started[-1]['event']}" if started else ""
+        return f"still running after max_time {limit:g} sim seconds{doing}"
+    failed = [e for e in transcript if e.get("status") == "fail"]
+    reason = next((e["reason"] for e in reversed(failed) if e.get("reason")), None)
+    if reason is None:
+        inner = [e for e in failed if not (e["event"] == "task_end" and e.get("label") == label)]
+        if inner:
+            last = inner[-1]
+            what = last["event"][:-4] if last["event"].endswith("_end") else last["event"]
+            about = "".join(f" {last[k]}" for k in ("label", "location", "person", "object",
+                                                     "node") if k in last)
+            reason = f"{what}{about} failed"
+        else:
+            reason = f"{label!r} ended with fail"
+    for e in failed:
+        if e["event"] == "task_end" and not e.get("reason"):
+            e["reason"] = reason
+    return reason
 
 

@@ -2,17 +2,31 @@
 
 ``{"world": BUILT_IN_NAME (optional), "locations": {LABEL: [x, y]}, "obstacles": [{"from":
 [x, y], "to": [x, y]}], "robot": {"at": LABEL or [x, y]}, "people": [{"name", "at", "from",
-"until", "talk"}], "zones": ZONE STATE, "targets": [{"name", "color", "at"}]}``
+"until", "talk"}], "zones": ZONE STATE, "targets": [{"name", "color", "at"}], "doors": {NAME:
+{"open": bool}}, "faults": {"crowded_grasp": P, "drop": P, "slip": P}, "seed": N}``
 
 An extra, optional person field ``"walk": [{"t": SECONDS, "at": LABEL or [x, y]}, ...]``
 makes the person walk from ``at`` through those places, reaching each at its time ("Kevin
 walks to the door", fig. 8).
 
 :func:`scenario_from` accepts a built-in world's name or such an object. With ``"world"`` the
-object extends that built-in world: its locations are merged in (a label given again moves the
-location), its obstacles, people and targets are added, and ``robot`` and ``zones`` replace the
-built-in ones when given. Errors raise :class:`ValidationError` naming the field
-(``world.people[1].until``).
+object changes only what it gives of that built-in world (the merge rule, ``docs/executor.md``):
+
+* ``locations`` merge by label (a label given again moves the location); ``obstacles`` and
+  ``people`` given are added to the world's; ``targets`` merge by name (a name given again
+  moves or recolours that target, a new name adds one);
+* ``zones`` merge by zone name: a zone given replaces that zone's objects and keeps the world's
+  pose unless it gives its own; a zone the world does not have is added and must give a pose;
+  a world zone not given keeps its objects, except any object whose id the scenario puts on
+  another zone (an object is in one place only);
+* ``doors`` merge by name: ``{"open": bool}`` sets a world door's state; a new door needs
+  ``"from"`` (its hinge) and ``"to"`` (the end of the closed panel), [x, y] each;
+* ``robot`` fields given replace the world's; ``faults`` and ``seed`` are the run's own.
+
+``faults`` are the probabilities of seed 001 section V-B's faults (:mod:`sim.manipulation`),
+each in [0, 1], all 0 by default; ``seed`` (a non-negative integer, default 0) seeds every
+random draw of the run, so the same scenario with the same seed gives the same run.
+Errors raise :class:`ValidationError` naming the field (``world.people[1].until``).
 """
 
 from __future__ import annotations
@@ -55,6 +69,19 @@ class Target:
 
 
 @dataclass
+class Door:
+    """A hinged door: the panel turns about ``hinge`` and, closed, reaches to ``end``."""
+
+    name: str
+    hinge: Point
+    end: Point
+    open: bool = False
+
+
+FAULTS = ("crowded_grasp", "drop", "slip")
+
+
+@dataclass
 class Scenario:
     """A validated SCENARIO; ``position(at)`` resolves a label or [x, y] to coordinates."""
 
@@ -66,6 +93,10 @@ class Scenario:
     people: list[Person] = field(default_factory=list)
     zones: dict[str, ZoneState] = field(default_factory=dict)
     targets: list[Target] = field(default_factory=list)
+    doors: dict[str, Door] = field(default_factory=dict)
+    #: fault probabilities (seed 001 section V-B), by name in :data:`FAULTS`
+    faults: dict[str, float] = field(default_factory=dict)
+    seed: int | None = None
 
     def person_at(self, person: Person, t: float) -> Point:
         """Where ``person`` stands at sim time ``t`` (following their walk, if any)."""
@@ -105,6 +136,10 @@ class Scenario:
             "zones": {z: s.to_dict() for z, s in self.zones.items()},
             "targets": [{"name": t.name, "color": t.color, "at": list(t.at)}
                         for t in self.targets],
+            "doors": {d.name: {"from": list(d.hinge), "to": list(d.end), "open": d.open}
+                      for d in self.doors.values()},
+            "faults": dict(self.faults),
+            "seed": self.seed,
         }
 
 
@@ -159,9 +194,13 @@ def _list(v: Any, where: str) -> list:
     return v
 
 
-KEYS = ("world", "locations", "obstacles", "robot", "people", "zones", "targets")
+KEYS = ("world", "locations", "obstacles", "robot", "people", "zones", "targets", "doors",
+        "faults", "seed")
 #: the most of each a scenario may hold (a run is bounded in size as well as in time)
-LIMITS = {"locations": 500, "obstacles": 300, "people": 100, "targets": 200, "zones": 50}
+LIMITS = {"locations": 500, "obstacles": 300, "people": 100, "targets": 200, "zones": 50,
+          "doors": 50}
+#: the most objects one zone may hold in a scenario (a run's physics stays bounded)
+MAX_ZONE_OBJECTS = 100
 
 
 def scenario_from(value: Any, where: str = "world") -> Scenario:
@@ -241,7 +280,14 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
                                 start, until, _num(pd.get("talk", DEFAULT_TALK), f"{w}.talk", 0.0),
                                 walk))
     if value.get("zones") is not None:
-        sc.zones = zones_from_dict(value["zones"], f"{where}.zones")
+        sc.zones = merge_zones(sc.zones, zones_from_dict(value["zones"], f"{where}.zones"),
+                               f"{where}.zones", named=value.get("world") is not None)
+    if value.get("doors") is not None:
+        sc.doors = merge_doors(sc.doors, value["doors"], f"{where}.doors")
+    if value.get("faults") is not None:
+        sc.faults = faults_from(value["faults"], f"{where}.faults")
+    if value.get("seed") is not None:
+        sc.seed = seed_from(value["seed"], f"{where}.seed")
     for i, td in enumerate(_list(value.get("targets", []), f"{where}.targets")):
         w = f"{where}.targets[{i}]"
         if not isinstance(td, dict):
@@ -249,9 +295,14 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
         for k in ("name", "at"):
             if k not in td:
                 raise ValidationError(f"{w}.{k}: missing")
-        sc.targets.append(Target(_name(td["name"], f"{w}.name"),
-                                 _name(td.get("color", td["name"]), f"{w}.color"),
-                                 _point(td["at"], f"{w}.at")))
+        target = Target(_name(td["name"], f"{w}.name"),
+                        _name(td.get("color", td["name"]), f"{w}.color"),
+                        _point(td["at"], f"{w}.at"))
+        same = [k for k, t in enumerate(sc.targets) if t.name == target.name]
+        if same and value.get("world") is not None:  # merge by name with the world's
+            sc.targets[same[0]] = target
+        else:
+            sc.targets.append(target)
     # every label used must be a location
     sc.position(sc.robot_at, f"{where}.robot.at")
     for i, pr in enumerate(sc.people):
@@ -259,3 +310,97 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
         for j, (_, place) in enumerate(pr.walk):
             sc.position(place, f"{where}.people[{i}].walk[{j}].at")
     return sc
+
+
+def merge_zones(world: dict[str, ZoneState], given: dict[str, ZoneState], where: str,
+                named: bool = True) -> dict[str, ZoneState]:
+    """The zones of a scenario over its built-in world's (the merge rule in the module
+    docstring): given zones replace the objects of the world's zone of that name and keep its
+    pose unless they give one; new zones need a pose (when there is a world to add them to);
+    an object given on one zone is taken off every world zone not given."""
+    for zone, state in given.items():
+        if len(state.objects) > MAX_ZONE_OBJECTS:
+            raise ValidationError(f"{where}.{zone}.objects: at most {MAX_ZONE_OBJECTS} objects "
+                                  f"a zone (the limit), got {len(state.objects)}")
+        if state.pose is None:
+            if zone in world:
+                state.pose = world[zone].pose
+            elif named and world:
+                raise ValidationError(f"{where}.{zone}.pose: {zone!r} is not a zone of this "
+                                      f"world (zones: {', '.join(sorted(world))}), so it "
+                                      "needs a pose [x, y, yaw]")
+    placed = {o.id for state in given.values() for o in state.objects}
+    out: dict[str, ZoneState] = {}
+    for zone, state in world.items():
+        if zone in given:
+            out[zone] = given[zone]
+        else:
+            out[zone] = ZoneState([o for o in state.objects if o.id not in placed], state.pose)
+    for zone, state in given.items():
+        out.setdefault(zone, state)
+    ids = [o.id for state in out.values() for o in state.objects]
+    dup = next((i for i in ids if ids.count(i) > 1), None)
+    if dup is not None:
+        raise ValidationError(f"{where}: object {dup!r} is on more than one zone")
+    return out
+
+
+def merge_doors(world: dict[str, Door], given: Any, where: str) -> dict[str, Door]:
+    """Doors over the world's: ``{NAME: {"open": bool}}`` sets a known door's state, a new one
+    also gives ``"from"`` (hinge) and ``"to"`` (the closed panel's end)."""
+    if not isinstance(given, dict):
+        raise ValidationError(f"{where}: expected an object of door name: {{\"open\": "
+                              f"bool}}, got {_kind(given)}")
+    out = {k: Door(d.name, d.hinge, d.end, d.open) for k, d in world.items()}
+    for name, spec in given.items():
+        w = f"{where}.{name}"
+        name = _name(name, where)
+        if not isinstance(spec, dict):
+            raise ValidationError(f"{w}: expected {{\"open\": true or false}}, got "
+                                  f"{_kind(spec)}")
+        bad = [k for k in spec if k not in ("open", "from", "to")]
+        if bad:
+            raise ValidationError(f"{w}.{bad[0]}: unknown field (door fields: open, from, to)")
+        is_open = spec.get("open", False)
+        if not isinstance(is_open, bool):
+            raise ValidationError(f"{w}.open: expected true or false, got {_kind(is_open)}")
+        if name in out and "from" not in spec and "to" not in spec:
+            out[name].open = is_open
+            continue
+        for k in ("from", "to"):
+            if k not in spec:
+                raise ValidationError(
+                    f"{w}.{k}: missing ({name!r} is not a door of this world"
+                    + (f"; doors: {', '.join(sorted(out))}" if out else "; it has none")
+                    + ", so a new door needs its hinge 'from' and the closed panel's end "
+                      "'to')")
+        hinge, end = _point(spec["from"], f"{w}.from"), _point(spec["to"], f"{w}.to")
+        if math.dist(hinge, end) < 0.3:
+            raise ValidationError(f"{w}: a door panel must be at least 0.3 m long")
+        out[name] = Door(name, hinge, end, is_open)
+    return out
+
+
+def faults_from(value: Any, where: str) -> dict[str, float]:
+    """``{"crowded_grasp": P, "drop": P, "slip": P}``, each a probability (missing: 0)."""
+    if not isinstance(value, dict):
+        raise ValidationError(f"{where}: expected an object of fault: probability, got "
+                              f"{_kind(value)}")
+    out = {}
+    for name, prob in value.items():
+        if name not in FAULTS:
+            raise ValidationError(f"{where}.{name}: unknown fault (faults: "
+                                  f"{', '.join(FAULTS)})")
+        prob = _num(prob, f"{where}.{name}", 0.0)
+        if prob > 1.0:
+            raise ValidationError(f"{where}.{name}: a probability is at most 1, got {prob:g}")
+        out[name] = prob
+    return out
+
+
+def seed_from(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2 ** 63:
+        raise ValidationError(f"{where}: expected a non-negative integer, got "
+                              f"{value!r}" if not isinstance(value, (dict, list)) else
+                              f"{where}: expected a non-negative integer, got {_kind(value)}")
+    return value

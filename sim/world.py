@@ -20,6 +20,15 @@ Perception (seed 000 sections VI-VII; readings chosen where the paper is silent)
 
 Other engineers add bodies (task-map objects, arena boxes) with :meth:`World.add_object`; the
 gripper grasps them by name (``Command.grasp``).
+
+Doors (a SCENARIO's ``doors``): each is a panel on a vertical hinge (a pybullet revolute joint
+with a little friction, so a robot pushing it swings it open: seed 002's OpenDoor). Closed,
+the panel lies from the hinge to its ``to`` end, in the way of bodies and of sight, and on the
+robot's map (``Sensors.obstacles``) so Goto plans around it; open, it is turned 90 degrees
+counter-clockwise about the hinge. The door-state API for other layers is
+:meth:`World.door_open` (``True`` once the panel has turned more than ``DOOR_OPEN_ANGLE``)
+and :meth:`World.doors_open` (every door's state); ``Sensors.objects[name]`` is the panel's
+centre, which is what OpenDoor's effect watches.
 """
 
 from __future__ import annotations
@@ -45,6 +54,10 @@ WORDS_PER_SECOND = 2.5
 SPEECH_BASE = 0.5
 RANGE_ANGLES = (-0.5, -0.25, 0.0, 0.25, 0.5)
 RANGE_LENGTH = 1.5
+DOOR_OPEN_ANGLE = 0.5  # rad the panel turns before the door counts as open
+DOOR_THICKNESS = 0.05
+DOOR_MASS = 8.0
+DOOR_FRICTION = 3.0  # N m the hinge resists with
 PERSON_COLORS = [(0.9, 0.3, 0.2, 1), (0.2, 0.4, 0.9, 1), (0.2, 0.7, 0.3, 1), (0.8, 0.6, 0.1, 1)]
 COLORS = {"red": (0.9, 0.1, 0.1, 1), "green": (0.1, 0.7, 0.2, 1), "blue": (0.1, 0.3, 0.9, 1),
           "yellow": (0.95, 0.85, 0.1, 1), "orange": (1.0, 0.55, 0.1, 1),
@@ -102,6 +115,8 @@ class World:
         if scenario.world == "arena":  # the box on its stand (seed 002, fig. 4a)
             from sim import arena
             arena.furnish(self)
+        #: door name -> pybullet body (a fixed post with the panel as its one link)
+        self.doors: dict[str, int] = {d.name: self._door(d) for d in scenario.doors.values()}
 
     # ------------------------------------------------------------------ building
     def _wall(self, a, b) -> int:
@@ -115,6 +130,58 @@ class World:
         yaw = math.atan2(b[1] - a[1], b[0] - a[0])
         return p.createMultiBody(0, col, vis, mid, p.getQuaternionFromEuler((0, 0, yaw)),
                                  physicsClientId=c)
+
+    def _door(self, door) -> int:
+        c = self.client
+        length = math.dist(door.hinge, door.end)
+        yaw = math.atan2(door.end[1] - door.hinge[1], door.end[0] - door.hinge[0])
+        half = [length / 2 - 0.03, DOOR_THICKNESS / 2, WALL_HEIGHT / 2]
+        mid = [length / 2, 0, 0]  # the panel hangs from the hinge (the link frame's origin)
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, collisionFramePosition=mid,
+                                     physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, visualFramePosition=mid,
+                                  rgbaColor=(0.6, 0.35, 0.15, 1), physicsClientId=c)
+        post = p.createCollisionShape(p.GEOM_CYLINDER, radius=0.03, height=WALL_HEIGHT,
+                                      physicsClientId=c)
+        body = p.createMultiBody(
+            0, post, -1, (door.hinge[0], door.hinge[1], WALL_HEIGHT / 2),
+            p.getQuaternionFromEuler((0, 0, yaw)), linkMasses=[DOOR_MASS],
+            linkCollisionShapeIndices=[col], linkVisualShapeIndices=[vis],
+            linkPositions=[[0, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
+            linkInertialFramePositions=[mid], linkInertialFrameOrientations=[[0, 0, 0, 1]],
+            linkParentIndices=[0], linkJointTypes=[p.JOINT_REVOLUTE],
+            linkJointAxis=[[0, 0, 1]], physicsClientId=c)
+        p.resetJointState(body, 0, math.pi / 2 if door.open else 0.0, physicsClientId=c)
+        p.setJointMotorControl2(body, 0, p.VELOCITY_CONTROL, targetVelocity=0,
+                                force=DOOR_FRICTION, physicsClientId=c)
+        p.changeDynamics(body, 0, jointLowerLimit=-math.pi / 2 - 0.1,
+                         jointUpperLimit=math.pi / 2 + 0.1, angularDamping=0.5,
+                         physicsClientId=c)
+        self.walls.append(body)  # a door blocks sight like a wall (when closed, it is there)
+        return body
+
+    def door_angle(self, name: str) -> float:
+        """How far door ``name``'s panel has turned from closed (rad, absolute)."""
+        if name not in self.doors:
+            raise KeyError(f"no door {name!r} (doors: {', '.join(sorted(self.doors)) or 'none'})")
+        return abs(p.getJointState(self.doors[name], 0, physicsClientId=self.client)[0])
+
+    def door_open(self, name: str) -> bool:
+        """Whether door ``name`` is open (its panel turned more than ``DOOR_OPEN_ANGLE``)."""
+        return self.door_angle(name) > DOOR_OPEN_ANGLE
+
+    def doors_open(self) -> dict[str, bool]:
+        """Every door's state, by name."""
+        return {name: self.door_open(name) for name in self.doors}
+
+    def door_panel(self, name: str) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The panel's segment on the floor now (hinge, free end)."""
+        d = self.scenario.doors[name]
+        length = math.dist(d.hinge, d.end)
+        yaw = math.atan2(d.end[1] - d.hinge[1], d.end[0] - d.hinge[0])
+        q = p.getJointState(self.doors[name], 0, physicsClientId=self.client)[0]
+        return d.hinge, (d.hinge[0] + length * math.cos(yaw + q),
+                         d.hinge[1] + length * math.sin(yaw + q))
 
     def _person_body(self, i: int) -> int:
         vis = p.createVisualShape(p.GEOM_CYLINDER, radius=0.25, length=1.7,
@@ -216,11 +283,17 @@ class World:
         for name, body in self.objects.items():
             pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
             objects[name] = tuple(pos)
+        obstacles = list(self.obstacles)
+        for name in self.doors:
+            a, b = self.door_panel(name)
+            objects[name] = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, WALL_HEIGHT / 2)
+            if not self.door_open(name):  # a closed door is on the map
+                obstacles.append((a, b))
         heard, self.heard = self.heard, []
         return Sensors(t=self.t, dt=TICK, pose=(x, y, yaw), speed=self.robot.speed(),
                        people=people, heard=heard, speaking=self.t < self.speaking_until,
                        ranges=ranges, max_range=RANGE_LENGTH, locations=dict(self.locations),
-                       obstacles=list(self.obstacles), objects=objects,
+                       obstacles=obstacles, objects=objects,
                        holding=self.robot.held_name, end_effector=self.robot.end_effector())
 
     # ------------------------------------------------------------------ acting

@@ -620,15 +620,30 @@ async function loadRunChoices() {
   fillSelect($("run-world"), worldNames, true);
 }
 
+// the SCENARIO's seed and fault probabilities (seed 001 section V-B), when any is given
+function runScenario(worldName) {
+  const faults = {};
+  for (const [id, name] of [["run-crowded", "crowded_grasp"], ["run-drop", "drop"], ["run-slip", "slip"]]) {
+    if ($(id).value !== "") faults[name] = Number($(id).value);
+  }
+  const seed = $("run-seed").value;
+  if (seed === "" && !Object.keys(faults).length) return worldName;
+  const world = { world: worldName };
+  if (Object.keys(faults).length) world.faults = faults;
+  if (seed !== "") world.seed = Number(seed);
+  return world;
+}
+
 async function runActivity() {
-  const body = { activity: $("run-activity").value.trim(), world: $("run-world").value, picture: true };
+  const worldName = $("run-world").value;
+  const body = { activity: $("run-activity").value.trim(), world: runScenario(worldName), picture: true };
   const max = Number($("run-max").value);
   if ($("run-max").value !== "") body.max_time = max;
-  $("run-status").textContent = "running " + body.activity + " in " + body.world + "…";
+  $("run-status").textContent = "running " + body.activity + " in " + worldName + "…";
   $("run-go").disabled = true;
   try {
     const r = await api("POST", "/run", body);
-    $("run-status").textContent = "status: " + r.status + " after " + fmt(r.sim_time) + " sim seconds";
+    $("run-status").textContent = "status: " + r.status + " after " + fmt(r.sim_time) + " sim seconds" + (r.reason ? " (" + r.reason + ")" : "");
     fillTable($("transcript"), ["t", "event", "details"], r.transcript.map((ev) => {
       const rest = Object.entries(ev).filter(([k]) => k !== "t" && k !== "event").map(([k, v]) => k + "=" + (typeof v === "string" ? v : JSON.stringify(v)));
       return [fmt(ev.t), ev.event, rest.join(" ")];

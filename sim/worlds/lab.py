@@ -6,7 +6,9 @@ the robot's speed takes about as long as the paper's transcripts show (fig. 9: d
 ~22 s, QRIOs to AIBOs ~17 s, AIBOs to door ~27 s). The room is 12 m x 11 m with the door gap in
 the lower-left wall. Two partitions close off an office in the upper-right corner, and a
 bookshelf stands left of the lab centre: people there are hidden from the robot ("the robot
-cannot see people when an obstacle obstructs its view", section VII-A). No people by default:
+cannot see people when an obstacle obstructs its view", section VII-A). The ``door`` is a
+hinged panel in that gap, open by default (it swings out of the room); a scenario closes it
+with ``"doors": {"door": {"open": false}}``. No people by default:
 a run's scenario schedules them (``{"world": "lab", "people": [...]}``).
 """
 
@@ -33,6 +35,7 @@ SCENARIO = {
     "robot": {"at": "lab center", "yaw": 0.0},
     "people": [],
     "targets": [],
+    "doors": {"door": {"from": [2.2, 0.0], "to": [0.05, 0.0], "open": True}},
 }
 
 

@@ -120,6 +120,13 @@ def test_bad_behavior_params_are_a_422_not_a_crash(stored):
     r = stored.post("/run", json={"activity": "check", "params": {
         "condition": {"predicate": "sees", "subject": "someone"}}})
     assert r.status_code == 200 and r.json()["status"] == "fail"  # nobody in the lab
-    for params in ({"x": "left", "y": 1}, {"location": {"a": 1}}, {"location": [1, None]}, {}):
+    for params in ({"x": "left", "y": 1}, {"location": {"a": 1}}, {"location": [1, None]}):
         r = stored.post("/run", json={"activity": "go to", "params": params, "max_time": 5})
         assert r.status_code == 200 and r.json()["status"] == "fail", params
+        assert r.json()["reason"], params
+    # a behavior called without what it needs is refused before it runs (issue #14)
+    for label, params, words in (("go to", {}, "params.location"), ("say", {}, "params.text"),
+                                 ("say", {"text": "  "}, "params.text"),
+                                 ("ask", {"text": "hi"}, "params.person")):
+        r = stored.post("/run", json={"activity": label, "params": params, "max_time": 5})
+        assert r.status_code == 422 and words in r.json()["detail"], (label, params)
