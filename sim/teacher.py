@@ -282,8 +282,11 @@ def _targets(scenario) -> list[str]:
     return [t.name for t in scenario.targets]
 
 
-def _world(scenario_dict: dict, props: bool, seed: int) -> World:
-    w = World(scenario_from(scenario_dict), seed=seed)
+def _world(scenario_dict, props: bool, seed: int) -> World:
+    """A world from a SCENARIO dict, a built-in world's name or a validated Scenario."""
+    from sim.scenario import Scenario
+    sc = scenario_dict if isinstance(scenario_dict, Scenario) else scenario_from(scenario_dict)
+    w = World(sc, seed=seed)
     if props:
         furnish(w)
     return w
@@ -390,7 +393,7 @@ AFTER = 6.0  # s the learner keeps watching after its teacher is done (the teach
 SIGNAL_HOLD = 4.0  # s a robot's one-bit "pay attention" message stays in force, like a marker
 
 
-def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, seed: int = 0,
+def robot_teaches(network: BehaviorNetwork, scenario_dict, label: str, seed: int = 0,
                   noise: tuple[float, float] = (0.0, 0.0), max_time: float = 200.0,
                   picture=None, epsilon: float = ROBOT_EPSILON) -> Episode:
     """One robot-to-robot transmission: the teacher runs ``network`` (and signals each achieved
@@ -444,6 +447,21 @@ def robot_teaches(network: BehaviorNetwork, scenario_dict: dict, label: str, see
     learned = learn_network(trace, label, epsilon=epsilon)
     return Episode(status, sim_time, _time.perf_counter() - wall, trace, learned, paths,
                    transcript, list(act.signals))
+
+
+def learn_from_robot(network: BehaviorNetwork, world="arena", label: str | None = None,
+                     seed: int = 0, max_time: float = 200.0) -> tuple[Episode, bool]:
+    """Robot-to-robot teaching as ``POST /networks`` with a ``teacher`` asks for it (seed 002
+    section 5): in ``world`` (a built-in world's name or a SCENARIO, default the ``arena``) a
+    teacher robot runs ``network`` and signals each behavior it achieves; a learner follows,
+    records its trace and learns a network labelled ``label``. Returns the episode and whether
+    the learner's network *reproduces* the teacher's (the same steps in the same order,
+    :func:`same_task`, and the teacher completed its run). The learner has no gripper (seed
+    002's pair had one), so PickUp and Drop are not observed by it: a delivery network is not
+    passed on whole, as in the paper, which taught robots only the visiting task."""
+    ep = robot_teaches(network, world, label or network.label, seed=seed, max_time=max_time)
+    reproduces = ep.status == "success" and same_task(ep.network, network)
+    return ep, reproduces
 
 
 # --------------------------------------------------------------------------- task transfer rate

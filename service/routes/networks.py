@@ -1,5 +1,12 @@
-"""``POST /networks``: learn a behavior network from one demonstration TRACE and store it.
+"""``POST /networks``: learn a behavior network from one demonstration and store it.
 
+The demonstration is either a TRACE (``"trace"``) or a robot teacher (``"teacher": {"network":
+LABEL, "world": SCENARIO (default "arena"), "seed": N}``): a teacher robot runs the stored
+network in that world while a learner robot follows it and records the trace
+(:func:`sim.teacher.learn_from_robot`, seed 002 section 5); the answer then also has
+``"trace"`` (what the learner recorded), ``"reproduces"`` (whether the learned network has the
+teacher network's steps in the same order and the teacher completed its task),
+``"teacher_status"`` and ``"sim_time"``.
 The algorithm is :func:`reasoning.behavior_network.learn_network` (seed 002 section 3.2); this
 route only validates the envelope, calls it, and saves the network (kind ``network``). Options
 and their defaults: ``epsilon`` 1 s (merge window), ``min_duration`` 2 s and ``max_distance``
@@ -21,6 +28,70 @@ from service.deps import KB, Writer
 
 router = APIRouter(tags=["networks"])
 
+#: the most frames a TRACE may hold (10 minutes at the learner's 10 Hz)
+MAX_TRACE_FRAMES = 6000
+#: the most behaviors one frame may report
+MAX_FRAME_BEHAVIORS = 200
+TEACHER_FIELDS = ("network", "world", "seed", "max_time")
+DEFAULT_TEACHER_TIME = 200.0  # sim seconds the teacher has to complete its task
+MAX_TEACHER_TIME = 600.0
+
+_TEACHER_EXAMPLE = {"label": "visit the targets (from a robot)",
+                    "teacher": {"network": "visit the targets", "world": "visiting", "seed": 1}}
+
+
+def check_trace_size(trace: Any) -> None:
+    """A TRACE within the documented limits, else a 422 naming the limit."""
+    frames = trace.get("frames") if isinstance(trace, dict) else None
+    if isinstance(frames, list):
+        if len(frames) > MAX_TRACE_FRAMES:
+            raise ValidationError(f"trace.frames: {len(frames)} frames is more than the "
+                                       f"limit of {MAX_TRACE_FRAMES}")
+        for i, fr in enumerate(frames):
+            effects = fr.get("effects") if isinstance(fr, dict) else None
+            if isinstance(effects, dict) and len(effects) > MAX_FRAME_BEHAVIORS:
+                raise ValidationError(
+                    f"trace.frames[{i}].effects: {len(effects)} behaviors is more than the "
+                    f"limit of {MAX_FRAME_BEHAVIORS}")
+
+
+def _from_teacher(kb, body: dict) -> dict:
+    from sim.scenario import scenario_from, seed_from
+    from sim.teacher import learn_from_robot
+
+    label = body["label"]
+    if not isinstance(label, str) or not label.strip():
+        raise ValidationError("label: expected a non-empty label")
+    teacher = body["teacher"]
+    if not isinstance(teacher, dict):
+        raise ValidationError(f"teacher: expected {{\"network\": LABEL, \"world\", "
+                              f"\"seed\"}}, got {type(teacher).__name__}")
+    unknown = [k for k in teacher if k not in TEACHER_FIELDS]
+    if unknown:
+        raise ValidationError(f"teacher.{unknown[0]}: unknown field (fields: "
+                              f"{', '.join(TEACHER_FIELDS)})")
+    name = teacher.get("network")
+    if not isinstance(name, str) or not name.strip():
+        raise ValidationError("teacher.network: expected the label of a stored behavior "
+                              "network")
+    network = kb.load(name)  # NotFoundError: 404
+    if network.kind != "network":
+        raise ValidationError(f"teacher.network: {name!r} is a {network.kind}, not a behavior "
+                              "network")
+    scenario = scenario_from(teacher.get("world", "arena"), "teacher.world")
+    seed = seed_from(teacher.get("seed", 0), "teacher.seed")
+    max_time = teacher.get("max_time", DEFAULT_TEACHER_TIME)
+    if isinstance(max_time, bool) or not isinstance(max_time, (int, float)) or max_time <= 0:
+        raise ValidationError("teacher.max_time: expected a positive number of sim seconds")
+    episode, reproduces = learn_from_robot(network, scenario, label.strip(), seed,
+                                           min(float(max_time), MAX_TEACHER_TIME))
+    kb.save(episode.network)
+    out = episode.learned.to_dict()
+    out.update(trace=episode.trace, reproduces=reproduces, teacher_status=episode.status,
+               sim_time=round(episode.sim_time, 2),
+               teacher_transcript=episode.transcript)
+    return out
+
 _EXAMPLE = {
     "label": "deliver the box",
     "trace": {"dt": 1.0, "frames": [
@@ -39,13 +110,19 @@ _EXAMPLE = {
                          f"{DEFAULT_MIN_DURATION:g} s), \"max_distance\" (default "
                          f"{DEFAULT_MAX_DISTANCE:g} m)}}`. Answers the network; `dropped` lists "
                          "what the off-line filter removed and why.")
-def post_network(kb: KB, body: Any = Body(..., examples=[_EXAMPLE])) -> dict:
+def post_network(kb: KB, body: Any = Body(..., examples=[_EXAMPLE, _TEACHER_EXAMPLE])) -> dict:
     if not isinstance(body, dict):
         raise ValidationError(f"body: expected an object with 'label' and 'trace', got "
                               f"{type(body).__name__}")
-    for key in ("label", "trace"):
-        if key not in body:
-            raise ValidationError(f"{key}: missing")
+    if "label" not in body:
+        raise ValidationError("label: missing")
+    if "teacher" in body:
+        if "trace" in body:
+            raise ValidationError("teacher: give a trace or a teacher, not both")
+        return _from_teacher(kb, body)
+    if "trace" not in body:
+        raise ValidationError("trace: missing (or give a 'teacher' instead)")
+    check_trace_size(body["trace"])
     learned = learn_network(body["trace"], body["label"], body.get("epsilon"),
                             body.get("min_duration"), body.get("max_distance"))
     kb.save(learned.network)
