@@ -1,4 +1,5 @@
-"""The ``taskkb`` command line: demo, serve, sparql, teach, demonstrate, export, import.
+"""The ``taskkb`` command line: demo, serve, sparql, teach, demonstrate, run, learn, export,
+import.
 
 Every subcommand exits 0 on success and 1 with a one-line message on stderr (no traceback) on
 failure; an unexpected internal error exits 2, also with one line.
@@ -303,6 +304,113 @@ def demonstrate(label: str = typer.Argument(..., help="the task's label, e.g. 's
         store.save(task_map)
     typer.echo(f"stored task map {task_map.label!r}: " + ", ".join(
         f"{s.primitive}({s.object}@{s.zone})" for s in task_map.steps))
+
+
+def _import_pybullet_quietly() -> None:
+    """Import pybullet with stderr silenced: its C extension prints a build-time banner there,
+    which would make a one-line error two lines."""
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 2)
+    try:
+        import pybullet  # noqa: F401
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+
+
+def _scenario_option(world: str, seed: Optional[int], faults: list[str]):
+    """The SCENARIO a CLI run uses: ``--world`` is a built-in world's name, a JSON SCENARIO
+    or @FILE holding one; ``--seed`` and ``--fault NAME=P`` are added to it."""
+    text = world.strip()
+    if text.startswith("@"):
+        try:
+            text = Path(text[1:]).read_text()
+        except OSError as exc:
+            raise TaskKBError(f"--world: cannot read {text[1:]!r} ({exc.strerror})") from None
+    if text.startswith("{"):
+        try:
+            scenario = json.loads(text)
+        except ValueError as exc:
+            raise TaskKBError(f"--world: not a JSON scenario ({exc})") from None
+    else:
+        scenario = {"world": text}
+    if seed is not None:
+        scenario["seed"] = seed
+    for item in faults:
+        name, _, value = item.partition("=")
+        try:
+            scenario.setdefault("faults", {})[name.strip()] = float(value)
+        except ValueError:
+            raise TaskKBError(f"--fault {item!r}: expected NAME=PROBABILITY, e.g. "
+                              "drop=0.3") from None
+    return scenario
+
+
+@app.command("run")
+@one_line_errors
+def run_cmd(activity: str = typer.Argument(..., help="the label of a stored activity or a "
+                                                      "behavior"),
+            kb: Optional[str] = KbOption,
+            world: str = typer.Option("lab", "--world", "-w",
+                                      help="a built-in world, a JSON SCENARIO, or @FILE"),
+            seed: Optional[int] = typer.Option(None, "--seed", help="seeds the run's faults "
+                                               "and noise: the same seed, the same run"),
+            fault: list[str] = typer.Option([], "--fault", help="NAME=P, a fault of seed 001 "
+                                            "V-B (crowded_grasp, drop, slip); repeatable"),
+            max_time: Optional[float] = typer.Option(None, "--max-time",
+                                                     help="sim seconds (default 300)"),
+            as_json: bool = typer.Option(False, "--json", help="print the answer of POST /run")):
+    """Run an activity in the simulator, headless, as POST /run does; print the transcript."""
+    _import_pybullet_quietly()
+    from sim.runner import run
+
+    scenario = _scenario_option(world, seed, fault)
+    with _open(kb) as store:
+        result = run(store, activity, scenario, max_time)
+    out = result.to_dict()
+    if as_json:
+        typer.echo(json.dumps(out, indent=1))
+    else:
+        for ev in out["transcript"]:
+            rest = " ".join(f"{k}={v}" for k, v in ev.items() if k not in ("t", "event", "final",
+                                                                         "steps"))
+            typer.echo(f"{ev['t']:7.1f}  {ev['event']:10s} {rest}")
+        typer.echo(f"{out['status']} after {out['sim_time']:.1f} sim seconds"
+                   + (f": {out['reason']}" if out.get("reason") else ""))
+    if out["status"] != "success":
+        raise typer.Exit(1)
+
+
+@app.command("learn")
+@one_line_errors
+def learn_cmd(label: str = typer.Argument(..., help="the label to store the learned network "
+                                                    "under"),
+              teacher: str = typer.Option(..., "--teacher", help="the stored behavior network "
+                                          "the teacher robot runs"),
+              kb: Optional[str] = KbOption,
+              world: str = typer.Option("arena", "--world", "-w",
+                                        help="a built-in world, a JSON SCENARIO, or @FILE"),
+              seed: int = typer.Option(0, "--seed")):
+    """Robot-to-robot teaching (seed 002 section 5), as POST /networks with a teacher does: a
+    learner robot follows a teacher robot running TEACHER, and learns LABEL."""
+    _import_pybullet_quietly()
+    from sim.scenario import scenario_from
+    from sim.teacher import learn_from_robot, sequence
+
+    scenario = scenario_from(_scenario_option(world, None, []), "--world")
+    with _open(kb) as store:
+        network = store.load(teacher)
+        if network.kind != "network":
+            raise TaskKBError(f"--teacher: {teacher!r} is a {network.kind}, not a behavior "
+                              "network")
+        episode, reproduces = learn_from_robot(network, scenario, label, seed)
+        store.save(episode.network)
+    typer.echo(f"teacher: {episode.status} after {episode.sim_time:.1f} sim seconds")
+    typer.echo(f"stored network {label!r}: " + " > ".join(sequence(episode.network)))
+    typer.echo("it reproduces the teacher's task" if reproduces
+               else "it does NOT reproduce the teacher's task")
 
 
 @app.command("export")
