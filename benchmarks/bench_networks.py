@@ -4,6 +4,7 @@ task transfer rate of robot-to-robot teaching.
     python benchmarks/bench_networks.py                 # everything, TTR over 10 trials
     python benchmarks/bench_networks.py --quick         # small sizes, 2 trials, no TTR: a minute
     python benchmarks/bench_networks.py --append docs/performance.md
+    python benchmarks/bench_networks.py --learning-rate-only   # section 4.1 alone
 
 Targets (issue 5): learning from a 10-minute trace at 10 Hz with 30 behaviors in < 1 s; one
 activation-spreading step over a 100-node network in < 1 ms; the delivery task headless >= 10x
@@ -180,6 +181,14 @@ def bench_learning_rate(rows: list, trials: int, results: dict) -> list[str]:
         learned_ok += same
         performed_ok += same and run.status == "success"
         detail.append(f"{'ok' if same else 'wrong'}/{run.status}")
+        if not same:  # which step of the method lost it: what the learner built instead
+            detail[-1] += " (learned " + " > ".join("+".join(g) for g in T.steps(demo.network))
+            detail[-1] += "; dropped " + ", ".join(sorted({f"{d.behavior}: {d.reason}"
+                                                           for d in demo.learned.dropped}))
+            detail[-1] += ")"
+        elif run.status != "success":
+            end = [e for e in run.transcript if e["event"] == "task_end"]
+            detail[-1] += f" ({end[-1].get('reason') if end else 'no end'})"
         log(f"human demonstration {seed + 1}/{trials}: structure {'ok' if same else 'wrong'}, "
             f"run {run.status}")
     lo, hi = T.binomial_ci(performed_ok, trials, 0.95)
@@ -246,6 +255,9 @@ def main() -> None:
                          "(then one noise level)")
     ap.add_argument("--no-sim", action="store_true", help="only the pure algorithms")
     ap.add_argument("--no-ttr", action="store_true", help="skip the robot-to-robot chains")
+    ap.add_argument("--learning-rate-only", action="store_true",
+                    help="only section 4.1's experiment (human demonstrations learned and run, "
+                         "and the base case)")
     ap.add_argument("--append", type=Path, help="append the figures to this markdown file")
     args = ap.parse_args()
     quick_ttr = args.trials is not None  # --quick skips the chains unless trials were asked
@@ -255,6 +267,12 @@ def main() -> None:
         args.no_ttr = True
     rows: list = []
     results: dict = {"machine": machine(), "quick": args.quick}
+    if args.learning_rate_only:
+        lines = bench_learning_rate(rows, args.trials, results)
+        write_results("networks", results, merge=True)
+        print("\n".join(["| measurement | result | target |", "| --- | --- | --- |"]
+                        + [f"| {a} | {b} | {c} |" for a, b, c in rows] + [""] + lines))
+        return
     results.update(bench_learning(rows, args.quick))
     results.update(bench_activation(rows, args.quick))
     ttr_lines: list[str] = []
