@@ -314,12 +314,16 @@ class StateChecker(Activity):
 class AvoidObstacles(Activity):
     """Stop forward motion when something is within ``DISTANCE`` ahead; turn away from it,
     the way navigation was already turning when it was turning. Stateless, one tick at a
-    time (other executors rely on exactly this); :class:`Goto` makes its own detours."""
+    time (other executors rely on exactly this); :class:`Goto` makes its own detours. A
+    behavior whose action is to touch something (Push, OpenDoor) says so with
+    ``command.extra["contact"]`` and is let through."""
 
     name = "avoid"
     DISTANCE = 0.45
 
     def update(self, sensors: Sensors, command: Command) -> Status:
+        if command.extra.get("contact"):  # a behavior that means to touch (Push, OpenDoor)
+            return Status.RUNNING
         ahead = [d for a, d in sensors.ranges if abs(a) <= 0.3]
         if command.v > 0 and ahead and min(ahead) < self.DISTANCE:
             left = min((d for a, d in sensors.ranges if a > 0), default=sensors.max_range)

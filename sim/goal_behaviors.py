@@ -34,8 +34,9 @@ Readings chosen (``docs/networks.md``):
   within the last ``DROP_MEMORY`` seconds" (an effect that is false before the object was ever
   held, so a demonstration does not open a Drop node at its start). Push's effect is "the
   object moves in front of me"; OpenDoor's "the door panel is moved away from where it was
-  closed". None of the arena tasks uses Push or OpenDoor; they are here so the repertoire of
-  section 4.1 (track, open doors, pick up, drop, push) is complete.
+  closed" (a SCENARIO's door, :mod:`sim.world`). Both drive into what they act on, so they
+  tell the reactive obstacle avoidance to let them (``command.extra["contact"]``). The
+  built-in ``storeroom`` world and its task "clear the way" use both.
 """
 
 from __future__ import annotations
@@ -61,7 +62,19 @@ KEEP = 1.8  # a met Track goal stays met within KEEP times the tolerances
 DROP_MEMORY = 4.0  # s
 ARM_REACH = 1.0  # m from the base centre to a graspable object (horizontal)
 CRUISE = 0.45  # m/s
+#: the nearest our robot's body lets a tracked target be, ahead and beside it (m): a Husky is
+#: about 1 m long and 0.67 m wide, seed 002's Pioneer 0.44 m long, so fig. 5's 40-50 cm goals
+#: are raised to these (what a Husky learns from its own observations is never below them)
+NEAREST_AHEAD, NEAREST_BESIDE = 1.0, 0.6
+SEARCH_TURN = 0.7  # rad/s turning on the spot while looking for a target
+LOOK_AROUND = 2 * math.pi / SEARCH_TURN + 1.0  # s: one full turn, and a little more
+EXPLORE_SPACING = 2.4  # m between exploration points (the camera sees 3 m)
+EXPLORE_LEG = 20.0  # s the drive to one exploration point may take before it is skipped
+EXPLORE_MARGIN = 1.0  # m kept from the map's outer bounds
+MAX_EXPLORE_POINTS = 40
+APPROACH = 1.0  # m behind a gate's joint pose from where the robot drives in
 ARM_HOME = list(robot_mod.ARM_HOME)
+BACKOFF_SPEED, BACKOFF_TIME = 0.3, 2.0  # m/s, s: how a stuck behavior backs off
 
 
 def _wrap(a: float) -> float:
@@ -196,7 +209,7 @@ class Router:
                       if n not in obs.targets and n not in exclude and p[2] > 0.2
                       and n != obs.sensors.holding]
             self.path = navigation.plan((x, y), goal, list(obs.sensors.obstacles) + posts,
-                                        CLEARANCE)
+                                        CLEARANCE, relax_near_only=True)
             self.goal, self.t = goal, obs.t
         while len(self.path) > 1 and math.dist(self.path[0], (x, y)) < 0.35:
             self.path.pop(0)
@@ -230,6 +243,53 @@ class GoalBehavior:
     def start(self, obs: Observation) -> None:
         """Called when the network activates this behavior (again)."""
 
+    _wanted = False
+    _stuck_since: float | None = None
+    _backoff_until: float | None = None
+    router: Router | None = None
+
+    _turning = False
+    _turn_ref: tuple[float, float] | None = None
+
+    def _unstick(self, obs: Observation, command: Command) -> bool:
+        """Back off for a moment when the base has been told to go but has not moved (a post
+        or the reactive obstacle avoidance in the way), or told to turn but has not turned
+        (wedged against a wall); True while backing off."""
+        t = obs.t
+        if self._backoff_until is not None and t < self._backoff_until:
+            command.drive(-BACKOFF_SPEED, 0.0, self.behavior)
+            return True
+        self._backoff_until = None
+        stuck = False
+        if self._wanted and obs.sensors.speed < 0.02:
+            if self._stuck_since is None:
+                self._stuck_since = t
+            elif t - self._stuck_since > 2.0:
+                stuck = True
+        else:
+            self._stuck_since = None
+        yaw = obs.sensors.pose[2]
+        if self._turning:
+            if self._turn_ref is None or abs(_wrap(yaw - self._turn_ref[1])) > 0.15:
+                self._turn_ref = (t, yaw)
+            elif t - self._turn_ref[0] > 2.5:
+                stuck = True
+        else:
+            self._turn_ref = None
+        if stuck:
+            self._stuck_since, self._turn_ref = None, None
+            self._backoff_until = t + BACKOFF_TIME
+            if self.router is not None:
+                self.router.goal = None  # replan afterwards
+            command.drive(-BACKOFF_SPEED, 0.0, self.behavior)
+            return True
+        return False
+
+    def _wants(self, command: Command) -> None:
+        """Note what the base was told this tick (for :meth:`_unstick`)."""
+        self._wanted = command.v > 0.05
+        self._turning = abs(command.v) <= 0.05 and abs(command.w) > 0.3
+
     def act(self, obs: Observation, command: Command) -> None:
         raise NotImplementedError
 
@@ -243,7 +303,13 @@ class Track(GoalBehavior):
     def __init__(self, behavior: str, params: dict | None = None) -> None:
         super().__init__(behavior, params)
         self.angle = float(self.params.get("angle", 90.0))
-        self.distance = float(self.params.get("distance", 1.2))
+        beside = abs(math.sin(bearing_of(self.angle)))
+        nearest = NEAREST_AHEAD + (NEAREST_BESIDE - NEAREST_AHEAD) * beside
+        self.distance = max(float(self.params.get("distance", 1.2)), nearest)
+        self.search = Search()
+        #: Tracks learned as the same step (a gate's posts), set by the network executor
+        self.companions: list[Track] = []
+        self._entering = False
         self._heading: float | None = None
         self.router = Router()
         self._met = False
@@ -275,6 +341,8 @@ class Track(GoalBehavior):
     def start(self, obs: Observation) -> None:
         self._heading = None
         self._wanted, self._stuck_since, self._backoff_until = False, None, None
+        self.search = Search()
+        self._entering = False
 
     def goal_pose(self, obs: Observation, p: TargetPercept) -> tuple[tuple[float, float], float]:
         """Where to stand (and face) so the target is at (angle, distance): the heading is the
@@ -297,51 +365,48 @@ class Track(GoalBehavior):
         gy = ty - self.distance * math.sin(heading + beta)
         return (gx, gy), heading
 
-    def _unstick(self, obs: Observation, command: Command) -> bool:
-        """Back off for a moment when the base has been told to go but has not moved (a post
-        or the reactive obstacle avoidance in the way); True while backing off."""
-        t = obs.t
-        if self._backoff_until is not None and t < self._backoff_until:
-            command.drive(-0.2, 0.0, self.behavior)
-            return True
-        self._backoff_until = None
-        if self._wanted and obs.sensors.speed < 0.02:
-            if self._stuck_since is None:
-                self._stuck_since = t
-            elif t - self._stuck_since > 2.0:
-                self._stuck_since, self._backoff_until = None, t + 1.2
-                self.router.goal = None  # replan afterwards
-                command.drive(-0.2, 0.0, self.behavior)
-                return True
-        else:
-            self._stuck_since = None
-        return False
-
     def act(self, obs: Observation, command: Command) -> None:
         if self._unstick(obs, command):
             return
         self._act(obs, command)
-        self._wanted = command.v > 0.05
+        self._wants(command)
+
+    def joint_pose(self, obs: Observation) -> tuple[tuple[float, float], float] | None:
+        """The one pose that puts this target and every companion's at their goal angles and
+        distances (a gate's two posts, learned as one step): the rigid fit (2-D Kabsch) of
+        the goals' points in the robot's frame onto where the targets were last seen. None
+        without companions, or while one of them has not been seen yet."""
+        if not self.companions:
+            return None
+        pairs = []
+        for tr in [self, *self.companions]:
+            seen = obs.last_seen.get(tr.target)
+            if seen is None:
+                return None
+            b = bearing_of(tr.angle)
+            pairs.append(((tr.distance * math.cos(b), tr.distance * math.sin(b)), seen))
+        n = len(pairs)
+        pcx = sum(p[0] for p, _ in pairs) / n
+        pcy = sum(p[1] for p, _ in pairs) / n
+        qcx = sum(q[0] for _, q in pairs) / n
+        qcy = sum(q[1] for _, q in pairs) / n
+        dot = sum((p[0] - pcx) * (q[0] - qcx) + (p[1] - pcy) * (q[1] - qcy) for p, q in pairs)
+        cross = sum((p[0] - pcx) * (q[1] - qcy) - (p[1] - pcy) * (q[0] - qcx) for p, q in pairs)
+        theta = math.atan2(cross, dot)
+        c, s_ = math.cos(theta), math.sin(theta)
+        return (qcx - (c * pcx - s_ * pcy), qcy - (s_ * pcx + c * pcy)), theta
 
     def _act(self, obs: Observation, command: Command) -> None:
         p = self._percept(obs)
-        if p is None or not p.tracked:
-            # look for it: towards where it was last seen (driving closer if it is out of
-            # the camera's range), else turn on the spot
-            last = obs.last_seen.get(self.target)
-            if last is None:  # never seen: turn towards the side it is wanted on
-                side = -1.0 if bearing_of(self.angle) < -0.2 else 1.0
-                command.drive(0.0, 0.7 * side, self.behavior)
-                return
-            x, y, yaw = obs.sensors.pose
-            if math.hypot(last[0] - x, last[1] - y) > CAMERA_RANGE - 0.5:
-                point, _ = self.router.next(obs, last, {self.target})  # go closer, round posts
-                drive_to(obs, point, None, command, self.behavior, speed=0.3)
-                return
-            err = _wrap(math.atan2(last[1] - y, last[0] - x) - yaw)
-            command.drive(0.0, max(-0.8, min(0.8, 2.0 * err)) if abs(err) > 0.05 else 0.7,
-                          self.behavior)
+        joint = self.joint_pose(obs)
+        if joint is not None and (p is not None and (p.tracked or self._entering)):
+            self.search.found()
+            self._act_joint(obs, command, *joint)
             return
+        if p is None or not p.tracked:
+            self.search.act(self, obs, command)
+            return
+        self.search.found()
         goal, heading = self.goal_pose(obs, p)
         point, final = self.router.next(obs, goal, {self.target})
         if final:
@@ -350,6 +415,142 @@ class Track(GoalBehavior):
             drive_to(obs, point, None, command, self.behavior)
             if command.v == 0.0 and command.w == 0.0:  # at a waypoint: keep going
                 self.router.path.pop(0) if len(self.router.path) > 1 else None
+
+
+    def _act_joint(self, obs: Observation, command: Command, goal, heading: float) -> None:
+        """Drive to a gate's joint pose: first to a point ``APPROACH`` behind it (round the
+        posts), then straight in along its heading, so the robot passes between the posts
+        the way the pose faces and never turns on the spot between them."""
+        x, y, yaw = obs.sensors.pose
+        pre = (goal[0] - APPROACH * math.cos(heading), goal[1] - APPROACH * math.sin(heading))
+        if not self._entering:
+            point, final = self.router.next(obs, pre, set())
+            if final and drive_to(obs, pre, heading, command, self.behavior):
+                self._entering = True
+            elif not final:
+                drive_to(obs, point, None, command, self.behavior)
+            return
+        if math.dist(pre, (x, y)) > APPROACH + 1.0:  # pushed far off the line: start over
+            self._entering = False
+            return
+        drive_to(obs, goal, heading, command, self.behavior, speed=0.3)
+
+
+class Search:
+    """How Track looks for a target it does not track (issue #14; seed 002 section 4.1 says
+    only that the robot "has to wander around searching"). In order:
+
+    1. where it was last seen, if anywhere: drive closer (round the posts) until it is within
+       the camera's range, then face that place; if it is not found there within
+       ``LOOK_AROUND`` seconds, that memory is given up;
+    2. turn on the spot, one full turn, towards the side the goal wants it on;
+    3. explore: drive to points ``EXPLORE_SPACING`` apart over the map's extent (the bounding
+       box of its walls, ``EXPLORE_MARGIN`` in), the nearest not yet visited first, turning a
+       full turn at each (a point not reached within ``EXPLORE_LEG`` seconds is looked
+       around from where the robot got to); when all are visited, start over.
+
+    It stops the moment the target is tracked again (:meth:`found`)."""
+
+    def __init__(self) -> None:
+        self.phase = "last"  # "last", "turn", "explore"
+        self.since: float | None = None  # when the current look began
+        self.given_up: tuple[float, float] | None = None
+        self.points: list[tuple[float, float]] | None = None
+        self.visited: set[int] = set()
+        self.aim: int | None = None
+        self.turning_since: float | None = None
+
+    def found(self) -> None:
+        self.phase, self.since, self.turning_since = "last", None, None
+
+    def act(self, track: Track, obs: Observation, command: Command) -> None:
+        x, y, yaw = obs.sensors.pose
+        t, owner = obs.t, track.behavior
+        last = obs.last_seen.get(track.target)
+        if self.phase == "last":
+            if last is None or last == self.given_up:
+                self.phase, self.since = "turn", t
+            else:
+                if math.hypot(last[0] - x, last[1] - y) > CAMERA_RANGE - 0.5:
+                    point, _ = track.router.next(obs, last, {track.target})
+                    drive_to(obs, point, None, command, owner, speed=0.3)
+                    self.since = None
+                    return
+                if self.since is None:
+                    self.since = t
+                if t - self.since > LOOK_AROUND:
+                    self.given_up, self.phase, self.since = last, "turn", t
+                else:
+                    err = _wrap(math.atan2(last[1] - y, last[0] - x) - yaw)
+                    command.drive(0.0, max(-0.8, min(0.8, 2.0 * err)) if abs(err) > 0.05
+                                  else SEARCH_TURN, owner)
+                    return
+        if self.phase == "turn":
+            if t - self.since <= LOOK_AROUND:
+                side = -1.0 if bearing_of(track.angle) < -0.2 else 1.0
+                command.drive(0.0, SEARCH_TURN * side, owner)
+                return
+            self.phase, self.aim = "explore", None
+        self._explore(track, obs, command)
+
+    def _explore(self, track: Track, obs: Observation, command: Command) -> None:
+        x, y, _ = obs.sensors.pose
+        if self.points is None:
+            posts = [p[:2] for n, p in obs.sensors.objects.items()
+                     if p[2] > 0.2 and n != obs.sensors.holding]
+            self.points = explore_points(obs.sensors.obstacles, (x, y), posts=posts)
+        if not self.points:
+            command.drive(0.0, SEARCH_TURN, track.behavior)
+            return
+        if self.aim is None:
+            left = [i for i in range(len(self.points)) if i not in self.visited]
+            if not left:
+                self.visited.clear()
+                left = list(range(len(self.points)))
+            self.aim = min(left, key=lambda i: math.dist(self.points[i], (x, y)))
+            self.turning_since, self.leg_since = None, obs.t
+        goal = self.points[self.aim]
+        if self.turning_since is None:
+            if obs.t - self.leg_since > EXPLORE_LEG:  # cannot get there: look from here
+                self.turning_since = obs.t
+            elif math.dist(goal, (x, y)) > 0.4:
+                point, _ = track.router.next(obs, goal, set())
+                drive_to(obs, point, None, command, track.behavior, speed=CRUISE)
+                if track.router.path and math.dist(track.router.path[0], (x, y)) < 0.35:
+                    self.turning_since = obs.t  # as near as the plan gets
+                return
+            self.turning_since = obs.t
+        if obs.t - self.turning_since <= LOOK_AROUND:
+            command.drive(0.0, SEARCH_TURN, track.behavior)
+            return
+        self.visited.add(self.aim)
+        self.aim = None
+
+
+def explore_points(walls, start: tuple[float, float], spacing: float = EXPLORE_SPACING,
+                   margin: float = EXPLORE_MARGIN, posts=()) -> list[tuple[float, float]]:
+    """Points ``spacing`` apart over the bounding box of ``walls`` (``margin`` in), at least
+    ``CLEARANCE`` from every wall and a robot's length from every post (a target or a prop);
+    none when there are no walls (an open world: Track then only turns). At most
+    ``MAX_EXPLORE_POINTS``, the spacing grown to fit."""
+    ends = [pt for seg in walls for pt in seg]
+    if len(ends) < 2:
+        return []
+    x0, x1 = min(p[0] for p in ends) + margin, max(p[0] for p in ends) - margin
+    y0, y1 = min(p[1] for p in ends) + margin, max(p[1] for p in ends) - margin
+    if x1 < x0 or y1 < y0:
+        return []
+    while True:
+        nx, ny = int((x1 - x0) // spacing) + 1, int((y1 - y0) // spacing) + 1
+        if nx * ny <= MAX_EXPLORE_POINTS:
+            break
+        spacing *= 1.25
+    xs = [x0 + (x1 - x0) * (i + 0.5) / nx for i in range(nx)]
+    ys = [y0 + (y1 - y0) * (j + 0.5) / ny for j in range(ny)]
+    return [(px, py) for px in xs for py in ys
+            if all(navigation.point_segment_distance((px, py), seg) >= CLEARANCE
+                   for seg in walls)
+            and all(math.dist((px, py), post) >= CLEARANCE + 0.35 for post in posts)]
 
 
 class PickUp(GoalBehavior):
@@ -361,18 +562,63 @@ class PickUp(GoalBehavior):
     def effects(self, obs: Observation) -> bool:
         return obs.sensors.holding == self.target
 
+    def __init__(self, behavior: str, params: dict | None = None) -> None:
+        super().__init__(behavior, params)
+        self.router = Router()
+        self._goal: tuple[float, float] | None = None
+
+    def _approach(self, obs: Observation, pos, under: set[str]) -> tuple[float, float]:
+        """Where to stand to reach the object: ``ARM_REACH - 0.2`` from it, on the side
+        nearest the robot that keeps clear of the posts and the walls (kept once chosen)."""
+        if self._goal is not None:
+            return self._goal
+        x, y, _ = obs.sensors.pose
+        near = ARM_REACH - 0.2
+        posts = [q[:2] for n, q in obs.sensors.objects.items()
+                 if q[2] > 0.2 and n not in under and n != self.target]
+        best, best_cost = None, math.inf
+        for k in range(24):
+            a = 2 * math.pi * k / 24
+            c = (pos[0] + near * math.cos(a), pos[1] + near * math.sin(a))
+            room = min([math.dist(c, q) for q in posts]
+                       + [navigation.point_segment_distance(c, w)
+                          for w in obs.sensors.obstacles] + [9.0])
+            if room < CLEARANCE:
+                continue
+            cost = math.dist(c, (x, y))
+            if cost < best_cost:
+                best, best_cost = c, cost
+        if best is None:
+            best = (pos[0] + (x - pos[0]) * near / max(math.dist(pos[:2], (x, y)), 1e-6),
+                    pos[1] + (y - pos[1]) * near / max(math.dist(pos[:2], (x, y)), 1e-6))
+        self._goal = best
+        return best
+
     def act(self, obs: Observation, command: Command) -> None:
         pos = obs.sensors.objects.get(self.target)
         if pos is None:
             return
         x, y, yaw = obs.sensors.pose
-        if math.hypot(pos[0] - x, pos[1] - y) > ARM_REACH:
-            # out of reach: creep closer if no other behavior drives the base
+        d = math.hypot(pos[0] - x, pos[1] - y)
+        if d > ARM_REACH:
+            # out of reach: creep closer if no other behavior drives the base, round the
+            # posts in between (what the object stands on is not one of them)
             if command.base_owner is None:
-                drive_to(obs, pos[:2], None, command, self.behavior, speed=0.2)
+                under = {n for n, q in obs.sensors.objects.items()
+                         if math.dist(q[:2], pos[:2]) < 0.15}
+                goal = self._approach(obs, pos, under)
+                if self._unstick(obs, command):
+                    return
+                point, final = self.router.next(obs, goal, under | {self.target})
+                if final:
+                    drive_to(obs, pos[:2], None, command, self.behavior, speed=0.2)
+                else:
+                    drive_to(obs, point, None, command, self.behavior, speed=0.25)
+                self._wants(command)
             return
         ee = obs.sensors.end_effector
         above = ee is not None and math.hypot(ee[0] - pos[0], ee[1] - pos[1]) < 0.06
+        self._goal = None
         # come from above, then down onto it (a straight reach sweeps it off its stand)
         command.arm_target = (pos[0], pos[1], pos[2] + (0.07 if above else 0.3))
         if ee is not None and math.dist(ee, pos) < robot_mod.GRASP_REACH * 0.9:
@@ -426,6 +672,7 @@ class Push(GoalBehavior):
         pos = obs.sensors.objects.get(self.target)
         if pos is not None:
             drive_to(obs, pos[:2], None, command, self.behavior, speed=0.25)
+            command.extra["contact"] = True
 
 
 class OpenDoor(GoalBehavior):
@@ -442,6 +689,7 @@ class OpenDoor(GoalBehavior):
         pos = obs.sensors.objects.get(self.target)
         if pos is not None:
             drive_to(obs, pos[:2], None, command, self.behavior, speed=0.25)
+            command.extra["contact"] = True
 
 
 TYPES: dict[str, type[GoalBehavior]] = {c.type: c for c in (Track, PickUp, Drop, Push, OpenDoor)}

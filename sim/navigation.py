@@ -51,19 +51,25 @@ def clear(a: Point, b: Point, obstacles: list[Segment], clearance: float) -> boo
 
 def _corners(seg: Segment, r: float) -> list[Point]:
     (ax, ay), (bx, by) = seg
-    length = math.hypot(bx - ax, by - ay) or 1.0
-    ux, uy = (bx - ax) / length, (by - ay) / length
+    length = math.hypot(bx - ax, by - ay)
+    if length < 1e-9:  # a point (a post): the four corners of a square around it
+        ux, uy = 1.0, 0.0
+    else:
+        ux, uy = (bx - ax) / length, (by - ay) / length
     nx, ny = -uy, ux
     return [(ax - ux * r + nx * r, ay - uy * r + ny * r), (ax - ux * r - nx * r, ay - uy * r - ny * r),
             (bx + ux * r + nx * r, by + uy * r + ny * r), (bx + ux * r - nx * r, by + uy * r - ny * r)]
 
 
-def plan(start: Point, goal: Point, obstacles: list[Segment], clearance: float = 0.55
-         ) -> list[Point]:
+def plan(start: Point, goal: Point, obstacles: list[Segment], clearance: float = 0.55,
+         relax_near_only: bool = False) -> list[Point]:
     """Waypoints from ``start`` to ``goal`` (the goal last, the start left out).
 
     Falls back to the straight line when no collision-free path exists (the reactive
-    obstacle avoidance and the stuck check of Goto then decide).
+    obstacle avoidance and the stuck check of Goto then decide). The legs from the start and
+    to the goal keep only 0.6 of the clearance (either may sit closer to a wall than it);
+    with ``relax_near_only`` only from the obstacles that end is already that close to, so a
+    post a few metres on is still given its full clearance (the arena's Router).
     """
     if clear(start, goal, obstacles, clearance):
         return [goal]
@@ -75,8 +81,17 @@ def plan(start: Point, goal: Point, obstacles: list[Segment], clearance: float =
                 nodes.append(c)
     # the start or goal may sit closer to a wall than the clearance: relax for their own edges
     def ok(i: int, j: int) -> bool:
-        cl = clearance if i > 1 and j > 1 else clearance * 0.6
-        return clear(nodes[i], nodes[j], obstacles, cl)
+        if i > 1 and j > 1:
+            return clear(nodes[i], nodes[j], obstacles, clearance)
+        if not relax_near_only:
+            return clear(nodes[i], nodes[j], obstacles, clearance * 0.6)
+        ends = [nodes[k] for k in (i, j) if k <= 1]
+        for o in obstacles:
+            near = any(point_segment_distance(e, o) < clearance for e in ends)
+            if segment_distance((nodes[i], nodes[j]), o) < (clearance * 0.6 if near
+                                                            else clearance):
+                return False
+        return True
 
     dist = {0: 0.0}
     prev: dict[int, int] = {}

@@ -11,6 +11,9 @@ Choices (``docs/networks.md``):
 * Several behaviors may be active at once (PickUp holds the box while Track drives). Each
   behavior uses a resource, the base or the arm; the first active node in network order gets
   it. With no arm behavior active the arm folds home; with no base behavior the base stops.
+* Track nodes learned as one step (first observed within 4 s of each other, their intervals
+  overlapping: a gate's two posts) steer together to the one pose that meets both goals
+  (:meth:`sim.goal_behaviors.Track.joint_pose`), entering it straight along its heading.
 * Failure, as the paper's one failed run ("a time-out in tracking the green target"): a node
   that stays active ``NODE_TIMEOUT`` sim seconds without achieving its goal, or
   ``IDLE_TIMEOUT`` seconds with no node active, ends the run with FAILURE.
@@ -34,6 +37,7 @@ from sim.goal_behaviors import ARM_HOME, GoalBehavior, Perceiver, Track, make
 from sim.status import Status
 
 NODE_TIMEOUT = 90.0
+TOGETHER = 4.0  # s (the same reading as sim.teacher.steps)
 IDLE_TIMEOUT = 30.0
 
 
@@ -52,6 +56,16 @@ class NetworkActivity(Activity):
         self.behaviors: dict[str, GoalBehavior] = {
             n.id: make(n.behavior, n.params) for n in network.nodes if n.behavior != INIT}
         self.targets = {b.target for b in self.behaviors.values() if isinstance(b, Track)}
+        # Tracks learned as one step of the task (first observed within TOGETHER seconds,
+        # their intervals overlapping: a gate's two posts) steer to one joint pose
+        nodes = {n.id: n for n in network.nodes}
+        for i, b in self.behaviors.items():
+            if isinstance(b, Track):
+                a = nodes[i].interval
+                b.companions = [
+                    o for j, o in self.behaviors.items() if j != i and isinstance(o, Track)
+                    and abs(nodes[j].interval[0] - a[0]) <= TOGETHER
+                    and nodes[j].interval[0] < a[1] and a[0] < nodes[j].interval[1]]
         self.targets |= set(self.params.get("targets", []))
         self.signals: list[tuple[float, str]] = []
         self.run_state: NetworkRun | None = None
@@ -133,7 +147,7 @@ class NetworkActivity(Activity):
 
 class BehaviorActivity(Activity):
     """One goal behavior as a primitive a dialog task or todolist can call ("track", "pick up",
-    "drop", "push"): ``params`` give ``target`` (``object``/``door`` also
+    "drop", "push", "open the door"): ``params`` give ``target`` (``object``/``door`` also
     accepted) and, for Track, ``angle`` and ``distance``. SUCCESS when its effects hold, FAILURE
     after ``NODE_TIMEOUT`` sim seconds."""
 
@@ -178,7 +192,5 @@ def _factory(structure: BehaviorNetwork, params: dict, resolve) -> NetworkActivi
 
 
 register("network", _factory)
-# OpenDoor is left unregistered: no world has a door to open (tests/sim/test_executor.py uses
-# "open the door" as the TBox behavior this robot cannot execute)
-for _type in ("Track", "PickUp", "Drop", "Push"):
+for _type in ("Track", "PickUp", "Drop", "Push", "OpenDoor"):
     register_behavior(_type, lambda label, params, _t=_type: BehaviorActivity(_t, label, params))

@@ -21,6 +21,8 @@ object changes only what it gives of that built-in world (the merge rule, ``docs
   another zone (an object is in one place only);
 * ``doors`` merge by name: ``{"open": bool}`` sets a world door's state; a new door needs
   ``"from"`` (its hinge) and ``"to"`` (the end of the closed panel), [x, y] each;
+* ``props`` (loose bodies: ``{"name", "shape": box | cylinder | sphere, "at": [x, y, z],
+  "size", "color": [r, g, b, a], "mass"}``) merge by name;
 * ``robot`` fields given replace the world's; ``faults`` and ``seed`` are the run's own.
 
 ``faults`` are the probabilities of seed 001 section V-B's faults (:mod:`sim.manipulation`),
@@ -78,6 +80,22 @@ class Door:
     open: bool = False
 
 
+@dataclass
+class Prop:
+    """A loose body of the world (the arena's box and its stand, a box to push): ``at`` is
+    its centre [x, y, z]; ``size`` half extents (box), [radius, height] (cylinder) or
+    [radius] (sphere); ``mass`` 0 makes it immovable."""
+
+    name: str
+    shape: str
+    at: tuple[float, float, float]
+    size: tuple[float, ...]
+    color: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
+    mass: float = 0.1
+
+
+PROP_SIZES = {"box": 3, "cylinder": 2, "sphere": 1}
+
 FAULTS = ("crowded_grasp", "drop", "slip")
 
 
@@ -94,6 +112,7 @@ class Scenario:
     zones: dict[str, ZoneState] = field(default_factory=dict)
     targets: list[Target] = field(default_factory=list)
     doors: dict[str, Door] = field(default_factory=dict)
+    props: list[Prop] = field(default_factory=list)
     #: fault probabilities (seed 001 section V-B), by name in :data:`FAULTS`
     faults: dict[str, float] = field(default_factory=dict)
     seed: int | None = None
@@ -138,6 +157,9 @@ class Scenario:
                         for t in self.targets],
             "doors": {d.name: {"from": list(d.hinge), "to": list(d.end), "open": d.open}
                       for d in self.doors.values()},
+            "props": [{"name": pr.name, "shape": pr.shape, "at": list(pr.at),
+                       "size": list(pr.size), "color": list(pr.color), "mass": pr.mass}
+                      for pr in self.props],
             "faults": dict(self.faults),
             "seed": self.seed,
         }
@@ -195,10 +217,10 @@ def _list(v: Any, where: str) -> list:
 
 
 KEYS = ("world", "locations", "obstacles", "robot", "people", "zones", "targets", "doors",
-        "faults", "seed")
+        "props", "faults", "seed")
 #: the most of each a scenario may hold (a run is bounded in size as well as in time)
 LIMITS = {"locations": 500, "obstacles": 300, "people": 100, "targets": 200, "zones": 50,
-          "doors": 50}
+          "doors": 50, "props": 100}
 #: the most objects one zone may hold in a scenario (a run's physics stays bounded)
 MAX_ZONE_OBJECTS = 100
 
@@ -284,6 +306,13 @@ def scenario_from(value: Any, where: str = "world") -> Scenario:
                                f"{where}.zones", named=value.get("world") is not None)
     if value.get("doors") is not None:
         sc.doors = merge_doors(sc.doors, value["doors"], f"{where}.doors")
+    for i, pd in enumerate(_list(value.get("props", []), f"{where}.props")):
+        prop = prop_from(pd, f"{where}.props[{i}]")
+        same = [k for k, q in enumerate(sc.props) if q.name == prop.name]
+        if same:
+            sc.props[same[0]] = prop
+        else:
+            sc.props.append(prop)
     if value.get("faults") is not None:
         sc.faults = faults_from(value["faults"], f"{where}.faults")
     if value.get("seed") is not None:
@@ -404,3 +433,37 @@ def seed_from(value: Any, where: str) -> int:
                               f"{value!r}" if not isinstance(value, (dict, list)) else
                               f"{where}: expected a non-negative integer, got {_kind(value)}")
     return value
+
+
+def prop_from(value: Any, where: str) -> Prop:
+    if not isinstance(value, dict):
+        raise ValidationError(f"{where}: expected an object, got {_kind(value)}")
+    bad = [k for k in value if k not in ("name", "shape", "at", "size", "color", "mass")]
+    if bad:
+        raise ValidationError(f"{where}.{bad[0]}: unknown field (prop fields: name, shape, at, "
+                              "size, color, mass)")
+    for k in ("name", "at", "size"):
+        if k not in value:
+            raise ValidationError(f"{where}.{k}: missing")
+    shape = value.get("shape", "box")
+    if shape not in PROP_SIZES:
+        raise ValidationError(f"{where}.shape: {shape!r} is not one of "
+                              f"{', '.join(PROP_SIZES)}")
+    at = _list(value["at"], f"{where}.at")
+    if len(at) != 3:
+        raise ValidationError(f"{where}.at: expected [x, y, z]")
+    at = tuple(_num(v, f"{where}.at[{i}]") for i, v in enumerate(at))
+    _point(at[:2], f"{where}.at")
+    size = _list(value["size"], f"{where}.size")
+    if len(size) != PROP_SIZES[shape]:
+        raise ValidationError(f"{where}.size: a {shape} takes {PROP_SIZES[shape]} numbers")
+    size = tuple(_num(v, f"{where}.size[{i}]", 0.005) for i, v in enumerate(size))
+    if max(size) > 5.0:
+        raise ValidationError(f"{where}.size: at most 5 m")
+    color = value.get("color", [0.7, 0.7, 0.7, 1.0])
+    color = _list(color, f"{where}.color")
+    if len(color) != 4:
+        raise ValidationError(f"{where}.color: expected [r, g, b, a]")
+    color = tuple(_num(v, f"{where}.color[{i}]", 0.0) for i, v in enumerate(color))
+    return Prop(_name(value["name"], f"{where}.name"), shape, at, size, color,
+                _num(value.get("mass", 0.1), f"{where}.mass", 0.0))

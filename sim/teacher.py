@@ -1,21 +1,19 @@
-"""Teachers and learners in the arena (seed 002 sections 3.1 and 4.1).
+"""Demonstrations and experiments in the arena (seed 002 sections 3.1, 4.1 and 5).
 
-A *learner* robot follows its teacher and does nothing else with its base; all its behaviors
-(:mod:`sim.goal_behaviors`, in observing mode: no goal parameters) keep reporting whether
-their effects hold, and every tick becomes one frame of a TRACE -- the same JSON shape
-``POST /networks`` takes -- so the simulator and the HTTP surface share one learning
-algorithm (:func:`reasoning.behavior_network.learn_network`).
+The parts live in their own modules: following a leader in :mod:`sim.follow`, the learner's
+trace recording in :mod:`sim.learner`, the scripted human teacher and its scripts in
+:mod:`sim.human_teacher` (their names are re-exported here). This module runs the episodes and
+the experiments:
 
-* :class:`HumanTeacher` is a scripted person (a visual-only body, moved kinematically): it
-  walks at ``WALK`` m/s and waits for the robot when it lags, hands the robot the box ("placed
-  it between the robot's grippers"), takes it back at the destination, and raises the
-  saliency marker ("pay attention now") at the moments that matter.
+* A *learner* robot follows its teacher and does nothing else with its base; its behaviors
+  watch and every tick becomes one frame of a TRACE (:class:`~sim.learner.Learner`).
 * A robot teacher is a robot running a learned network (:class:`~sim.network_executor.
   NetworkActivity`); it broadcasts a one-bit signal each time it achieves one of the network's
   behaviors, and the learner marks that frame salient. The marker and the bit carry the same
   information (section 3.1).
-* :func:`teach_delivery` and :func:`teach_visiting` are the human-led demonstrations of fig. 4
-  and fig. 6; :func:`robot_teaches` one robot-to-robot transmission; :func:`run_network`
+* :func:`human_teaches` runs a human-led demonstration (fig. 4, fig. 6);
+  :func:`robot_teaches` one robot-to-robot transmission (:func:`learn_from_robot`, what
+  ``POST /networks`` with a teacher runs); :func:`run_network`
   runs a network on its own; :func:`transfer_chain` repeats transmissions until one fails
   (the task transfer rate, TTR).
 
@@ -35,225 +33,23 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
-import pybullet as p
-
 from kb.structures import BehaviorNetwork
 from reasoning.behavior_network import Learned, learn_network
-from sim.activity import ActivitySelector, Command, Sensors
+from sim.activity import ActivitySelector, Command
 from sim.arena import Base, furnish, sense_base
 from sim.behaviors import AvoidObstacles
-from sim.goal_behaviors import (ARM_HOME, TEACHER_RADIUS, Drop, GoalBehavior, Perceiver,
-                                PickUp, Track, _wrap)
+from sim.goal_behaviors import ARM_HOME, TEACHER_RADIUS
+from sim.follow import FOLLOW_DISTANCE, TrailFollower, follow  # noqa: F401 (re-exported)
+from sim.human_teacher import (WAIT_FOR_ROBOT, WALK, HumanTeacher, Step,  # noqa: F401
+                               delivery_script, jittered, visiting_script)
+from sim.learner import Learner  # noqa: F401 (re-exported)
 from sim.network_executor import NetworkActivity
 from sim.scenario import scenario_from
 from sim.world import TICK, World
 
-FOLLOW_DISTANCE = 1.35
-WALK = 0.45  # m/s
-WAIT_FOR_ROBOT = 2.2  # m: the teacher waits when the robot is farther behind
 #: what of a teacher robot hides targets from its follower: its base is 0.39 m high and the
 #: targets 0.6 m, so only the folded arm above the base (a column about 0.12 m in radius) does
 ROBOT_RADIUS = 0.12
-
-
-# --------------------------------------------------------------------------- following
-
-
-def follow(pose: tuple[float, float, float], leader: tuple[float, float],
-           distance: float = FOLLOW_DISTANCE, trail: list[tuple[float, float]] = (),
-           posts: list[tuple[float, float]] = ()) -> tuple[float, float]:
-    """(v, w) that keep the robot ``distance`` behind ``leader``. It heads straight for the
-    leader when that line keeps clear of the ``posts``, else for the latest point of the
-    leader's ``trail`` that it can reach in a straight line (so it goes round a post the way
-    its leader did instead of cutting the corner into it)."""
-    x, y, yaw = pose
-    d = math.hypot(leader[0] - x, leader[1] - y)
-    aim = leader
-    if posts and not _clear((x, y), leader, posts):
-        for point in reversed(trail):
-            if _clear((x, y), point, posts):
-                aim = point
-                break
-    err = _wrap(math.atan2(aim[1] - y, aim[0] - x) - yaw)
-    w = max(-1.2, min(1.2, 2.0 * err))
-    if d <= distance:  # close enough: stand still unless the leader went round the back
-        return 0.0, (w if abs(err) > 1.3 else 0.0)
-    v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * (d - distance) + 0.1) * math.cos(err)
-    return v, w
-
-
-class TrailFollower:
-    """Follow a leader along its own path (its trail of positions), never cutting corners, and
-    stop ``distance`` from it: a robot learner retraces where its robot teacher went, so it
-    sees each target from about where the teacher did."""
-
-    def __init__(self, distance: float = FOLLOW_DISTANCE) -> None:
-        self.distance = distance
-        self.i = 0
-
-    def __call__(self, pose, leader, trail) -> tuple[float, float]:
-        x, y, yaw = pose
-        while self.i < len(trail) - 1 and math.dist(trail[self.i], (x, y)) < 0.35:
-            self.i += 1
-        if math.dist(leader, (x, y)) <= self.distance or not trail:
-            return 0.0, 0.0
-        aim = trail[min(self.i, len(trail) - 1)]
-        err = _wrap(math.atan2(aim[1] - y, aim[0] - x) - yaw)
-        w = max(-1.2, min(1.2, 2.0 * err))
-        gap = math.dist(leader, (x, y)) - self.distance
-        v = 0.0 if abs(err) > 0.8 else min(0.5, 0.9 * gap + 0.1) * math.cos(err)
-        return v, w
-
-
-def _clear(a, b, posts, clearance: float = 0.62) -> bool:
-    from sim.navigation import point_segment_distance
-    return all(point_segment_distance(c, (a, b)) >= clearance for c in posts)
-
-
-# --------------------------------------------------------------------------- the learner
-
-
-class Learner:
-    """A robot's behaviors watching (no goals), turned into TRACE frames."""
-
-    def __init__(self, targets, objects=("box",), seed: int = 0, angle_noise: float = 0.0,
-                 distance_noise: float = 0.0) -> None:
-        self.behaviors: list[GoalBehavior] = [Track(f"Track({t})") for t in sorted(targets)]
-        for o in objects:
-            self.behaviors += [PickUp(f"PickUp({o})"), Drop(f"Drop({o})")]
-        self.perceiver = Perceiver(targets, seed, angle_noise, distance_noise)
-        self.frames: list[dict] = []
-
-    def observe(self, sensors: Sensors, salient: bool, occluders=()) -> dict:
-        obs = self.perceiver.observe(sensors, extra_occluders=list(occluders))
-        effects, params = {}, {}
-        for b in self.behaviors:
-            holds = b.effects(obs)
-            effects[b.behavior] = holds
-            if holds:
-                seen = b.observed(obs)
-                if seen:
-                    params[b.behavior] = seen
-        frame = {"t": round(sensors.t, 3), "effects": effects, "params": params,
-                 "salient": bool(salient)}
-        self.frames.append(frame)
-        return frame
-
-    def trace(self) -> dict:
-        return {"dt": TICK, "frames": self.frames}
-
-
-# --------------------------------------------------------------------------- the human teacher
-
-
-@dataclass
-class Step:
-    """One action of a scripted teacher: ``walk`` to ``at``, ``wait`` ``seconds``, ``cue`` (show
-    the marker for ``seconds``), ``hand`` the object to the robot, ``take`` it (and put it down
-    at ``at``)."""
-
-    action: str
-    at: tuple[float, float] | None = None
-    seconds: float = 0.0
-    obj: str = "box"
-
-
-class HumanTeacher:
-    """A scripted person who leads the robot; ``salient`` is true while the marker is up."""
-
-    def __init__(self, world: World, start: tuple[float, float], script: list[Step]) -> None:
-        self.world = world
-        self.xy = start
-        self.script = list(script)
-        self.i = 0
-        self.until: float | None = None
-        self.salient = False
-        self.path: list[tuple[float, float]] = [start]
-        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=TEACHER_RADIUS, length=1.7,
-                                  rgbaColor=(0.2, 0.35, 0.9, 1), physicsClientId=world.client)
-        self.body = p.createMultiBody(0, -1, vis, (start[0], start[1], 0.85),
-                                      physicsClientId=world.client)
-
-    @property
-    def done(self) -> bool:
-        return self.i >= len(self.script)
-
-    def tick(self, robot_xy: tuple[float, float]) -> None:
-        """Advance the script by one control tick."""
-        self.salient = False
-        if self.done:
-            return
-        s, t = self.script[self.i], self.world.t
-        if s.action == "walk":
-            if math.dist(robot_xy, self.xy) <= WAIT_FOR_ROBOT:
-                d = math.dist(self.xy, s.at)
-                step = WALK * TICK
-                if d <= step:
-                    self.xy = s.at
-                    self.i += 1
-                else:
-                    self.xy = (self.xy[0] + (s.at[0] - self.xy[0]) * step / d,
-                               self.xy[1] + (s.at[1] - self.xy[1]) * step / d)
-                p.resetBasePositionAndOrientation(self.body, (self.xy[0], self.xy[1], 0.85),
-                                                  (0, 0, 0, 1), physicsClientId=self.world.client)
-                self.path.append(self.xy)
-        elif s.action in ("wait", "cue"):
-            if self.until is None:
-                self.until = t + s.seconds
-            self.salient = s.action == "cue"
-            if t >= self.until - 1e-9:
-                self.until = None
-                self.i += 1
-        elif s.action == "hand":
-            robot, body = self.world.robot, self.world.objects[s.obj]
-            ee = robot.end_effector()
-            p.resetBasePositionAndOrientation(body, ee, (0, 0, 0, 1),
-                                              physicsClientId=self.world.client)
-            robot.grasp(body, s.obj)
-            self.i += 1
-        elif s.action == "take":
-            robot, body = self.world.robot, self.world.objects[s.obj]
-            robot.release()
-            p.resetBasePositionAndOrientation(body, (s.at[0], s.at[1], 0.07), (0, 0, 0, 1),
-                                              physicsClientId=self.world.client)
-            self.i += 1
-        else:
-            raise ValueError(f"unknown teacher action {s.action!r}")
-
-
-def delivery_script() -> tuple[tuple[float, float], list[Step]]:
-    """Fig. 4(a): to the source, the box handed over, through the gate, to the destination,
-    the box taken, back to the source; the marker raised at each of these moments."""
-    return (2.85, 1.1), [
-        Step("walk", (4.45, 1.1)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
-        # beside the stand, take the box off it and put it between the grippers
-        Step("walk", (3.95, 0.62)), Step("hand"), Step("wait", seconds=1.0),
-        Step("cue", seconds=1.0),
-        # step in front of the robot (hiding the source), then lead on to the gate
-        Step("walk", (3.75, 1.12)), Step("wait", seconds=1.5),
-        Step("walk", (3.5, 1.9)), Step("walk", (2.5, 2.1)), Step("walk", (2.7, 2.8)),
-        Step("walk", (2.7, 4.55)),
-        Step("wait", seconds=1.5), Step("cue", seconds=1.0),
-        Step("walk", (2.7, 6.15)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
-        Step("walk", (2.75, 5.45)), Step("wait", seconds=1.5),
-        Step("take", (3.3, 5.7)), Step("cue", seconds=1.0), Step("wait", seconds=1.0),
-        Step("walk", (3.6, 4.4)), Step("walk", (3.0, 3.3)), Step("walk", (3.2, 2.2)),
-        Step("walk", (4.45, 1.1)), Step("wait", seconds=2.5), Step("cue", seconds=1.0),
-        Step("wait", seconds=1.0),
-    ]
-
-
-def visiting_script() -> tuple[tuple[float, float], list[Step]]:
-    """Fig. 6(a): through the light-orange/yellow gate, visit light green, come back through
-    the pink/orange gate."""
-    return (4.05, 1.95), [
-        Step("walk", (4.05, 4.35)), Step("wait", seconds=1.5), Step("cue", seconds=1.0),
-        Step("walk", (4.05, 6.2)), Step("wait", seconds=2.0), Step("cue", seconds=1.0),
-        Step("walk", (4.05, 5.55)), Step("wait", seconds=1.5),  # in front of it: hidden
-        Step("walk", (2.6, 6.2)), Step("walk", (1.2, 5.6)), Step("walk", (1.0, 3.1)),
-        Step("wait", seconds=1.5), Step("cue", seconds=1.0), Step("walk", (1.0, 1.3)),
-        Step("wait", seconds=1.0),
-    ]
 
 
 # --------------------------------------------------------------------------- episodes
@@ -296,21 +92,6 @@ def _picture(world: World, picture, paths: dict) -> None:
     if picture is not None:
         from sim.arena import top_view_png
         top_view_png(world, picture, list(paths.values()))
-
-
-def jittered(script, seed: int, amount: float):
-    """The same script with every walking goal moved by up to ``amount`` metres (seeded): a
-    person never walks the same path twice."""
-    import random
-    rng = random.Random(seed)
-    start, steps = script
-    out = []
-    for st in steps:
-        if st.action == "walk" and amount > 0:
-            st = Step(st.action, (st.at[0] + rng.uniform(-amount, amount),
-                                  st.at[1] + rng.uniform(-amount, amount)), st.seconds, st.obj)
-        out.append(st)
-    return start, out
 
 
 def human_teaches(scenario_dict: dict, script, label: str, props: bool = True,

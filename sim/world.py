@@ -104,6 +104,9 @@ class World:
         for t in scenario.targets:
             self.add_object(t.name, t.at + (0.3,), shape="cylinder", size=(0.15, 0.6),
                             color=COLORS.get(t.color, (0.6, 0.6, 0.6, 1)), mass=0.0)
+        for pr in scenario.props:  # loose bodies: the arena's box and stand, a box to push
+            self.add_object(pr.name, pr.at, shape=pr.shape, size=pr.size, color=pr.color,
+                            mass=pr.mass)
         self.speaking_until = -1.0
         self.heard: list[tuple[str, str]] = []
         self.said: list[tuple[float, str, str | None]] = []
@@ -112,9 +115,6 @@ class World:
         if scenario.zones:  # zones of interest (seed 001): furniture, objects, zone perception
             from sim.manipulation import furnish
             furnish(self)
-        if scenario.world == "arena":  # the box on its stand (seed 002, fig. 4a)
-            from sim import arena
-            arena.furnish(self)
         #: door name -> pybullet body (a fixed post with the panel as its one link)
         self.doors: dict[str, int] = {d.name: self._door(d) for d in scenario.doors.values()}
 

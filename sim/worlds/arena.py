@@ -8,8 +8,8 @@ left (orange and yellow; the yellow one is named ``left-yellow`` here so it is a
 Track target from the gate's). Coordinates (metres, origin in the lower-left corner) are
 chosen for our robot, a Husky about 1 m long: the gate is 2 m wide so it passes 1 m from each
 post, and the source is reached across open floor. The box starts on a thin stand beside the
-source, at the height the arm reaches; :data:`PROPS` lists the box and the stand (not part of
-the SCENARIO shape) and :func:`sim.arena.furnish` adds them to a world.
+source, at the height the arm reaches; :data:`PROPS` lists the box and the stand, and the
+SCENARIO carries them as ``props``.
 
 :data:`VISITING` is fig. 6(a), the environment of the robot-to-robot experiment: a gate of
 yellow and light orange, the light green target to visit, a return gate of pink and orange,
@@ -21,6 +21,12 @@ from sim.worlds import room
 W, H = 5.4, 6.6
 
 WALLS = room(0.0, 0.0, W, H)
+
+#: bodies the delivery task needs beyond the targets: (name, shape, centre, size, rgba, mass)
+PROPS = [
+    ("stand", "cylinder", (3.72, 0.62, 0.25), (0.06, 0.5), (0.5, 0.5, 0.5, 1), 0.0),
+    ("box", "box", (3.72, 0.62, 0.56), (0.06, 0.06, 0.06), (1.0, 0.5, 0.0, 1), 0.15),
+]
 
 SCENARIO = {
     "locations": {
@@ -42,11 +48,9 @@ SCENARIO = {
     ],
 }
 
-#: bodies the delivery task needs beyond the targets: (name, shape, centre, size, rgba, mass)
-PROPS = [
-    ("stand", "cylinder", (3.72, 0.62, 0.25), (0.06, 0.5), (0.5, 0.5, 0.5, 1), 0.0),
-    ("box", "box", (3.72, 0.62, 0.56), (0.06, 0.06, 0.06), (1.0, 0.5, 0.0, 1), 0.15),
-]
+SCENARIO["props"] = [
+    {"name": name, "shape": shape, "at": list(at), "size": list(size), "color": list(rgba),
+     "mass": mass} for name, shape, at, size, rgba, mass in PROPS]
 
 VISITING = {
     "locations": {"start": [4.05, 1.95], "gate": [4.05, 3.15], "visit": [4.05, 6.0],

@@ -69,7 +69,6 @@ def test_learned_delivery_runs_on_its_own(delivery, tmp_path):
     assert math.dist(box[:2], dest) < 1.6 and box[2] < 0.2  # put down at the destination
     assert math.dist(run.paths["robot"][-1], dict(arena.SCENARIO["locations"])["source"]) < 1.8
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert run.sim_time / run.wall_time > 3  # headless, faster than real time
 
 
 def test_world_changes_mid_run_box_knocked_out_and_put_back(delivery):

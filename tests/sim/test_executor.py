@@ -213,7 +213,7 @@ def test_resolve_behaviors_by_tbox_label_and_stored_activities(kb):
         executors.resolve(kb, "sing a song")
     # a TBox behavior without an executor is named as such
     with pytest.raises(NotFoundError, match="no executor"):
-        executors.resolve(kb, "open the door")
+        executors.resolve(kb, "LocateDemonstrator")
 
 
 def test_register_a_new_kind(kb):
