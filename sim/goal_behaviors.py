@@ -73,6 +73,10 @@ EXPLORE_LEG = 20.0  # s the drive to one exploration point may take before it is
 EXPLORE_MARGIN = 1.0  # m kept from the map's outer bounds
 MAX_EXPLORE_POINTS = 40
 APPROACH = 1.0  # m behind a gate's joint pose from where the robot drives in
+#: s a gate's Tracks first try their own goals, one after the other, as a robot passing the
+#: posts one by one does (how the demonstrations went, and what a robot teacher shows its
+#: learner); only after that long unachieved do they steer to the joint pose
+JOINT_AFTER = 60.0
 ARM_HOME = list(robot_mod.ARM_HOME)
 BACKOFF_SPEED, BACKOFF_TIME = 0.3, 2.0  # m/s, s: how a stuck behavior backs off
 
@@ -310,6 +314,7 @@ class Track(GoalBehavior):
         #: Tracks learned as the same step (a gate's posts), set by the network executor
         self.companions: list[Track] = []
         self._entering = False
+        self._first_start: float | None = None  # when this node first acted (kept over starts)
         self._heading: float | None = None
         self.router = Router()
         self._met = False
@@ -373,7 +378,8 @@ class Track(GoalBehavior):
 
     def joint_pose(self, obs: Observation) -> tuple[tuple[float, float], float] | None:
         """The one pose that puts this target and every companion's at their goal angles and
-        distances (a gate's two posts, learned as one step): the rigid fit (2-D Kabsch) of
+        distances (a gate's two posts, learned as one step), used once the node has tried its
+        own goal for ``JOINT_AFTER`` seconds: the rigid fit (2-D Kabsch) of
         the goals' points in the robot's frame onto where the targets were last seen. None
         without companions, or while one of them has not been seen yet."""
         if not self.companions:
@@ -398,7 +404,10 @@ class Track(GoalBehavior):
 
     def _act(self, obs: Observation, command: Command) -> None:
         p = self._percept(obs)
-        joint = self.joint_pose(obs)
+        if self._first_start is None:
+            self._first_start = obs.t
+        joint = (self.joint_pose(obs) if obs.t - self._first_start > JOINT_AFTER or
+                 self._entering else None)
         if joint is not None and (p is not None and (p.tracked or self._entering)):
             self.search.found()
             self._act_joint(obs, command, *joint)

@@ -12,7 +12,8 @@ Choices (``docs/networks.md``):
   behavior uses a resource, the base or the arm; the first active node in network order gets
   it. With no arm behavior active the arm folds home; with no base behavior the base stops.
 * Track nodes learned as one step (first observed within 4 s of each other, their intervals
-  overlapping: a gate's two posts) steer together to the one pose that meets both goals
+  overlapping: a gate's two posts) that have not been achieved a minute after they first
+  acted steer together to the one pose that meets both goals
   (:meth:`sim.goal_behaviors.Track.joint_pose`), entering it straight along its heading.
 * Failure, as the paper's one failed run ("a time-out in tracking the green target"): a node
   that stays active ``NODE_TIMEOUT`` sim seconds without achieving its goal, or

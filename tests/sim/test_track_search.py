@@ -35,3 +35,21 @@ def test_fig5_network_from_a_far_corner_facing_away_finds_the_source(client):
     nodes = [e["node"] for e in body["transcript"] if e["event"] == "signal"]
     assert nodes == ["Track(light-green)#1", "PickUp(box)", "Track(light-orange)",
                      "Track(yellow)", "Track(dark-green)", "Drop(box)", "Track(light-green)#2"]
+
+
+def test_visiting_network_from_beyond_the_gate_goes_round_and_through_it(client):
+    """Fig. 6's network started above its first gate, facing away: the gate's two Tracks
+    steer to the one pose that meets both, entered from the side the goals face."""
+    import json
+    from pathlib import Path
+
+    from kb.structures import BehaviorNetwork
+    fixture = Path(__file__).parent / "fixtures" / "visiting_network.json"
+    client.app.state.kb.save(BehaviorNetwork.from_dict(json.loads(fixture.read_text())))
+    r = client.post("/run", json={"activity": "visit the targets", "max_time": 240, "world": {
+        "world": "visiting", "robot": {"at": [4.01, 4.59], "yaw": -0.5}}})
+    body = r.json()
+    assert body["status"] == "success", body.get("reason")
+    signals = [e["node"] for e in body["transcript"] if e["event"] == "signal"]
+    assert set(signals[:2]) == {"Track(light-orange)", "Track(yellow)"}
+    assert signals[2] == "Track(light-green)"
