@@ -27,8 +27,9 @@ the panel lies from the hinge to its ``to`` end, in the way of bodies and of sig
 robot's map (``Sensors.obstacles``) so Goto plans around it; open, it is turned 90 degrees
 counter-clockwise about the hinge. The door-state API for other layers is
 :meth:`World.door_open` (``True`` once the panel has turned more than ``DOOR_OPEN_ANGLE``)
-and :meth:`World.doors_open` (every door's state); ``Sensors.objects[name]`` is the panel's
-centre, which is what OpenDoor's effect watches.
+and :meth:`World.doors_open` (every door's state), also in every tick's
+``Sensors.extra["doors"]`` ({name: open?}, for perception); ``Sensors.objects[name]`` is the
+panel's centre, which is what OpenDoor's effect watches.
 """
 
 from __future__ import annotations
@@ -290,11 +291,15 @@ class World:
             if not self.door_open(name):  # a closed door is on the map
                 obstacles.append((a, b))
         heard, self.heard = self.heard, []
-        return Sensors(t=self.t, dt=TICK, pose=(x, y, yaw), speed=self.robot.speed(),
-                       people=people, heard=heard, speaking=self.t < self.speaking_until,
-                       ranges=ranges, max_range=RANGE_LENGTH, locations=dict(self.locations),
-                       obstacles=obstacles, objects=objects,
-                       holding=self.robot.held_name, end_effector=self.robot.end_effector())
+        sensors = Sensors(t=self.t, dt=TICK, pose=(x, y, yaw), speed=self.robot.speed(),
+                          people=people, heard=heard, speaking=self.t < self.speaking_until,
+                          ranges=ranges, max_range=RANGE_LENGTH,
+                          locations=dict(self.locations), obstacles=obstacles, objects=objects,
+                          holding=self.robot.held_name,
+                          end_effector=self.robot.end_effector())
+        if self.doors:  # door name -> open?, for conditions such as "the door is open"
+            sensors.extra["doors"] = self.doors_open()
+        return sensors
 
     # ------------------------------------------------------------------ acting
     def act(self, command: Command) -> None:

@@ -131,6 +131,7 @@ def test_door_state_api_on_the_world():
     with World(scenario_from({"world": "lab", "doors": {"door": {"open": False}}})) as w:
         assert w.door_open("door") is False and w.doors_open() == {"door": False}
         assert any(seg == w.door_panel("door") for seg in w.sense().obstacles)
+        assert w.sense().extra["doors"] == {"door": False}
     with World(scenario_from("lab")) as w:
         assert w.door_open("door") is True
         with pytest.raises(KeyError):
