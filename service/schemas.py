@@ -368,6 +368,8 @@ class Teacher(_Closed):
     network: Text = Field(..., examples=["deliver the box"])
     world: World = None
     seed: int = Field(None, ge=0, le=2**32 - 1)
+    max_time: float = Field(None, gt=0, allow_inf_nan=False,
+                            description="sim seconds the teacher robot may run")
 
 
 class NetworkRequest(_Closed):

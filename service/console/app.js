@@ -683,12 +683,27 @@ function clearRun() {
   const c = $("run-map"); c.getContext("2d").clearRect(0, 0, c.width, c.height);
 }
 
+// the SCENARIO's seed and fault probabilities (seed 001 section V-B), when any is given
+function runScenario(worldName) {
+  const faults = {};
+  for (const [id, name] of [["run-crowded", "crowded_grasp"], ["run-drop", "drop"], ["run-slip", "slip"]]) {
+    if ($(id).value !== "") faults[name] = Number($(id).value);
+  }
+  const seed = $("run-seed").value;
+  if (seed === "" && !Object.keys(faults).length) return worldName;
+  const world = { world: worldName };
+  if (Object.keys(faults).length) world.faults = faults;
+  if (seed !== "") world.seed = Number(seed);
+  return world;
+}
+
 async function runActivity() {
   clearRun();
-  const body = { activity: $("run-activity").value.trim(), world: $("run-world").value, picture: true };
+  const worldName = $("run-world").value;
+  const body = { activity: $("run-activity").value.trim(), world: runScenario(worldName), picture: true };
   if ($("run-max").value !== "") body.max_time = Number($("run-max").value);
-  localStorage.setItem("taskkb-run-world", body.world);
-  $("run-status").textContent = "starting " + body.activity + " in " + body.world + "…";
+  localStorage.setItem("taskkb-run-world", worldName);
+  $("run-status").textContent = "starting " + body.activity + " in " + worldName + "…";
   $("run-go").disabled = true;
   $("run-stop").hidden = false;
   const ctrl = runView.ctrl = new AbortController();
@@ -714,7 +729,7 @@ async function runActivity() {
       await readEvents(resp, (name, d) => {
         if (name === "run") {
           Object.assign(runView, { id: d.run, world: d.world, max: d.max_time });
-          $("run-status").textContent = "running " + d.activity + " in " + body.world + "…";
+          $("run-status").textContent = "running " + d.activity + " in " + worldName + "…";
           drawRun();
         } else if (name === "progress") {
           runView.path.push(d);
