@@ -156,7 +156,7 @@ def demos_over(names: list[str], n: int, rng: random.Random, length: int = 6) ->
 
 
 def bench_learning_and_inference(n_acts: int, n_demos: int, rng: random.Random) -> dict:
-    with tempfile.TemporaryDirectory() as tmp, KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+    with tempfile.TemporaryDirectory() as tmp, KnowledgeBase.open(Path(tmp) / "kb") as kb:
         names = activity_kb(kb, n_acts)
         demos = demos_over(names, n_demos, rng)
         t = time.perf_counter()
@@ -210,7 +210,7 @@ def bench_task_graph_growth(sizes: list[int], n_acts: int, runs: int, batch: int
         rng = random.Random(100 + run)
         rows = []
         with tempfile.TemporaryDirectory() as tmp, \
-                KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+                KnowledgeBase.open(Path(tmp) / "kb") as kb:
             names = activity_kb(kb, n_acts)
             mine = [n for n in sizes if run == 0 or repeat_upto is None or n <= repeat_upto]
             demos = demos_over(names, max(mine), rng)
@@ -272,7 +272,7 @@ def bench_sandwich_learning(copies: int) -> dict:
     weight updates of existing transitions, as a growing data set of one domain gives)."""
     from kb import examples
     demos = examples.sandwich_demonstrations() * copies
-    with tempfile.TemporaryDirectory() as tmp, KnowledgeBase.open(Path(tmp) / "kb.sqlite3") as kb:
+    with tempfile.TemporaryDirectory() as tmp, KnowledgeBase.open(Path(tmp) / "kb") as kb:
         t = time.perf_counter()
         for i in range(0, len(demos), 500):
             learn_demonstrations(kb, "sandwich", demos[i:i + 500])

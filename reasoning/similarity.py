@@ -26,15 +26,18 @@ Z. Wu and M. Palmer, "Verbs semantics and lexical selection", ACL 1994. Seed 003
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Iterable
+from typing import Iterable, NamedTuple
 
-from reasoning.taxonomy import Taxonomy, taxonomy
+from reasoning.taxonomy import _SHIFT, Taxonomy, taxonomy
+
+_MASK = (1 << _SHIFT) - 1
 
 
-@dataclass(frozen=True)
-class Similarity:
-    """The similarity of two classes and the least common class it was computed at."""
+class Similarity(NamedTuple):
+    """The similarity of two classes and the least common class it was computed at.
+
+    A named tuple rather than a frozen dataclass: building one is a C-level tuple, where a
+    frozen dataclass's ``__init__`` cost more than eq. 1 itself (docs/performance.md)."""
 
     a: str
     b: str
@@ -46,11 +49,31 @@ class Similarity:
 
 
 def similarity_in(tax: Taxonomy, a: str, b: str) -> Similarity:
-    """Eq. 1 on a prebuilt taxonomy (names must exist: ``tax.require``)."""
-    a, b = tax.require(a), tax.require(b)
+    """Eq. 1 on a prebuilt taxonomy (names must exist: ``tax.require``).
+
+    Reads precomputed tables only. Two tree classes (every ancestor single-parent, most of
+    any taxonomy) meet at their lowest common ancestor, found in constant time
+    (:class:`reasoning.taxonomy.TreeLCA`), which is the best common class there: eq. 1 grows
+    with its depth along one chain. Otherwise every common ancestor is tried, a pass over the
+    smaller ancestor-distance dict with a probe per class."""
+    lca = tax.lca
+    if lca is not None and a != b:
+        meet = lca.meet(a, b)
+        if meet is not None:  # two tree classes: one chain each, the LCA read off the tour
+            if not meet:
+                return Similarity(a, b, 0.0, None)
+            dc = (meet >> _SHIFT) - 1
+            depth = tax.depth
+            # on one chain D_i = depth(a) - dc and D_j = depth(b) - dc
+            return Similarity(a, b, 2 * dc / (depth[a] + depth[b]) if dc else 0.0,
+                              lca.names[meet & _MASK])
+    ancestors = tax.ancestors
+    anc_a, anc_b = ancestors.get(a), ancestors.get(b)
+    if anc_a is None or anc_b is None:  # ``tk:`` prefixes and unknown names: the slow path
+        a, b = tax.require(a), tax.require(b)
+        anc_a, anc_b = ancestors[a], ancestors[b]
     if a == b:
         return Similarity(a, b, 1.0, a)
-    anc_a, anc_b = tax.ancestors[a], tax.ancestors[b]
     if len(anc_b) < len(anc_a):
         anc_a, anc_b = anc_b, anc_a
     depth = tax.depth

@@ -30,6 +30,9 @@ class Taxonomy:
     #: class -> {ancestor (itself included): shortest distance in edges}
     ancestors: dict[str, dict[str, int]]
     roots: tuple[str, ...] = field(default=())
+    #: constant-time lowest common ancestors for the classes whose every ancestor has one
+    #: parent (:class:`TreeLCA`); None for a taxonomy built by hand
+    lca: "TreeLCA | None" = field(default=None, repr=False, compare=False)
 
     def __contains__(self, name: object) -> bool:
         return name in self.parents
@@ -102,8 +105,65 @@ def build_taxonomy(parents: dict[str, tuple[str, ...]]) -> Taxonomy:
     for c, dist in ancestors.items():
         tops = [d for a, d in dist.items() if not parents[a]]
         depth[c] = min(tops) if tops else 0
-    return Taxonomy(parents, {c: tuple(sorted(v)) for c, v in children.items()}, depth,
-                    ancestors, roots)
+    sorted_children = {c: tuple(sorted(v)) for c, v in children.items()}
+    return Taxonomy(parents, sorted_children, depth, ancestors, roots,
+                    TreeLCA(parents, sorted_children, depth, roots))
+
+
+_SHIFT = 32  # an Euler-tour entry is ((depth + 1) << _SHIFT) | class id; 0 joins two trees
+
+
+class TreeLCA:
+    """The lowest common ancestor of two tree classes in a few integer operations: an Euler
+    tour of the single-parent part of the taxonomy and a sparse table of range minima over
+    it (Bender and Farach-Colton's reduction of LCA to RMQ, 2000).
+
+    A class is a *tree class* when it and every ancestor have at most one parent; its ancestors
+    are then one chain, and its distance to an ancestor is the difference of their depths. The
+    trees hang off a virtual node between them, so two classes of different trees meet nowhere.
+    """
+
+    def __init__(self, parents, children, depth, roots) -> None:
+        self._ids: dict[str, int] = {}
+        self.names: list[str] = []
+        self.first: dict[str, int] = {}
+        tour: list[int] = []
+        for root in roots:
+            tour.append(0)  # the virtual node above every root
+            stack = [(root, 0)]
+            while stack:  # iterative: WordNet's hierarchy is deeper than is kind to recursion
+                node, state = stack.pop()
+                if state == 0:
+                    self.first[node] = len(tour)
+                    self.names.append(node)
+                ident = len(self.names) - 1 if state == 0 else self._ids[node]
+                self._ids[node] = ident
+                tour.append(((depth[node] + 1) << _SHIFT) | ident)
+                kids = [c for c in children.get(node, ()) if len(parents[c]) == 1]
+                if state < len(kids):
+                    stack.append((node, state + 1))
+                    stack.append((kids[state], 0))
+        tour.append(0)
+        self.table = [tour]
+        span = 1
+        while 2 * span <= len(tour):
+            prev = self.table[-1]
+            self.table.append([x if x < y else y for x, y in zip(prev, prev[span:])])
+            span *= 2
+
+    def meet(self, a: str, b: str) -> int | None:
+        """The Euler-tour key of the lowest common ancestor of tree classes ``a`` and ``b``
+        (0: they share none), or None when either is not a tree class."""
+        first = self.first
+        i, j = first.get(a), first.get(b)
+        if i is None or j is None:
+            return None
+        if i > j:
+            i, j = j, i
+        k = (j - i + 1).bit_length() - 1
+        row = self.table[k]
+        x, y = row[i], row[j - (1 << k) + 1]
+        return x if x < y else y
 
 
 _CACHE: "weakref.WeakKeyDictionary[object, tuple[int, Taxonomy]]" = weakref.WeakKeyDictionary()

@@ -102,3 +102,49 @@ def test_batch_path_matches_single_queries(kb):
     for a in ("Wipe", "Take", "Activity", "Pick"):
         assert similarity_values(tax, a, names) == pytest.approx(
             [literal_wu_palmer(tax.parents, a, b) for b in names])
+
+
+def random_dag(n, seed, two=0.4):
+    """A seeded taxonomy of ``n`` classes under two roots, each class with one earlier parent or
+    (with probability ``two``) two: multiple inheritance, diamonds, unequal depths; with
+    ``two=0`` a forest, where every pair goes through the constant-time LCA path."""
+    import random
+    rng = random.Random(seed)
+    parents = {"R0": (), "R1": ()}
+    names = ["R0", "R1"]
+    for i in range(n):
+        k = 2 if rng.random() < two else 1
+        ps = tuple(sorted(set(rng.choice(names) for _ in range(k))))
+        name = f"C{i}"
+        parents[name] = ps
+        names.append(name)
+    return parents
+
+
+@pytest.mark.parametrize("seed,two", [(3, 0.4), (11, 0.4), (29, 0.2), (5, 0.0), (17, 0.0)])
+def test_fast_path_matches_literal_formula_on_random_dags(seed, two):
+    """The table-driven eq. 1 (ancestor distances and depths precomputed once) gives the literal
+    formula's value on every pair, and names a common class that attains it."""
+    from reasoning.similarity import similarity_in
+    from reasoning.taxonomy import build_taxonomy
+    parents = random_dag(40, seed, two)
+    tax = build_taxonomy(parents)
+    for a, b in itertools.combinations(sorted(parents), 2):
+        expected = literal_wu_palmer(parents, a, b)
+        got = similarity_in(tax, a, b)
+        assert got.value == pytest.approx(expected), (a, b)
+        assert got == similarity_in(tax, b, a)._replace(a=a, b=b), (a, b)
+        if got.common is not None and got.value > 0:
+            dc = tax.depth[got.common]
+            da, db = tax.ancestors[a][got.common], tax.ancestors[b][got.common]
+            assert 2 * dc / (da + db + 2 * dc) == pytest.approx(expected)
+    if two == 0:
+        assert all(tax.lca.meet(a, "R0") is not None for a in parents)  # all on the fast path
+
+
+def test_similarity_is_an_immutable_value(kb):
+    s = similarity(kb, "tk:Sweep", "Wipe")
+    assert (s.a, s.common) == ("Sweep", "Clean")
+    assert s.to_dict() == {"a": "Sweep", "b": "Wipe", "similarity": s.value, "common": "Clean"}
+    with pytest.raises(AttributeError):
+        s.value = 1.0
