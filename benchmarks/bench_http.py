@@ -66,51 +66,43 @@ RUNAWAY = "SELECT (COUNT(*) AS ?n) WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }"
 
 # ------------------------------------------------------------------ the KB and the server
 def build_kb(path: Path, tasks: int, say) -> dict:
-    from bench_store import make_task
+    """The seed cases through ``kb.save``, then the tasks bulk-loaded into the KB directory
+    (``bench_store.fill_directory``: N-Quads through Oxigraph's bulk loader; public APIs)."""
+    from bench_store import fill_directory
 
     from kb import KnowledgeBase, examples
-    from kb.codec import encode
     started = time.perf_counter()
-    with KnowledgeBase.open(path) as kb:
+
+    def seed_cases(kb):
         for make in examples.ALL.values():
             kb.save(make())
-        step = max(1, tasks // 10)
-        with kb._write():  # one transaction for the bulk load (kb.save commits per task)
-            for i in range(tasks):
-                _root, triples = encode(make_task(i), kb.class_iri)
-                kb._insert(triples)
-                if (i + 1) % step == 0:
-                    say(f"  built {i + 1:,}/{tasks:,} tasks")
+    fill_directory(path, tasks, say, before=seed_cases)
+    with KnowledgeBase.open(path) as kb:
         triples = kb.triple_count()
     return {"tasks": tasks, "triples": triples, "build_s": time.perf_counter() - started,
-            "kb_mb": path.stat().st_size / 1e6}
+            "kb_mb": sum(f.stat().st_size for f in path.rglob("*") if f.is_file()) / 1e6}
 
 
 def build_remote_kb(url: str, tasks: int, say) -> dict:
     """The same KB on the Oxigraph server at ``url``: the seed cases through ``kb.save``, the
     tasks POSTed as N-Quads to its Graph Store endpoint in batches, with Oxigraph's bulk loader
-    (the fastest of the loads ``bench_store.py`` measures), each triple in the graph the backend
-    would pick."""
+    (``?no_transaction``: not atomic, fine for filling a server nobody else uses yet), each
+    triple in the graph the KB keeps it in (``bench_store.task_nquads``). Every client opens
+    the server after this, so no change mark is needed."""
     import httpx
-    from bench_store import REMOTE_BATCH, _nquads, make_task
+    from bench_store import CHUNK, task_nquads
 
     from kb import KnowledgeBase, examples
-    from kb.codec import encode
-    from kb.remote import _term_text, graph_of
     started = time.perf_counter()
     with KnowledgeBase.open(url) as kb, httpx.Client(timeout=600) as http:
         for make in examples.ALL.values():
             kb.save(make())
-        for start in range(0, tasks, REMOTE_BATCH):
-            lines: list[str] = []
-            for i in range(start, min(tasks, start + REMOTE_BATCH)):
-                lines += _nquads(encode(make_task(i), kb.class_iri)[1], graph_of, _term_text)
-            # no_transaction: Oxigraph's bulk loader (not atomic; fine for filling a server)
-            http.post(url + "/store?no_transaction", content="".join(lines).encode(),
+        for start in range(0, tasks, CHUNK):
+            body = task_nquads(kb.class_iri, range(start, min(tasks, start + CHUNK)))
+            http.post(url + "/store?no_transaction", content=body,
                       headers={"Content-Type": "application/n-quads"}).raise_for_status()
-            say(f"  loaded {min(tasks, start + REMOTE_BATCH):,}/{tasks:,} tasks")
-        with kb._write():  # a change mark, as a write through the backend leaves
-            kb._ops.append(kb._meta_insert("bulk-load", str(tasks)))
+            say(f"  loaded {min(tasks, start + CHUNK):,}/{tasks:,} tasks")
+    with KnowledgeBase.open(url) as kb:
         triples = kb.triple_count()
     return {"tasks": tasks, "triples": triples, "build_s": time.perf_counter() - started}
 
@@ -428,10 +420,10 @@ def main(argv=None) -> int:
     try:
         if "embedded" in backs:
             say(f"building a KB with {args.tasks:,} tasks in {work} ...")
-            info["embedded"] = build_kb(work / "kb.sqlite3", args.tasks, say)
+            info["embedded"] = build_kb(work / "kb", args.tasks, say)
             i = info["embedded"]
             say(f"  {i['triples']:,} triples, {i['kb_mb']:.0f} MB, {i['build_s']:.1f} s")
-            kbs["embedded"] = work / "kb.sqlite3"
+            kbs["embedded"] = work / "kb"
         if "remote" in backs:
             from service.oxigraph_server import OxigraphServer
 
