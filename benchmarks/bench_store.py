@@ -79,6 +79,11 @@ LOCATIONS = ("door", "lab center", "QRIO table", "AIBO pen", "kitchen", "window"
 WORDNET = Path("/usr/share/wordnet/data.noun")
 WORDNET_IRI = "http://taskkb.org/bench/wordnet"
 CHUNK = 5000  # tasks encoded per N-Quads chunk
+_OWL, _RDFS = "http://www.w3.org/2002/07/owl#", "http://www.w3.org/2000/01/rdf-schema#"
+#: the query ``kb.classes()`` runs once per TBox version (kb/store.py, ``_class_table``)
+CLASS_QUERY = (f"SELECT ?c ?p ?l ?m WHERE {{ ?c a <{_OWL}Class> FILTER(isIRI(?c)) "
+               f"OPTIONAL {{ ?c <{_RDFS}subClassOf> ?p FILTER(isIRI(?p) && ?p != <{_OWL}Thing>) "
+               f"}} OPTIONAL {{ ?c <{_RDFS}label> ?l }} OPTIONAL {{ ?c <{_RDFS}comment> ?m }} }}")
 
 
 # ============================================================================ data
@@ -434,8 +439,21 @@ def worker_wordnet(kb_dir: str, owl: str) -> None:
     t = time.perf_counter()
     KnowledgeBase.open(Path(kb_dir) / "cold", ontology=owl).close()  # the number that matters
     out["open_with_extension_s"] = time.perf_counter() - t
-    t = time.perf_counter()
+    import pyoxigraph as ox
     iri, nt, n = ontology_document(owl)  # cached by now: parsed once per process
+    t = time.perf_counter()  # the floor: the same triples in one atomic load, fresh store
+    raw = ox.Store(str(Path(kb_dir) / "raw"))
+    raw.load(nt, format=ox.RdfFormat.N_TRIPLES, to_graph=ox.NamedNode(iri))
+    raw.flush()
+    out["raw_atomic_load_s"] = time.perf_counter() - t
+    del raw
+    t = time.perf_counter()
+    raw = ox.Store(str(Path(kb_dir) / "raw-bulk"))
+    raw.bulk_load(nt, format=ox.RdfFormat.N_TRIPLES, to_graph=ox.NamedNode(iri))
+    raw.flush()
+    out["raw_bulk_load_s"] = time.perf_counter() - t
+    del raw
+    gc.collect()
     tbox_nt = ontology_document(TBOX_PATH)[1]
     out["triples"] = n
     t = time.perf_counter()
@@ -447,10 +465,15 @@ def worker_wordnet(kb_dir: str, owl: str) -> None:
         t = time.perf_counter()
         classes = kb.classes()
         out["classes_s"] = time.perf_counter() - t
-        out["classes"] = len(classes)
+        out["kb_classes"] = len(classes)
         t = time.perf_counter()
         kb.classes()
         out["classes_cached_s"] = time.perf_counter() - t
+        t = time.perf_counter()  # the same query as kb.classes() reads, on the raw store
+        raw_rows = sum(1 for _ in kb.backend.store.query(CLASS_QUERY,
+                                                         use_default_graph_as_union=True))
+        out["classes_raw_query_s"] = time.perf_counter() - t
+        out["classes_raw_rows"] = raw_rows
         t = time.perf_counter()
         from reasoning import taxonomy, wu_palmer
         tax = taxonomy(kb)
@@ -485,7 +508,10 @@ def part_wordnet(work: Path, args, say) -> dict:
     res.update(json.loads(p.stdout.strip().splitlines()[-1]))
     say(f"  KnowledgeBase.open(path, ontology=wordnet) {fmt(res['open_with_extension_s'])} "
         f"(screen {fmt(res['screen_s'])}: reasoner needed = {res['reasoner_needed']!r}); "
-        f"kb.classes() {fmt(res['classes_s'])} for {res['classes']:,} classes; "
+        f"kb.classes() {fmt(res['classes_s'])} for {res['kb_classes']:,} classes (its query on "
+        f"raw pyoxigraph {fmt(res['classes_raw_query_s'])}); atomic load of the same triples "
+        f"into a fresh store {fmt(res['raw_atomic_load_s'])}, bulk load "
+        f"{fmt(res['raw_bulk_load_s'])}; "
         + (f"HermiT alone {fmt(res['hermit_s'])} ({res['hermit_verdict']})"
            if "hermit_s" in res else "HermiT not run"))
     return res
