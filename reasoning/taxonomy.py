@@ -124,31 +124,37 @@ class TreeLCA:
     """
 
     def __init__(self, parents, children, depth, roots) -> None:
-        self._ids: dict[str, int] = {}
         self.names: list[str] = []
         self.first: dict[str, int] = {}
         tour: list[int] = []
         for root in roots:
             tour.append(0)  # the virtual node above every root
-            stack = [(root, 0)]
-            while stack:  # iterative: WordNet's hierarchy is deeper than is kind to recursion
-                node, state = stack.pop()
-                if state == 0:
-                    self.first[node] = len(tour)
-                    self.names.append(node)
-                ident = len(self.names) - 1 if state == 0 else self._ids[node]
-                self._ids[node] = ident
-                tour.append(((depth[node] + 1) << _SHIFT) | ident)
-                kids = [c for c in children.get(node, ()) if len(parents[c]) == 1]
-                if state < len(kids):
-                    stack.append((node, state + 1))
-                    stack.append((kids[state], 0))
+            self.first[root] = len(tour)
+            self.names.append(root)
+            tour.append(((depth[root] + 1) << _SHIFT) | (len(self.names) - 1))
+            # iterative (WordNet's hierarchy is deeper than is kind to recursion): each entry
+            # is a node's tour key and the iterator over its single-parent children
+            stack = [(tour[-1], iter([c for c in children.get(root, ())
+                                      if len(parents[c]) == 1]))]
+            while stack:
+                key, kids = stack[-1]
+                child = next(kids, None)
+                if child is None:
+                    stack.pop()
+                    if stack:
+                        tour.append(stack[-1][0])  # back up at the parent
+                    continue
+                self.first[child] = len(tour)
+                self.names.append(child)
+                tour.append(((depth[child] + 1) << _SHIFT) | (len(self.names) - 1))
+                stack.append((tour[-1], iter([c for c in children.get(child, ())
+                                              if len(parents[c]) == 1])))
         tour.append(0)
         self.table = [tour]
         span = 1
         while 2 * span <= len(tour):
             prev = self.table[-1]
-            self.table.append([x if x < y else y for x, y in zip(prev, prev[span:])])
+            self.table.append(list(map(min, prev, prev[span:])))
             span *= 2
 
     def meet(self, a: str, b: str) -> int | None:
