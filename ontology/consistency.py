@@ -62,8 +62,9 @@ def reasoner_needed(tbox_nt: bytes, extra_nt: bytes) -> str | None:
         elif p == _SUB and isinstance(s, ox.NamedNode) and isinstance(o, ox.NamedNode):
             told.setdefault(s.value, set()).add(o.value)
     tbox_subjects = {t.subject.value for t in tbox if isinstance(t.subject, ox.NamedNode)}
+    annotation_property = ox.NamedNode(_OWL + "AnnotationProperty")
     for t in ext:
-        if t.predicate.value == _TYPE and t.object == ox.NamedNode(_OWL + "AnnotationProperty"):
+        if t.object == annotation_property and t.predicate.value == _TYPE:
             if t.subject.value in tbox_subjects and t.subject.value not in annotation:
                 return f"it redeclares <{t.subject.value}> of the TBox as an annotation property"
             annotation.add(t.subject.value)
@@ -103,26 +104,37 @@ def reasoner_needed(tbox_nt: bytes, extra_nt: bytes) -> str | None:
             got = told_up[c] = frozenset(out)
         return got
 
-    reach: dict[str, frozenset] = {}
-    for c in sorted(new):  # the TBox classes each new class reaches through the extension
+    reach: dict[str, frozenset] = {}  # new class -> the TBox classes it reaches
+    for c in sorted(new):  # a post-order walk up the extension's edges, each class once
         if c in reach:
             continue
-        stack, seen, hits = [c], {c}, set()
+        acc: dict[str, set] = {c: set()}
+        stack = [(c, iter(sorted(edges.get(c, ()))))]
         while stack:
-            for p in edges.get(stack.pop(), ()):
-                if p in new:
-                    if p not in seen:
-                        seen.add(p)
-                        stack.append(p)
-                elif p != _OWL + "Thing":
-                    if p not in tbox_classes:
-                        return f"<{c}> is below <{p}>, a class neither ontology declares"
-                    hits.add(p)
-        lowest = [h for h in hits if all(o in above(h) for o in hits)]
-        if hits and not lowest:
-            return (f"<{c}> is below TBox classes that are not on one chain: "
-                    + ", ".join(f"<{h}>" for h in sorted(hits)[:3]))
-        reach[c] = frozenset(hits)
+            node, parents = stack[-1]
+            p = next(parents, None)
+            if p is None:
+                stack.pop()
+                hits = frozenset(acc.pop(node))
+                lowest = [h for h in hits if all(o in above(h) for o in hits)]
+                if hits and not lowest:
+                    return (f"<{node}> is below TBox classes that are not on one chain: "
+                            + ", ".join(f"<{h}>" for h in sorted(hits)[:3]))
+                reach[node] = hits
+                if stack:
+                    acc[stack[-1][0]] |= hits
+            elif p in new:
+                if p in reach:
+                    acc[node] |= reach[p]
+                elif p in acc:  # on the walk's stack: a cycle, beyond this screen
+                    return f"its classes <{p}> and <{node}> are each other's subclasses"
+                else:
+                    acc[p] = set()
+                    stack.append((p, iter(sorted(edges.get(p, ())))))
+            elif p != _OWL + "Thing":
+                if p not in tbox_classes:
+                    return f"<{node}> is below <{p}>, a class neither ontology declares"
+                acc[node].add(p)
     return None
 
 

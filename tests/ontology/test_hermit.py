@@ -68,6 +68,11 @@ def test_a_taxonomy_extension_is_cleared_without_the_reasoner(tmp_path):
     ("ex:x a ex:Thingy .\n", "type"),
     ("ex:A a owl:Class ; owl:disjointWith tk:Activity .\n", "disjointWith"),
     ("ex:A a owl:Class ; rdfs:subClassOf [ a owl:Restriction ] .\n", "blank"),
+    ("ex:P a owl:Class ; rdfs:subClassOf tk:Activity .\n"
+     "ex:Q a owl:Class ; rdfs:subClassOf tk:PhysicalObject .\n"
+     "ex:R a owl:Class ; rdfs:subClassOf ex:P, ex:Q .\n", "one chain"),  # met through two parents
+    ("ex:A a owl:Class ; rdfs:subClassOf ex:B .\nex:B a owl:Class ; rdfs:subClassOf ex:A .\n",
+     "each other"),
 ])
 def test_anything_beyond_a_taxonomy_goes_to_the_reasoner(tmp_path, body, why):
     _path, reason = _screen(tmp_path, body)
