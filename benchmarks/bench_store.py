@@ -478,7 +478,8 @@ def worker_wordnet(kb_dir: str, owl: str) -> None:
         from reasoning import taxonomy, wu_palmer
         tax = taxonomy(kb)
         out["taxonomy_build_s"] = time.perf_counter() - t
-        out["wu_palmer_dog_cat"] = wu_palmer(kb, "n02084071", "n02121620")
+        if "n02084071" in tax and "n02121620" in tax:
+            out["wu_palmer_dog_cat"] = wu_palmer(kb, "n02084071", "n02121620")
         del tax
     if os.environ.get("BENCH_HERMIT", "1") == "1" and _sh.which("java"):
         t = time.perf_counter()
