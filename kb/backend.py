@@ -191,6 +191,12 @@ class Backend(ABC):
     def put_graph(self, graph: str | None, data: bytes, media_type: str) -> bool:
         """Replace one graph with the document ``data``; True when it existed before."""
 
+    def load_graph(self, graph: str, data: bytes) -> None:
+        """Replace one graph with N-Triples ``data`` as fast as the engine can, not
+        necessarily in one transaction: for the ontology graphs, whose file digest is written
+        after them, so an interrupted load is loaded again at the next open."""
+        self.put_graph(graph, data, "application/n-triples")
+
     @abstractmethod
     def post_graph(self, graph: str | None, data: bytes, media_type: str) -> bool:
         """Merge the document ``data`` into one graph; True when it existed before."""

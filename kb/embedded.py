@@ -302,6 +302,16 @@ class EmbeddedBackend(Backend):
         self.update(" ;\n".join(ops))
         return existed
 
+    def load_graph(self, graph: str, data: bytes) -> None:
+        # Oxigraph's bulk loader: WordNet's 249k triples in ~4 s, where one INSERT DATA takes
+        # ~40 s and a transactional load ~11 s
+        self.store.remove_graph(ox.NamedNode(graph))
+        try:
+            self.store.bulk_load(data, format=ox.RdfFormat.N_TRIPLES,
+                                 to_graph=ox.NamedNode(graph))
+        except SyntaxError as exc:
+            raise parse_error(exc, f"graph <{graph}>") from None
+
     def post_graph(self, graph: str | None, data: bytes, media_type: str) -> bool:
         existed = self._exists(graph)
         body = self._triples_text(data, media_type, f"graph <{graph or 'default'}>")

@@ -311,10 +311,10 @@ class KnowledgeBase:
         if meta.get(f"ontology:{key}") == digest:
             return
         _iri, nt, _n = ontology_document(source)
-        # the Graph Store Protocol replaces the graph whole (one transaction), blank nodes and
-        # all; the hash follows in the opening update: a crash between the two only loads the
-        # file again next time
-        self._backend.put_graph(graph, nt, "application/n-triples")
+        # loaded as fast as the backend can (a bulk load embedded, the Graph Store Protocol on
+        # a server); the hash follows in the opening update, so a crash between the two only
+        # loads the file again next time
+        self._backend.load_graph(graph, nt)
         self._ops.append(_meta_op(f"ontology:{key}", digest))
         self._tbox_changed = True
 
