@@ -18,7 +18,7 @@ values empty), with columns aligned and IRIs shortened to the predeclared prefix
     python docs/examples_check.py --cli     # also run each query through `taskkb sparql`
 
 Every SELECT is also run on rdflib's engine over the same store, and the check fails when the
-two engines disagree (``kb.sparql`` answers SELECT with owlready2's native engine).
+two engines disagree (``kb.sparql`` runs Oxigraph; rdflib runs over a snapshot of the KB).
 """
 
 from __future__ import annotations
@@ -122,6 +122,8 @@ _SHORT = sorted(((iri, p) for p, iri in PREFIXES.items()), key=lambda x: -len(x[
 def short(value) -> str:
     if value is None:
         return ""
+    if isinstance(value, Literal):  # shown as its value, as people read it
+        value = value.toPython()
     if isinstance(value, (IRI, URIRef)):
         text = str(value)
         for iri, prefix in _SHORT:
