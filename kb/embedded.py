@@ -58,7 +58,7 @@ def check_location(path: Path) -> None:
         except OSError as exc:
             raise KBFileError(f"{path}: cannot read ({exc.strerror})") from None
         if head == _SQLITE:
-            if _is_old_kb(path):
+            if is_old_kb(path):
                 raise KBFileError(f"{path}: a knowledge base in the earlier owlready2/SQLite "
                                   f"format; convert it with `taskkb migrate {path} NEW`, then "
                                   "open NEW")
@@ -77,7 +77,7 @@ def check_location(path: Path) -> None:
         raise KBFileError(f"{path}: directory {path.parent} does not exist")
 
 
-def _is_old_kb(path: Path) -> bool:
+def is_old_kb(path: Path) -> bool:
     """Whether an SQLite file is a KB of the earlier format (owlready2 quadstore tables and
     a ``taskkb_meta`` table); read-only, so a file that is not ours is never written."""
     import sqlite3
@@ -152,7 +152,8 @@ def _plain(t: Any) -> Any:
     return None  # an RDF-star triple term
 
 
-def _term(t: Any) -> Any:
+def rdflib_term(t: Any) -> Any:
+    """A pyoxigraph term as an rdflib term (None stays None)."""
     if t is None:
         return None
     cls = type(t)
@@ -239,14 +240,14 @@ class EmbeddedBackend(Backend):
         if form == "SELECT":
             names = [v.value for v in result.variables]
             n = len(names)
-            return SparqlResult(form, names, [[_term(row[i]) for i in range(n)] for row in result])
+            return SparqlResult(form, names, [[rdflib_term(row[i]) for i in range(n)] for row in result])
         if form == "ASK":
             return SparqlResult(form, boolean=bool(result))
         graph = Graph()
         for prefix, iri in PREFIXES.items():
             graph.bind(prefix, iri)
         for t in result:
-            graph.add((_term(t.subject), _term(t.predicate), _term(t.object)))
+            graph.add((rdflib_term(t.subject), rdflib_term(t.predicate), rdflib_term(t.object)))
         return SparqlResult(form, graph=graph)
 
     def serialize(self, query: str, form: str, media_type: str, *, union: bool = True,

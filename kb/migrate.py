@@ -42,8 +42,8 @@ def _literal(value, datatype: str | None, lang: str | None) -> str:
 def read_old(old: Path) -> dict[str, list[str]]:
     """The triples of an earlier-format KB file as N-Triples lines, by the graph they go to
     in the new layout. KBFileError when the file is not such a KB."""
-    from kb.embedded import _is_old_kb
-    if not old.is_file() or not _is_old_kb(old):
+    from kb.embedded import is_old_kb
+    if not old.is_file() or not is_old_kb(old):
         raise KBFileError(f"{old}: not a taskkb knowledge base of the earlier (owlready2/SQLite) "
                           "format")
     with tempfile.TemporaryDirectory(prefix="taskkb-migrate-") as tmp:
@@ -130,17 +130,7 @@ def migrate(old: str | Path, new: str | Path,
     total = sum(len(lines) for lines in graphs.values())
     with KnowledgeBase.open(new) as kb:
         try:
-            with kb._write(tbox=True):
-                done = 0
-                for graph, lines in graphs.items():
-                    for i in range(0, len(lines), 5000):
-                        chunk = lines[i:i + 5000]
-                        kb._ops.append(f"INSERT DATA {{ GRAPH <{graph}> {{\n" + "\n".join(chunk)
-                                       + "\n} }")
-                        done += len(chunk)
-                        if progress is not None:
-                            progress(done, total)
-                kb._pending_labels.append(("reset", "", ""))
+            kb.load_graphs(graphs, progress)
         except BaseException:
             kb.close()
             shutil.rmtree(new, ignore_errors=True)

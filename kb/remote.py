@@ -27,7 +27,7 @@ import pyoxigraph as ox
 from rdflib import Graph
 
 from kb.backend import Backend, json_plain, json_term
-from kb.embedded import _term, parse_error, rdf_format
+from kb.embedded import parse_error, rdf_format, rdflib_term
 from kb.sparql import SparqlResult, SparqlTimeout, syntax_error
 from ontology.errors import (BackendUnavailableError, KBFileError, NotFoundError, SparqlError)
 from ontology.vocab import PREFIXES
@@ -221,7 +221,7 @@ class ServerBackend(Backend):
             graph.bind(prefix, iri)
         try:
             for t in ox.parse(body, format=ox.RdfFormat.N_TRIPLES):
-                graph.add((_term(t.subject), _term(t.predicate), _term(t.object)))
+                graph.add((rdflib_term(t.subject), rdflib_term(t.predicate), rdflib_term(t.object)))
         except SyntaxError:
             raise SparqlTimeout(f"the SPARQL server at {self.url} sent a cut-off answer (its "
                                 "time limit); nothing was changed") from None

@@ -66,6 +66,11 @@ class SparqlResult:
     graph: Any = None
 
 
+def prologue_end(text: str) -> int:
+    """Where the prologue (BASE and PREFIX declarations, comments) of a query ends."""
+    return _PROLOGUE.match(text).end()
+
+
 def blank_lexemes(text: str) -> str:
     """``text`` with every string, IRI and comment replaced by spaces of the same length, so
     positions stay where they were and keywords can be found with plain regular expressions."""

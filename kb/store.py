@@ -824,8 +824,8 @@ class KnowledgeBase:
         end."""
         if not self._backend.shared:
             return
-        from kb.sparql import _PROLOGUE, update_dataset
-        prologue = text[:_PROLOGUE.match(text).end()]
+        from kb.sparql import prologue_end, update_dataset
+        prologue = text[:prologue_end(text)]
         dataset = update_dataset(text)  # what the WHERE reads: FROM for USING and WITH
         for pattern in where_patterns(text):
             try:
@@ -943,7 +943,7 @@ class KnowledgeBase:
         import pyoxigraph as ox
         from rdflib import Dataset, Graph, URIRef
 
-        from kb.embedded import _term
+        from kb.embedded import rdflib_term
         from ontology.vocab import PREFIXES
         out = Graph() if merged else Dataset()
         for prefix, iri in PREFIXES.items():
@@ -952,7 +952,7 @@ class KnowledgeBase:
             g = q.graph_name
             if isinstance(g, ox.NamedNode) and g.value == META_GRAPH:
                 continue
-            triple = (_term(q.subject), _term(q.predicate), _term(q.object))
+            triple = (rdflib_term(q.subject), rdflib_term(q.predicate), rdflib_term(q.object))
             if merged:
                 out.add(triple)
             else:
@@ -971,11 +971,34 @@ class KnowledgeBase:
         """Merge an RDF file (Turtle, N-Triples, RDF/XML, TriG, N-Quads) into the KB; return
         the number of triples added. Every triple lands, blank nodes and named graphs
         included, or nothing does (docs/ontology.md, "Import")."""
-        from kb.transfer import import_file
+        from kb.transfer import import_plan
         with self._write(tbox=True):
-            added = import_file(self, Path(path), progress)
+            ops, added = import_plan(self, Path(path), progress)
+            self._ops.extend(ops)
             self._pending_labels.append(("reset", "", ""))
         return added
+
+    def load_graphs(self, graphs: dict[str, list[str]],
+                    progress: Callable[[int, int], None] | None = None) -> int:
+        """Add N-Triples lines to named graphs (``{graph IRI: [line, ...]}``) in one write, at
+        most :data:`INSERT_CHUNK` triples an operation unless the graph has blank nodes (a
+        chunk boundary could split one, so such a graph is one operation): what ``taskkb
+        migrate`` writes. Returns the number of lines written; nothing is written when any
+        fails."""
+        total = sum(len(lines) for lines in graphs.values())
+        done = 0
+        with self._write(tbox=True):
+            for graph, lines in graphs.items():
+                step = len(lines) or 1 if any("_:" in ln for ln in lines) else INSERT_CHUNK
+                for i in range(0, len(lines), step):
+                    chunk = lines[i:i + step]
+                    self._ops.append(f"INSERT DATA {{ GRAPH <{graph}> {{\n" + "\n".join(chunk)
+                                     + "\n} }")
+                    done += len(chunk)
+                    if progress is not None:
+                        progress(done, total)
+            self._pending_labels.append(("reset", "", ""))
+        return done
 
     def defined(self, iris: list[str]) -> set[str]:
         """Which of ``iris`` are subjects of some triple in the KB."""

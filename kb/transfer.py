@@ -103,10 +103,10 @@ def _signature(node, edges: dict, seen: frozenset = frozenset()) -> tuple:
     return tuple(sorted(out))
 
 
-def import_file(kb: KnowledgeBase, path: Path,
-                progress: Callable[[int, int], None] | None = None) -> int:
-    """Add the file's quads to ``kb`` by the rules of this module's docstring (inside the
-    caller's write); return how many triples are added."""
+def import_plan(kb: KnowledgeBase, path: Path,
+                progress: Callable[[int, int], None] | None = None) -> tuple[list[str], int]:
+    """The update operations that add the file's quads to ``kb`` by the rules of this module's
+    docstring (the caller applies them as one write), and how many triples they add."""
     quads = read_quads(path)
     kind_classes = set(CLASS_KIND)
     by_graph: dict[str, list] = collections.defaultdict(list)
@@ -171,9 +171,8 @@ def import_file(kb: KnowledgeBase, path: Path,
         replaced.add(root)
     total = sum(len(qs) for qs in by_graph.values())
     if not total:
-        return 0
-    for g in sorted(replaced):
-        kb._ops.append(f"DROP SILENT GRAPH <{g}>")
+        return [], 0
+    ops = [f"DROP SILENT GRAPH <{g}>" for g in sorted(replaced)]
     parts, done = [], 0
     for g, qs in by_graph.items():
         lines = [f"{q.subject} {q.predicate} {q.object} ." for q in qs]
@@ -182,14 +181,14 @@ def import_file(kb: KnowledgeBase, path: Path,
         if progress is not None:
             progress(done, total)
     # one INSERT DATA: a blank node shared by two graphs stays one node
-    kb._ops.append("INSERT DATA {\n" + "\n".join(parts) + "\n}")
-    return total
+    ops.append("INSERT DATA {\n" + "\n".join(parts) + "\n}")
+    return ops, total
 
 
 def _free_signatures(kb: KnowledgeBase) -> set:
     """The signatures of the KB's free-standing blank-node structures (blank subjects no
     triple points to)."""
-    rows = kb._select("SELECT ?s ?p ?o WHERE { ?s ?p ?o FILTER(isBlank(?s)) }")
+    rows = kb.values("SELECT ?s ?p ?o WHERE { ?s ?p ?o FILTER(isBlank(?s)) }")
     edges: dict = collections.defaultdict(list)
     pointed = set()
     for s, p, o in rows:
@@ -200,10 +199,10 @@ def _free_signatures(kb: KnowledgeBase) -> set:
         edges[s_node].append((str(p), o_node))
         if isinstance(o_node, ox.BlankNode):
             pointed.add(o_node)
-    pointed_by_iri = {ox.BlankNode(str(r[0])[2:]) for r in kb._select(
+    pointed_by_iri = {ox.BlankNode(str(r[0])[2:]) for r in kb.values(
         "SELECT DISTINCT ?o WHERE { ?s ?p ?o FILTER(isBlank(?o) && isIRI(?s)) }")}
     return {_signature(n, edges) for n in edges if n not in pointed and n not in pointed_by_iri}
 
 
-__all__ = ["export_graph", "import_file", "read_quads", "FORMATS", "Dataset", "Graph",
+__all__ = ["export_graph", "import_plan", "read_quads", "FORMATS", "Dataset", "Graph",
            "PREFIXES"]
