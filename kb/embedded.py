@@ -100,8 +100,10 @@ def read_holder(path: Path) -> dict | None:
 
 
 def write_holder(path: Path, url: str | None = None, pid: int | None = None) -> None:
+    """Record who holds the directory: ``pid`` (a store process, else this one), the command
+    that started it, the URL of its SPARQL endpoint, and the process it serves."""
     info = {"pid": pid or os.getpid(), "command": " ".join(sys.argv)[:300] or "python",
-            "url": url}
+            "url": url, "parent": os.getpid()}
     tmp = path / (HOLDER + ".tmp")
     tmp.write_text(json.dumps(info))
     os.replace(tmp, path / HOLDER)

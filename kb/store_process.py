@@ -145,5 +145,24 @@ def serve_directory(path: Path, timeout_s: float = 10.0) -> DirectoryServer:
     embedded.check_location(path)
     holder = embedded.read_holder(path) if path.exists() else None
     if holder and embedded.pid_alive(holder.get("pid")):
-        raise KBFileError(embedded.held_message(path, holder))
+        parent = holder.get("parent")
+        if holder.get("url") and parent not in (None, holder.get("pid")) \
+                and not embedded.pid_alive(parent):
+            _end_orphan(holder["pid"])  # the service it served was killed: it is ending too
+        if embedded.pid_alive(holder.get("pid")):
+            raise KBFileError(embedded.held_message(path, holder))
     return DirectoryServer(path, timeout_s).start()
+
+
+def _end_orphan(pid: int, wait: float = 15.0) -> None:
+    """Stop a store process whose service died (it got SIGTERM with its parent, and may still
+    be flushing): ask again, then wait for it to let go of the directory."""
+    import os
+    from kb import embedded
+    try:
+        os.kill(pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline and embedded.pid_alive(pid):
+        time.sleep(0.05)

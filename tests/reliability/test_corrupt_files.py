@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from kb import KnowledgeBase, examples
-from tests.conftest import FIXTURES
+from tests.conftest import FIXTURES, file_digest
 from tests.reliability.conftest import free_port
 
 COMMAND_LIMIT = 120  # seconds; a command that does not fail in time is a failure too
@@ -35,13 +35,12 @@ def _sqlite_header_then_garbage(path: Path) -> None:
 
 
 def _truncated(path: Path) -> None:
+    """A KB directory whose store manifest was cut short (a disk that lost a write)."""
     with KnowledgeBase.open(path) as kb:
         kb.save(examples.patrol_the_lab())
         kb.save(examples.set_the_table())
-    data = path.read_bytes()
-    for side in path.parent.glob(path.name + "-*"):  # the WAL, if any, goes with the crash
-        side.unlink()
-    path.write_bytes(data[: len(data) // 3])
+    manifest = next(path.glob("MANIFEST-*"))
+    manifest.write_bytes(manifest.read_bytes()[:20])
 
 
 def _foreign_sqlite(path: Path) -> None:
@@ -70,6 +69,15 @@ def _listing(folder: Path) -> list[str]:
 
 
 def _digest(path: Path) -> str:
+    """A file's bytes, or a KB directory's store files (RocksDB's own LOG and LOCK files,
+    which any attempt to open the store rewrites, left out)."""
+    if path.is_dir():
+        h = hashlib.sha256()
+        for p in sorted(path.iterdir()):
+            if p.name.startswith(("LOG", "LOCK")):
+                continue
+            h.update(p.name.encode() + b"\0" + p.read_bytes())
+        return h.hexdigest()
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
@@ -125,7 +133,7 @@ def test_broken_ontology_files_are_refused_and_nothing_is_touched(tmp_path):
     kb_path = tmp_path / "kb.sqlite3"
     with KnowledgeBase.open(kb_path) as kb:
         kb.save(examples.sound_the_alert())
-    kb_digest = _digest(kb_path)
+    kb_digest = file_digest(kb_path)  # what the KB holds (opening rewrites RocksDB's files)
     listing = _listing(tmp_path)
     onts = []
     for name in BAD_ONTOLOGIES:
@@ -139,7 +147,7 @@ def test_broken_ontology_files_are_refused_and_nothing_is_touched(tmp_path):
         _assert_refused(r, ont.name)
     for ont, digest in onts:
         assert _digest(ont) == digest
-    assert _digest(kb_path) == kb_digest
+    assert file_digest(kb_path) == kb_digest
     assert _listing(tmp_path) == sorted(listing + BAD_ONTOLOGIES)
     with KnowledgeBase.open(kb_path) as kb:
         assert kb.load("sound the alert") == examples.sound_the_alert()
