@@ -49,6 +49,12 @@ class StoreHeld(KBFileError):
         self.holder = holder or {}
 
 
+def held_here(path: Path) -> bool:
+    """Whether this process has the KB directory ``path`` open."""
+    with _registry_lock:
+        return str(path.resolve()) in _registry
+
+
 def check_location(path: Path) -> None:
     """Refuse what is not (or cannot become) a taskkb KB directory, before touching it."""
     if path.is_file() or path.is_symlink() and not path.is_dir():

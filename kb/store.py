@@ -226,6 +226,11 @@ class KnowledgeBase:
             tmpdir = tempfile.mkdtemp(prefix="taskkb-")
             path = Path(tmpdir) / "kb"
         path = Path(path).expanduser()
+        from kb import embedded
+        if embedded.held_here(path):
+            # this process holds the directory already (a program that opened the KB and then
+            # builds the app over it): share its store; queries then run to their end
+            return cls.open(path, ontology)
         created = not path.exists()
         server = serve_directory(path, timeout_s)
         try:

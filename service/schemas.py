@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Optional, Union
 
-from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Discriminator,
+from pydantic import (AfterValidator, model_validator, BaseModel, BeforeValidator, ConfigDict, Discriminator,
                       Field, Tag)
 from pydantic_core import PydanticCustomError
 
@@ -190,7 +190,11 @@ class Target(_Closed):
 
 
 class Door(_Closed):
-    open: bool
+    """A door's state; a door the world does not have needs its panel's hinge and end."""
+
+    open: bool = None
+    from_: Point = Field(None, alias="from", description="the hinge (a new door)")
+    to: Point = Field(None, description="the panel's free end (a new door)")
 
 
 Probability = Annotated[float, Field(ge=0, le=1)]
@@ -219,6 +223,9 @@ class Scenario(_Closed):
     doors: dict[Key, Door] = Field(None, max_length=100)
     faults: Faults = None
     seed: int = Field(None, ge=0, le=2**32 - 1)
+    #: loose bodies (boxes, posts); their shapes are checked by sim/scenario.py, which names
+    #: the field (world.props[0].shape)
+    props: list[dict[str, Any]] = Field(None, max_length=100)
 
 
 def _world_tag(v: Any) -> str:
@@ -381,6 +388,14 @@ class NetworkRequest(_Closed):
     epsilon: float = Field(None, ge=0, allow_inf_nan=False)
     min_duration: float = Field(None, ge=0, allow_inf_nan=False)
     max_distance: float = Field(None, gt=0, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _trace_or_teacher(cls, data: Any) -> Any:
+        if isinstance(data, dict) and "trace" in data and "teacher" in data:
+            raise PydanticCustomError("trace_or_teacher",
+                                      "give a trace or a teacher, not both")
+        return data
 
 
 # --------------------------------------------------------------------------- error messages

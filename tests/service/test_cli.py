@@ -97,7 +97,7 @@ def test_demo_writes_a_report(tmp_path):
     r = taskkb("demo", "--output", str(out), "--only", "none")
     assert r.returncode == 0, r.stderr
     report = (out / "report.md").read_text()
-    assert r.stdout.splitlines()[-1] == f"report written to {out / 'report.md'}"
+    assert r.stdout.splitlines()[-1] == f"report written to {out / 'report.html'}"
     assert "Sim(Sweep, Wipe) = 0.67" in report and "Sim(Unwrap, Wipe) = 0.40" in report
     assert "ROUND TRIP DIFFERS" not in report
     assert report.count("round trip identical") == len(examples.ALL)

@@ -16,7 +16,7 @@ def test_browse_shows_a_broken_structure(browser, tmp_path):  # noqa: F811
     with KnowledgeBase.open(kb_path) as kb:
         kb.save(examples.sound_the_alert())
         kb.save(examples.talk_about_the_robots())
-        kb.sparql(f"DELETE WHERE {{ <{SOUND}/item/2> tk:activityLabel ?a }}")
+        kb.sparql(f"DELETE WHERE {{ GRAPH <{SOUND}> {{ <{SOUND}/item/2> tk:activityLabel ?a }} }}")
     with serving(kb_path, "--token", TOKEN) as served:
         page = browser(served.url + "/")
         page.click("#tabs button[data-tab=browse]")
@@ -24,7 +24,7 @@ def test_browse_shows_a_broken_structure(browser, tmp_path):  # noqa: F811
         page.click("#activity-list li[data-label='sound the alert']")
         badge = page.wait("document.querySelector('#browse-title .broken')?.textContent")
         assert badge == "broken: tks:ActivityItemShape"
-        assert page.js("document.getElementById('error').hidden")  # shown, not an error box
+        assert page.js("document.getElementById('browse-error').hidden")  # shown, not an error box
         desc = page.js("document.getElementById('browse-desc').textContent")
         assert "sound the alert" in desc and "tk:activityLabel" in desc
         assert page.js("document.querySelector(\"#activity-list li[data-label='sound the "

@@ -125,13 +125,18 @@ def test_serve_runs_several_workers_on_a_server_kb(remote_url, tmp_path):
         assert len(pids) >= 2, pids
 
 
-def test_serve_refuses_workers_on_an_embedded_kb(tmp_path):
-    import subprocess
-    import sys
-    r = subprocess.run([sys.executable, "-m", "service.cli", "serve", "--kb",
-                        str(tmp_path / "kb.sqlite3"), "--workers", "2", "--token", "t"],
-                       capture_output=True, text=True, timeout=120)
-    assert r.returncode == 1
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "--workers 2" in lines[0] and "one process" in lines[0], r.stderr
-    assert not (tmp_path / "kb.sqlite3").exists()
+def test_several_workers_share_one_store_process_on_a_kb_directory(tmp_path):
+    """``--workers 2`` on a KB directory: one store process holds it, both workers are its
+    clients, and what one stores the other reads."""
+    with serving(tmp_path / "kb", "--workers", "2", "--token", "w", log_dir=tmp_path) as server:
+        assert "2 worker processes" in server.output()
+        auth = {"Authorization": "Bearer w"}
+        from tests.reliability.conftest import trace
+        r = httpx.post(server.url + "/networks", json={"label": "deliver the box",
+                                                       "trace": trace(0), "min_duration": 0.5},
+                       headers=auth)
+        assert r.status_code == 200, r.text
+        for _ in range(10):  # a new connection each time: the kernel spreads them
+            with httpx.Client() as c:
+                assert c.get(server.url + "/activities/deliver the box").json()["kind"] == \
+                    "network"

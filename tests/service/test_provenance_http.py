@@ -31,6 +31,9 @@ def teach(client, who: str, label: str, command: str) -> None:
     for text in (f"When I say {label}", command, "Thank you"):
         r = client.post(f"/dialog/{sid}", json={"text": text}, headers=as_(who))
         assert r.status_code == 200, r.text
+        if any("Shall I replace it?" in reply for reply in r.json()["replies"]):
+            r = client.post(f"/dialog/{sid}", json={"text": "Yes"}, headers=as_(who))
+            assert r.status_code == 200, r.text
     assert label in r.json().get("saved", []) or client.get(f"/activities/{label}").is_success
 
 

@@ -25,7 +25,7 @@ def demo(tmp_path_factory):
     r = subprocess.run([sys.executable, "-m", "service.cli", "demo", "--output", str(out),
                         "--quiet"], capture_output=True, text=True, timeout=1800)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.strip() == f"report written to {out / 'report.md'}"
+    assert r.stdout.strip() == f"report written to {out / 'report.html'}"
     return out, (out / "report.md").read_text()
 
 

@@ -79,10 +79,10 @@ def test_merge_rule_in_the_scenario_itself():
 
 
 @pytest.mark.parametrize("world,words", [
-    ({"world": "kitchen", "faults": {"gremlins": 0.1}}, "world.faults.gremlins: unknown fault"),
-    ({"world": "kitchen", "faults": {"drop": 1.5}}, "world.faults.drop: a probability"),
+    ({"world": "kitchen", "faults": {"gremlins": 0.1}}, "world.faults.gremlins: unknown field"),
+    ({"world": "kitchen", "faults": {"drop": 1.5}}, "world.faults.drop: must be at most 1"),
     ({"world": "kitchen", "faults": {"drop": "often"}}, "world.faults.drop"),
-    ({"world": "kitchen", "faults": [0.1]}, "world.faults: expected an object"),
+    ({"world": "kitchen", "faults": [0.1]}, "world.faults: expected a JSON object"),
     ({"world": "kitchen", "seed": -1}, "world.seed"),
     ({"world": "kitchen", "seed": 1.5}, "world.seed"),
     ({"world": "kitchen", "zones": {"fridge": {"objects": []}}}, "world.zones.fridge.pose"),

@@ -20,7 +20,10 @@ BACKEND_FIXTURES = {"oxigraph": "oxigraph_server", "virtuoso": "virtuoso_server"
 # TASKKB_W3C_SERVER_REFERENCES=1 adds it
 SURFACES = (list(REFERENCES)
             + (list(SERVER_REFERENCES) if os.environ.get("TASKKB_W3C_SERVER_REFERENCES") else [])
-            + [f"{kind}-{backend}" for kind in SURFACE_KINDS for backend in BACKENDS])
+            + [f"{kind}-{backend}" for kind in SURFACE_KINDS for backend in BACKENDS
+               # Virtuoso is measured, not held to the rate: 9 minutes of CI for a figure that
+               # benchmarks/w3c_rate.py --virtuoso reports; TASKKB_W3C_VIRTUOSO=1 runs it here
+               if backend != "virtuoso" or os.environ.get("TASKKB_W3C_VIRTUOSO")])
 
 
 def _location(request, backend: str, tmp_path_factory):
@@ -33,7 +36,8 @@ def _location(request, backend: str, tmp_path_factory):
         pytest.skip(f"no {backend} backend: the fixture {fixture!r} is not defined")
     if hasattr(server, "clear"):
         server.clear()
-    return getattr(server, "url", server)
+    url = getattr(server, "url", server)
+    return url + "/sparql" if backend == "virtuoso" else url
 
 
 @pytest.fixture(scope="module", params=SURFACES)

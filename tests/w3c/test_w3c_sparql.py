@@ -35,6 +35,15 @@ KNOWN_FAILURES = {
 }
 
 
+# test id -> why the HTTP endpoint answers otherwise, by its own choice (docs/service.md)
+HTTP_REFUSALS = {
+    "update-silent/load-silent": "the endpoint refuses LOAD (400): it would make the server "
+                                 "fetch another resource for the client",
+    "update-silent/load-into-silent": "the endpoint refuses LOAD (400): it would make the "
+                                      "server fetch another resource for the client",
+}
+
+
 @pytest.mark.parametrize("case", TESTS, ids=[t.id for t in TESTS])
 def test_w3c(w3c_surface, case):
     failure = run_test(w3c_surface, case)
@@ -43,6 +52,8 @@ def test_w3c(w3c_surface, case):
         return
     if case.id in KNOWN_FAILURES:
         pytest.xfail(KNOWN_FAILURES[case.id])
+    if w3c_surface.name.startswith("http-") and case.id in HTTP_REFUSALS:
+        pytest.xfail(HTTP_REFUSALS[case.id])
     if measured_only(w3c_surface.name):
         pytest.xfail(f"{w3c_surface.name} is measured, not held to the rate: {failure[:300]}")
     pytest.fail(f"{case.name} ({case.action.path.name}) on {w3c_surface.name}:\n{failure}",
