@@ -83,18 +83,9 @@ def archive_triples(root: str, old: list[Triple], number: int, reason: str,
 # --------------------------------------------------------------------------- N-Triples
 
 def _term(o: Any) -> str:
-    if isinstance(o, IRI):
-        return o if o.startswith("_:") else f"<{o}>"
-    # JSON's string escapes (\" \\ \n \r \t \b \f \u00XX) are all N-Triples escapes too
-    if isinstance(o, bool):
-        return f'"{"true" if o else "false"}"^^<{XSD}boolean>'
-    if isinstance(o, int):
-        return f'"{o}"^^<{XSD}integer>'
-    if isinstance(o, float):
-        return f'"{o!r}"^^<{XSD}double>'
-    if isinstance(o, datetime):
-        return f'"{o.isoformat()}"^^<{XSD}dateTime>'
-    return json.dumps(str(o), ensure_ascii=False)
+    """A plain value in N-Triples syntax (the one writer the store's updates use too)."""
+    from kb.backend import term_text
+    return term_text(o)
 
 
 def snapshot(triples: Iterable[Triple]) -> str:

@@ -70,12 +70,8 @@ def _file_format(path: Path, head: bytes) -> ox.RdfFormat:
 def read_quads(path: Path) -> list:
     """Every quad (or triple, as a default-graph quad) of an RDF file, or OntologyError with
     the file, line and reason."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise OntologyError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise OntologyError(f"{path}: cannot read ({exc.strerror})") from None
+    from ontology.loader import read_bytes
+    data = read_bytes(path)
     fmt = _file_format(path, data[:256])
     try:
         quads = list(ox.parse(data, format=fmt, base_iri=path.resolve().as_uri()))

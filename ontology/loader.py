@@ -31,6 +31,16 @@ def guess_format(path: Path, head: bytes) -> str:
     return "turtle"
 
 
+def read_bytes(path: Path) -> bytes:
+    """A file's bytes, or OntologyError naming the file when it is missing or unreadable."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise OntologyError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise OntologyError(f"{path}: cannot read ({exc.strerror})") from None
+
+
 def parse_ontology_file(path: str | Path, fmt: str | None = None) -> Graph:
     """Parse an RDF file into a new rdflib Graph.
 
@@ -38,12 +48,7 @@ def parse_ontology_file(path: str | Path, fmt: str | None = None) -> Graph:
     when the file is missing, unreadable or malformed, or holds no triples at all.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise OntologyError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise OntologyError(f"{path}: cannot read ({exc.strerror})") from None
+    data = read_bytes(path)
     fmt = fmt or guess_format(path, data[:256])
     graph = Graph()
     try:
@@ -104,12 +109,7 @@ def ontology_document(path: str | Path) -> tuple[str, bytes, int]:
     """
     import pyoxigraph as ox
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise OntologyError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise OntologyError(f"{path}: cannot read ({exc.strerror})") from None
+    data = read_bytes(path)
     import hashlib
     key = (str(path.resolve()), hashlib.sha256(data).hexdigest())
     cached = _documents.get(key)
