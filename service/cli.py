@@ -26,7 +26,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
                        "knowledge base.")
 
 KbOption = typer.Option(None, "--kb", help="KB file, or the http(s) URL of a SPARQL 1.1 server "
-                        "holding it (default: $TASKKB_KB or ~/.local/share/taskkb/kb.sqlite3)")
+                        "holding it (default: $TASKKB_KB or ~/.local/share/taskkb/kb, a directory)")
 OntologyOption = typer.Option(None, "--ontology",
                               help="extra OWL file (RDF/XML or Turtle) extending the TBox")
 

@@ -8,6 +8,7 @@ running on the robot, one-shot task maps, behavior networks, task-graph inferenc
 
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 from typing import Callable
@@ -106,9 +107,12 @@ def run_demo(output: Path, echo: Callable[[str], None] = print,
             step(done, total, what)
 
     output.mkdir(parents=True, exist_ok=True)
-    kb_file = output / "kb.sqlite3"
-    for stale in (kb_file, output / "kb.ttl"):
-        stale.unlink(missing_ok=True)
+    kb_file = output / "kb"
+    for stale in (kb_file, output / "kb.ttl", output / "kb.sqlite3"):  # an earlier run's
+        if stale.is_dir():
+            shutil.rmtree(stale)
+        else:
+            stale.unlink(missing_ok=True)
     lines: list[str] = ["# taskkb demo report", ""]
 
     def say(text: str = "") -> None:

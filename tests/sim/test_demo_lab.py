@@ -43,7 +43,7 @@ def test_the_report_has_every_scenario_in_order_with_its_time(demo):
 
 def test_the_kb_it_leaves_holds_what_the_scenarios_taught(demo):
     out, report = demo
-    with KnowledgeBase.open(out / "kb.sqlite3") as kb:
+    with KnowledgeBase.open(out / "kb") as kb:
         assert kb.load("patrol the lab").contingencies[0].activity == "sound the alert"
         labels = {a.label for a in kb.structures()}
     listed = report.split("## Everything the robot learned, in one knowledge base")[1]
