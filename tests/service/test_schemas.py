@@ -61,7 +61,8 @@ def test_taskmaps_body_is_described_field_by_field(document):
 
 def test_scenario_has_every_field_of_the_contract(document):
     fields = set(document["components"]["schemas"]["Scenario"]["properties"])
-    assert fields == {"world", "locations", "obstacles", "robot", "people", "zones", "targets",
+    # every field of DESIGN.md's SCENARIO (extra ones are welcome: props)
+    assert fields >= {"world", "locations", "obstacles", "robot", "people", "zones", "targets",
                       "doors", "faults", "seed"}
     faults = document["components"]["schemas"]["Faults"]["properties"]
     assert set(faults) == {"crowded_grasp", "drop", "slip"}
