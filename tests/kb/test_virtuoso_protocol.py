@@ -255,9 +255,11 @@ def test_a_per_request_timeout_answers_200_with_what_it_has(v):
     r = httpx.put(v.store_url, params={"graph": f"{EX}big"}, content=triples(20000).encode(),
                   headers={"Content-Type": "application/n-triples"}, timeout=60)
     assert r.status_code == 201
-    r = query(v, f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{EX}big> {{ ?a ?p ?b . ?c ?q ?d }} }}",
-              timeout="500")
-    assert r.status_code == 200 and r.headers["x-sql-state"] == "S1TAT"
+    # the FILTER makes every pair be looked at: without it a warm server may answer the count
+    # of a plain cross product from its statistics, in full and within the limit
+    r = query(v, f"SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH <{EX}big> {{ ?a ?p ?b . ?c ?q ?d }} "
+                 f"FILTER (STR(?b) != STR(?c)) }}", timeout="500")
+    assert r.status_code == 200 and r.headers.get("x-sql-state") == "S1TAT", (dict(r.headers), r.text)
     got = r.json()["results"]["bindings"]
     assert got == [] or int(got[0]["n"]["value"]) < 20000 * 20000
 
