@@ -272,7 +272,16 @@ async function loadActivities() {
 async function selectEntry(a) {
   for (const x of $("activity-list").children)
     x.classList.toggle("selected", x.dataset.label === a.label && x.dataset.path === a.path);
-  await showStructure(a);
+  // aria-busy while any selection is still arriving: the description and versions come last
+  // and move what is below them, so a reader (or a test's click) knows when the page is still
+  const section = $("browse");
+  browse.loading = (browse.loading || 0) + 1;
+  section.setAttribute("aria-busy", "true");
+  try {
+    await showStructure(a);
+  } finally {
+    if (--browse.loading === 0) section.removeAttribute("aria-busy");
+  }
 }
 
 // the picture of the entry shown (``version``: an earlier one's number)

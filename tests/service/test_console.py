@@ -319,7 +319,7 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
     page.wait("document.querySelectorAll('#chat .robot').length >= 3")
     assert page.js("document.getElementById('teach-error').hidden")
     stored = httpx.get(served.url + "/activities/errand").json()
-    assert [i["params"] for i in stored["items"]][0] == {"location": "QRIOs"}
+    assert stored["items"][0]["params"] == {"location": "QRIOs"}
     assert len(stored["items"]) == 2
 
     # Browse: every stored activity listed; patrol the lab drawn with its loop and contingency
@@ -434,6 +434,9 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
               "the trash']\")")
     page.click("#activity-list li[data-label='put the orange into the trash']")
     page.wait("!!document.querySelector('#prov-from a.ref')")
+    # its description and versions arrive after the provenance line and move it down: click
+    # the link once the page is still (a click at the old place missed it under load in CI)
+    page.wait("!document.getElementById('browse').hasAttribute('aria-busy')")
     assert page.js("document.getElementById('prov-who').textContent").startswith(
         "taught by operator on ")
     assert page.js("document.querySelector('#prov-who .how').textContent") == "inference"
@@ -537,7 +540,7 @@ def test_console_in_headless_chromium(browser, served, tmp_path):
             "s.dispatchEvent(new Event('change')); })()")
     page.wait("teach.world && teach.world.world === 'kitchen'")
     kitchen = httpx.get(served.url + "/console/api/worlds/kitchen").json()["locations"]
-    label, xy = sorted(kitchen.items())[0]
+    label, xy = min(kitchen.items())
     x, y = page.js("(() => { const c = document.getElementById('map'); "
                    "const r = c.getBoundingClientRect(); "
                    f"const [px, py] = teach.view.toPx([{xy[0]}, {xy[1]}]); "

@@ -10,16 +10,9 @@ from tests.service.test_console import _screenshot, browser  # noqa: F401 - the 
 SOUND = codec.root_iri("task", "sound the alert")
 
 
-import pytest  # noqa: E402
-
-
-@pytest.mark.xfail(reason="after the console's Browse tab was rewritten to draw server-side "
-                          "pictures, its click on a broken structure no longer shows the "
-                          "'broken' badge (the service's 422 names the shape; open, issue 15)",
-                   strict=False)
 def test_browse_shows_a_broken_structure(browser, tmp_path):  # noqa: F811
     from tests.service.test_serve import serving
-    kb_path = tmp_path / "console.sqlite3"
+    kb_path = tmp_path / "kb"
     with KnowledgeBase.open(kb_path) as kb:
         kb.save(examples.sound_the_alert())
         kb.save(examples.talk_about_the_robots())
