@@ -161,6 +161,11 @@ class Backend(ABC):
     def select(self, query: str) -> tuple[list[str], list[list]]:
         """A SELECT over the union default graph: variable names and rows of plain values."""
 
+    def peek(self, query: str) -> tuple[list[str], list[list]]:
+        """:meth:`select` for a tiny answer asked very often (the change marks); a backend
+        may answer it on a cheaper path."""
+        return self.select(query)
+
     @abstractmethod
     def ask(self, query: str) -> bool:
         """An ASK over the union default graph."""

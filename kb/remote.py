@@ -18,9 +18,12 @@ which the server applies whole or not at all, so nothing is half-written.
 
 from __future__ import annotations
 
+import http.client
+import json
+import threading
 import time
 from typing import Any
-from urllib.parse import urlsplit
+from urllib.parse import urlencode, urlsplit
 
 import httpx
 import pyoxigraph as ox
@@ -92,6 +95,10 @@ class ServerBackend(Backend):
                                  verify=not plain,
                                  auth=httpx.DigestAuth(*auth) if auth else None)
         self._closed = False
+        # :meth:`peek`'s own kept-alive connection (plain HTTP without auth only)
+        self._peek_conn = None
+        self._peek_lock = threading.Lock()
+        self._peek_ok = plain and auth is None
 
     def __repr__(self) -> str:
         return f"ServerBackend({self.url!r})"
@@ -188,7 +195,6 @@ class ServerBackend(Backend):
     def _json(self, query: str, params=(), timeout=None) -> dict:
         body = self._post_query(query, _JSON, params, timeout)
         try:
-            import json
             return json.loads(body)
         except ValueError:
             raise SparqlTimeout(f"the SPARQL server at {self.url} sent a cut-off answer (its "
@@ -200,6 +206,46 @@ class ServerBackend(Backend):
         names = data["head"].get("vars", [])
         return names, [[json_plain(b[v]) if v in b else None for v in names]
                        for b in data["results"]["bindings"]]
+
+    def peek(self, query: str) -> tuple[list[str], list[list]]:
+        """:meth:`select` for a tiny answer asked often (the change marks a shared KB checks
+        every few tens of milliseconds): one POST on a kept-alive ``http.client`` connection,
+        about a tenth of httpx's CPU a request. Anything unusual (TLS, auth, a dropped
+        connection, a status other than 200) goes through :meth:`select`, whose errors say
+        what happened."""
+        if self._peek_ok:
+            with self._peek_lock:
+                try:
+                    data = self._peek_json(query)
+                except (OSError, http.client.HTTPException, ValueError):
+                    self._drop_peek()
+                    data = None
+            if data is not None:
+                names = data["head"].get("vars", [])
+                return names, [[json_plain(b[v]) if v in b else None for v in names]
+                               for b in data["results"]["bindings"]]
+        return self.select(query)
+
+    def _peek_json(self, query: str) -> dict | None:
+        parts = urlsplit(self.query_url)
+        if self._peek_conn is None:
+            self._peek_conn = http.client.HTTPConnection(parts.hostname, parts.port or 80,
+                                                         timeout=self.timeout)
+        params = self._params(True, None, None)
+        path = (parts.path or "/") + ("?" + urlencode(params) if params else "")
+        self._peek_conn.request("POST", path, body=urlencode({"query": query}),
+                                headers={"Content-Type": "application/x-www-form-urlencoded",
+                                         "Accept": _JSON, "User-Agent": "taskkb"})
+        r = self._peek_conn.getresponse()
+        body = r.read()
+        if r.status != 200:
+            return None
+        return json.loads(body)
+
+    def _drop_peek(self) -> None:
+        if self._peek_conn is not None:
+            self._peek_conn.close()
+            self._peek_conn = None
 
     def ask(self, query: str) -> bool:
         return bool(self._json(query, self._params(True, None, None))["boolean"])
@@ -337,7 +383,6 @@ class ServerBackend(Backend):
         else:
             query = "SELECT ?s ?p ?o ?g WHERE { { ?s ?p ?o } UNION { GRAPH ?g { ?s ?p ?o } } }"
         body = self._post_query(query, _JSON, [])
-        import json
         data = json.loads(body)
         out = []
         for b in data["results"]["bindings"]:
@@ -350,3 +395,5 @@ class ServerBackend(Backend):
         if not self._closed:
             self._closed = True
             self.http.close()
+            with self._peek_lock:
+                self._drop_peek()

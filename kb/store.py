@@ -28,6 +28,7 @@ import functools
 import shutil
 import tempfile
 import threading
+import time
 import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -56,6 +57,9 @@ MAX_UPDATE_SOLUTIONS = 1_000_000
 #: how long a version counter may trust the last look at a shared server's change marks (s):
 #: reads of structures always go to the store; this bounds only how stale a cache may be
 FRESHNESS = 0.05
+#: how long past FRESHNESS a caller that must not wait may still use the marks it has while
+#: they are read again in the background (:attr:`KnowledgeBase.fresh`)
+GRACE = 0.2
 
 
 @dataclass(frozen=True)
@@ -148,6 +152,9 @@ class KnowledgeBase:
         self._class_by_iri: dict[str, ClassInfo] = {}
         self._seen: tuple[str | None, str | None] = (None, None)  # (change id, tbox id)
         self._synced_at = 0.0
+        self._refreshing = False  # a background read of the change marks is under way
+        self._refresher: threading.Thread | None = None
+        self._wake = threading.Event()
         self._closed = False
 
     def __repr__(self) -> str:
@@ -327,6 +334,7 @@ class KnowledgeBase:
         if self._closed:
             return
         self._closed = True
+        self._wake.set()  # the background reader of the change marks ends
         with self._lock:
             self._backend.close()
         if self._owner is not None:
@@ -342,7 +350,7 @@ class KnowledgeBase:
 
     # ------------------------------------------------------------------ change marks
     def _read_meta(self) -> dict[str, str]:
-        _, rows = self._backend.select(f"SELECT ?p ?o WHERE {{ GRAPH <{META_GRAPH}> "
+        _, rows = self._backend.peek(f"SELECT ?p ?o WHERE {{ GRAPH <{META_GRAPH}> "
                                        f"{{ <{META_GRAPH}> ?p ?o }} }}")
         return {str(p)[len(_M):]: str(o) for p, o in rows if str(p).startswith(_M)}
 
@@ -351,10 +359,10 @@ class KnowledgeBase:
         from the last ones seen (or written) here, bump the counters the caches key on."""
         if not self._backend.shared:
             return
-        import time
         now = time.monotonic()
-        if not force and now - self._synced_at < FRESHNESS:
-            return
+        if not force and (now - self._synced_at < FRESHNESS or (
+                self._refreshing and now - self._synced_at < FRESHNESS + GRACE)):
+            return  # fresh, or being read in the background (stale-while-revalidate)
         with self._lock:
             if not force and time.monotonic() - self._synced_at < FRESHNESS:
                 return  # another thread looked while this one waited: one round trip
@@ -374,6 +382,45 @@ class KnowledgeBase:
     def _invalidate(self) -> None:
         self._tbox_version += 1
         self._classes = None
+
+    @property
+    def fresh(self) -> bool:
+        """True when the versions below can be read without waiting for a shared server:
+        nobody else writes, or its change marks were read less than :data:`FRESHNESS`
+        seconds ago, or less than ``FRESHNESS + GRACE`` ago while they are read again in a
+        background thread (started here; stale-while-revalidate, so a caller that must not
+        wait, the service's event loop, never queues behind the round trip). Past that it
+        is False, and the caller takes the path that may wait."""
+        if not self._backend.shared:
+            return True
+        age = time.monotonic() - self._synced_at
+        if age < FRESHNESS:
+            return True
+        if age >= FRESHNESS + GRACE or self._closed:
+            return False
+        if not self._refreshing:
+            self._refreshing = True
+            if self._refresher is None:  # one thread per KB, woken (never started) per read
+                self._refresher = threading.Thread(target=self._refresh_loop, daemon=True,
+                                                   name="taskkb-marks")
+                self._refresher.start()
+            self._wake.set()
+        return True
+
+    def _refresh_loop(self) -> None:
+        while True:
+            self._wake.wait()
+            self._wake.clear()
+            if self._closed:
+                return
+            try:
+                with self._lock:
+                    if time.monotonic() - self._synced_at >= FRESHNESS:
+                        self._sync(force=True)
+            except Exception:  # noqa: BLE001 - the next read that waits reports the error
+                pass
+            finally:
+                self._refreshing = False
 
     @property
     def tbox_version(self) -> int:

@@ -201,8 +201,9 @@ _LOCK = threading.Lock()
 
 def cached_repertoire(kb) -> Repertoire | None:
     """The repertoire of ``kb`` if it is built and current, else None; it never builds or
-    waits (another thread updating it means None), so the service's event loop can call it."""
-    if not _LOCK.acquire(blocking=False):
+    waits (another thread updating it, or versions that need a round trip to the server,
+    mean None), so the service's event loop can call it."""
+    if not kb.fresh or not _LOCK.acquire(blocking=False):
         return None
     try:
         cached = _CACHE.get(kb)

@@ -178,6 +178,8 @@ _CACHE: "weakref.WeakKeyDictionary[object, tuple[int, Taxonomy]]" = weakref.Weak
 def cached_taxonomy(kb) -> Taxonomy | None:
     """The taxonomy of ``kb`` if it is built and current, else None (never builds it): what a
     caller that must not wait (the service's event loop) can use at once."""
+    if not kb.fresh:  # reading the version would be a round trip to the server
+        return None
     cached = _CACHE.get(kb)
     return cached[1] if cached is not None and cached[0] == kb.tbox_version else None
 

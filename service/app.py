@@ -16,6 +16,7 @@ from fastapi import FastAPI
 from kb import KnowledgeBase
 from service import errors, identity, routes
 from service.discovery import modules_with
+from service.fastpath import FastLane
 from service.limits import BodyLimitMiddleware
 from service.settings import is_url
 
@@ -71,6 +72,8 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
     # identity outermost, so the agent is set before any route or dependency runs
     app.add_middleware(BodyLimitMiddleware)
     app.add_middleware(identity.ActingAsMiddleware, table=tokens)
+    # outermost: a hot read answered from a cache skips the rest (service/fastpath.py)
+    app.add_middleware(FastLane)
     return app
 
 

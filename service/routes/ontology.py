@@ -8,7 +8,7 @@ from fastapi.responses import JSONResponse
 from reasoning import similarity, taxonomy
 from reasoning.similarity import similarity_in
 from reasoning.taxonomy import cached_taxonomy
-from service.fastpath import answer, documented, query
+from service.fastpath import answer, documented, lane, query
 from service.deps import KB
 from service.openapi import ClassOut, SimilarityOut, errors
 
@@ -31,13 +31,19 @@ router = APIRouter(tags=["ontology"])
 async def get_similarity(request: Request) -> JSONResponse:
     # the parameters and the KB read by hand: FastAPI's resolution of them costs more than the
     # lookup (service/fastpath.py)
-    a, b = query(request, "a"), query(request, "b")
+    params = request.query_params
+    a, b = query(params, "a"), query(params, "b")
     kb = request.app.state.kb
+    return await answer(request, lambda: similarity_now(kb, params),
+                        lambda: similarity(kb, a, b).to_dict())
 
-    def fast():
-        tax = cached_taxonomy(kb)
-        return None if tax is None else similarity_in(tax, a, b).to_dict()
-    return await answer(request, fast, lambda: similarity(kb, a, b).to_dict())
+
+@lane("/similarity")
+def similarity_now(kb, params) -> dict | None:
+    """The answer from the cached taxonomy, or None when it is not built or not current."""
+    a, b = query(params, "a"), query(params, "b")
+    tax = cached_taxonomy(kb)
+    return None if tax is None else similarity_in(tax, a, b).to_dict()
 
 
 @router.get("/ontology/classes/{name}", summary="A class with its place in the taxonomy",

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse
 
 from reasoning.repertoire import cached_repertoire, lookup, lookup_in
-from service.fastpath import answer, documented, query
+from service.fastpath import answer, documented, lane, query
 from service.openapi import RepertoireMatch, errors
 
 #: matched before the other routers: routes are tried in order, and a hot read should not pay for
@@ -28,10 +28,16 @@ async def get_repertoire(request: Request) -> JSONResponse:
     """Best first: an exact (case/article-insensitive) match scores 1.0, near misses less."""
     # the parameters and the KB read by hand: FastAPI's resolution of them costs more than the
     # lookup (service/fastpath.py)
-    q, limit = query(request, "q"), query(request, "limit", 5, minimum=1, maximum=50)
+    params = request.query_params
+    q, limit = query(params, "q"), query(params, "limit", 5, minimum=1, maximum=50)
     kb = request.app.state.kb
+    return await answer(request, lambda: repertoire_now(kb, params),
+                        lambda: [m.to_dict() for m in lookup(kb, q, limit=limit)])
 
-    def fast():
-        rep = cached_repertoire(kb)
-        return None if rep is None else [m.to_dict() for m in lookup_in(rep, q, limit)]
-    return await answer(request, fast, lambda: [m.to_dict() for m in lookup(kb, q, limit=limit)])
+
+@lane("/repertoire")
+def repertoire_now(kb, params) -> list | None:
+    """The answer from the cached repertoire, or None when it is not built or not current."""
+    q, limit = query(params, "q"), query(params, "limit", 5, minimum=1, maximum=50)
+    rep = cached_repertoire(kb)
+    return None if rep is None else [m.to_dict() for m in lookup_in(rep, q, limit)]

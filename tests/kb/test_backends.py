@@ -203,3 +203,19 @@ def test_an_unreachable_server_is_a_clear_error():
     url = f"http://127.0.0.1:{free_port()}"
     with pytest.raises(BackendUnavailableError, match=f"SPARQL server at {url} is not answering"):
         KnowledgeBase.open(url)
+
+
+def test_peek_answers_as_select_and_outlives_a_dropped_connection(location):
+    """The change marks are read with :meth:`Backend.peek` (a cheap kept-alive request on a
+    server): the same rows as ``select``, also after the server dropped the connection."""
+    from kb.store import META_GRAPH
+    query = f"SELECT ?p ?o WHERE {{ GRAPH <{META_GRAPH}> {{ ?s ?p ?o }} }} ORDER BY ?p"
+    with KnowledgeBase.open(location) as kb:
+        kb.save(examples.patrol_the_lab())
+        backend = kb.backend
+        assert backend.peek(query) == backend.select(query)
+        assert backend.peek(query)[1]  # the marks are there
+        conn = getattr(backend, "_peek_conn", None)
+        if conn is not None and conn.sock is not None:
+            conn.sock.close()  # as a server's idle timeout would
+        assert backend.peek(query) == backend.select(query)

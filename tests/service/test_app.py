@@ -137,13 +137,84 @@ def test_the_cached_answers_equal_the_computed_ones(client, auth):
     assert first["common"] == "Clean"
     assert client.get("/similarity", params={"a": "Sweepp", "b": "Wipe"}).status_code == 404
     assert client.get("/repertoire", params={"q": "say"}).json()[0]["kind"] == "behavior"
-    assert cached_repertoire(kb) is not None
+    assert kb.label_version >= 0  # reads the store's change marks if they are due (the cache is current)
+    assert not kb.fresh or cached_repertoire(kb) is not None
     from kb import examples
     kb.save(examples.sound_the_alert())
     assert cached_repertoire(kb) is None
     got = client.get("/repertoire", params={"q": "sound the alert"}).json()
     assert got[0] == {"label": "sound the alert", "kind": "task", "score": 1.0}
     assert client.get("/repertoire", params={"q": "  "}).status_code == 422
+
+
+def test_the_event_loop_never_waits_for_the_store(client):
+    """The KB directory is kept in a store process (a shared backend). Change marks older than
+    ``FRESHNESS`` are read again in a background thread while the cached answers go on; once
+    they are older than ``FRESHNESS + GRACE`` (nobody asked meanwhile) the cached lookups
+    answer None rather than ask the store on the event loop, and the route's worker thread
+    reads them (the same answer)."""
+    import time
+
+    from kb.store import FRESHNESS, GRACE
+    from reasoning.repertoire import cached_repertoire
+    from reasoning.taxonomy import cached_taxonomy
+    kb = client.app.state.kb
+    first = client.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json()
+    client.get("/repertoire", params={"q": "say"})
+    time.sleep(FRESHNESS + GRACE + 0.05)
+    assert not kb.fresh
+    assert cached_taxonomy(kb) is None and cached_repertoire(kb) is None
+    assert client.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json() == first
+    assert client.get("/repertoire", params={"q": "say"}).json()[0]["kind"] == "behavior"
+
+
+def test_a_write_by_another_process_reaches_the_cached_answers(client, kb_path):
+    """Another ``taskkb`` process writes through the app's store process; the app's cached
+    /repertoire (answered on the event loop, marks read again in the background) finds the
+    new label within a fraction of a second, with nobody reading the marks in its place."""
+    import subprocess
+    import sys
+    import time
+    assert client.get("/repertoire", params={"q": "sound the alert"}).json() == []
+    code = ("import sys; from kb import KnowledgeBase, examples\n"
+            "with KnowledgeBase.open(sys.argv[1]) as kb: kb.save(examples.sound_the_alert())")
+    subprocess.run([sys.executable, "-c", code, str(kb_path)], check=True, timeout=120)
+    deadline = time.monotonic() + 10
+    while True:
+        got = client.get("/repertoire", params={"q": "sound the alert"}).json()
+        if got or time.monotonic() > deadline:
+            break
+        time.sleep(0.01)
+    assert got == [{"label": "sound the alert", "kind": "task", "score": 1.0}]
+
+
+LANE_REQUESTS = [
+    ("/similarity", {"a": "Sweep", "b": "Wipe"}), ("/similarity", {"a": "Wipe", "b": "Wipe"}),
+    ("/similarity", {"a": "Sweepp", "b": "Wipe"}), ("/similarity", {"b": "Wipe"}),
+    ("/similarity", [("a", "Move"), ("a", "Sweep"), ("b", "Wipe")]),  # the last one counts
+    ("/repertoire", {"q": "patrol the lab"}), ("/repertoire", {"q": "Patrol  THE lab!"}),
+    ("/repertoire", {"q": "patrl the lab", "limit": "2"}), ("/repertoire", {"q": "say"}),
+    ("/repertoire", {"q": "café ☕"}), ("/repertoire", {"q": "say", "limit": "0"}),
+    ("/repertoire", {"q": ""}), ("/repertoire", {}),
+]
+
+
+@pytest.mark.parametrize("path, params", LANE_REQUESTS)
+def test_the_fast_lane_answers_as_the_route(client, path, params):
+    """service/fastpath.py: a GET answered before the app is byte for byte what the route
+    answers (a GET with a body never takes the lane: the route's answer, to compare with);
+    what the lane cannot answer (errors included) is the route's own answer."""
+    from service.fastpath import LANES
+    kb = client.app.state.kb
+    kb.save(examples.patrol_the_lab())
+    client.get(path, params=params)  # builds the caches
+    routed = client.get(path, params=params, headers={"Content-Length": "0"})
+    laned = client.get(path, params=params)
+    assert (laned.status_code, laned.headers["content-type"], laned.content) == \
+        (routed.status_code, routed.headers["content-type"], routed.content)
+    if routed.status_code == 200:
+        assert kb.label_version >= 0  # the change marks read: the lane can answer now
+        assert not kb.fresh or LANES[path](kb, dict(params)) is not None
 
 
 @pytest.mark.parametrize("path, params, words", [
