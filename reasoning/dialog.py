@@ -124,6 +124,24 @@ def apply_turn(kb, turn: Turn) -> None:
             kb.delete(label)
 
 
+def runnable(run: dict) -> tuple[Any, dict | None]:
+    """What :attr:`Turn.run` asks the robot to do, as :func:`sim.runner.run` takes it:
+    ``(activity, params)``.
+
+    A count ("say hello 3 times", ``run["count"]`` = 3) repeats the activity that many times
+    in a row, as the same words do in training (``docs/dialog.md``, ``counted``): the activity
+    is an unsaved task of N items, built as training builds it.
+    """
+    count = int(run.get("count", 1))
+    if count <= 1:
+        return run["activity"], run["params"]
+    builder = TaskBuilder(f"{desc.activity_phrase(run['activity'], run['params'])} "
+                          f"{_times(count)}")
+    for _ in range(count):
+        builder.add_activity(run["activity"], run["params"])
+    return builder.build(), None
+
+
 class _Refuse(Exception):
     """An utterance the robot cannot act on: its message is the reply, nothing changes."""
 

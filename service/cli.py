@@ -241,7 +241,7 @@ def teach(kb: Optional[str] = KbOption,
     name is run on the simulated robot in the built-in lab (nobody else there).
     """
     from reasoning.dialog import Session
-    from reasoning.dialog import apply_turn
+    from reasoning.dialog import apply_turn, runnable
     from service.routes.dialog import world_locations
 
     def where(words: str):
@@ -286,8 +286,8 @@ def teach(kb: Optional[str] = KbOption,
                 try:
                     with c_output_silenced():  # pybullet's banner and log lines
                         from sim.runner import run
-                        result = run(store, turn.run["activity"], "lab", max_time,
-                                     params=turn.run["params"])
+                        activity, params = runnable(turn.run)
+                        result = run(store, activity, "lab", max_time, params=params)
                 except TaskKBError as exc:
                     typer.echo(f"robot: I cannot do that: {exc}")
                     continue

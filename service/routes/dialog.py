@@ -28,7 +28,7 @@ from typing import Annotated, Any, Callable, Optional
 from fastapi import APIRouter, Body, Request, Response
 
 from ontology.errors import NotFoundError
-from reasoning.dialog import Session, apply_turn
+from reasoning.dialog import Session, apply_turn, runnable
 from service.openapi import errors
 from service.schemas import DialogOpen, Utterance, plain
 from service.deps import KB, Writer
@@ -131,7 +131,8 @@ def hear(session_id: str, request: Request, kb: KB,
               "run": turn.run}
     if execute and turn.run is not None:
         from sim.runner import run
-        result = run(kb, turn.run["activity"], world, max_time, params=turn.run["params"])
+        activity, params = runnable(turn.run)  # "say hi 3 times": a task of 3 items
+        result = run(kb, activity, world, max_time, params=params)
         answer["result"] = {"status": result.status, "sim_time": round(result.sim_time, 2),
                             "transcript": result.transcript}
     return answer
