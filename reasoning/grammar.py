@@ -34,6 +34,7 @@ Readings chosen where the paper is silent (all listed in ``docs/dialog.md``):
 
 from __future__ import annotations
 
+import copy
 import functools
 import re
 from dataclasses import dataclass, replace
@@ -221,6 +222,103 @@ def parser(start: str = "start", lenient: bool = False) -> Lark:
 
     lark.parser.parser.term_matcher = match
     return lark
+
+
+_NUMBER = re.compile(r"-?\d+(\.\d+)?$")
+
+
+class Pruner:
+    """The Earley parser of one grammar restricted, for one sentence, to the rules that can
+    take part in a parse of it.
+
+    Free text may hold any keyword, so the full grammar predicts hundreds of items at every
+    word (each keyword can start a structure, and a WORD can be any keyword); most of them
+    are for phrases whose keywords the sentence does not hold ("describe", "repeat that",
+    "to-do list" in "say hi three times"). A rule whose expansion holds a terminal other than
+    WORD can complete only where the sentence holds a token of that terminal's type (the
+    widened matcher lets WORD match a keyword, never a keyword terminal match anything but
+    itself), and a rule needing a nonterminal that has no such rule left cannot complete
+    either. Leaving those rules out of the predictor changes no complete derivation, so the
+    parse forest -- and every reading -- is exactly the full parser's
+    (``tests/reasoning/test_grammar.py`` holds the two against each other on the corpus),
+    with a fraction of the Earley items.
+    """
+
+    def __init__(self, lark: Lark) -> None:
+        self.lark = lark
+        self.earley = lark.parser.parser
+        rules = list(lark.rules)
+        #: per rule: the terminals it needs (WORD matches any word: never needed), and how
+        #: many distinct nonterminals it waits on
+        self.need = {r: frozenset(s.name for s in r.expansion if s.is_term and s.name != "WORD")
+                     for r in rules}
+        self.waits = {r: len({s.name for s in r.expansion if not s.is_term}) for r in rules}
+        self.used_by: dict[str, list] = {}
+        for r in rules:
+            for name in {s.name for s in r.expansion if not s.is_term}:
+                self.used_by.setdefault(name, []).append(r)
+        #: a keyword's token type (the basic lexer types a whole word equal to a keyword so)
+        self.keyword_type = {t.pattern.value: t.name for t in lark.terminals
+                             if t.pattern.type == "str"}
+
+    def viable(self, present: frozenset[str]) -> set:
+        """The rules that can complete on input holding exactly the token types ``present``
+        (a worklist over the productive nonterminals, linear in the grammar's size)."""
+        waits = {r: n for r, n in self.waits.items() if self.need[r] <= present}
+        work = [r for r, n in waits.items() if n == 0]
+        ok, productive = set(), set()
+        while work:
+            r = work.pop()
+            ok.add(r)
+            origin = r.origin.name
+            if origin in productive:
+                continue
+            productive.add(origin)
+            for user in self.used_by.get(origin, ()):
+                if user in waits:
+                    waits[user] -= 1
+                    if waits[user] == 0:
+                        work.append(user)
+        return ok
+
+    def token_type(self, word: str) -> str:
+        """The type the lexer gives ``word`` of :func:`_normal_form`'s output (the lexer
+        itself is not asked: ``Lark.lex`` builds a new lexer per call)."""
+        if word in self.keyword_type:
+            return self.keyword_type[word]
+        if word[:1] == "«":
+            return "QUOTED"
+        if word[:1] == "⟨":
+            return "COORD"
+        return "NUMBER" if _NUMBER.match(word) else "WORD"
+
+    def parse(self, normal: str, start: str):
+        """``lark.parse(normal, start)`` with the rules ``normal`` cannot use left out."""
+        present = frozenset(self.token_type(w) for w in normal.split(" "))
+        earley = copy.copy(self.earley)
+        earley.predictions = _Predictions(self.earley.predictions, self.viable(present))
+        frontend = copy.copy(self.lark.parser)
+        frontend.parser = earley
+        return frontend.parse(normal, start)
+
+
+class _Predictions(dict):
+    """The predictor's table (nonterminal -> rules to predict) filtered lazily to ``ok``."""
+
+    def __init__(self, full: dict, ok: set) -> None:
+        super().__init__()
+        self.full, self.ok = full, ok
+
+    def __missing__(self, symbol):
+        rules = [r for r in self.full[symbol] if r in self.ok]
+        self[symbol] = rules
+        return rules
+
+
+@functools.lru_cache(maxsize=4)
+def pruner(start: str = "start", lenient: bool = False) -> Pruner:
+    """The :class:`Pruner` of :func:`parser` (built once per grammar)."""
+    return Pruner(parser(start, lenient))
 
 
 class ParseFailure(ValueError):
@@ -625,10 +723,12 @@ _COND_START = re.compile(r"\b(?:if|unless|while|until|till|when|whenever|meanwhi
                          r"in case|every time|each time|any time|provided|assuming)\b", re.I)
 
 
-def readings(text: str, start: str = "start", lenient: bool = False) -> list[tuple]:
+def readings(text: str, start: str = "start", lenient: bool = False, prune: bool = True
+             ) -> list[tuple]:
     """Every distinct reading of ``text``: a list of tuples of :class:`Clause` (for
     ``start="cond"``, a list of :class:`CondSpec`). Raises :class:`ParseFailure` when the
-    words are not a sentence of the grammar.
+    words are not a sentence of the grammar. ``prune=False`` parses with the whole grammar
+    (the reference :class:`Pruner` is tested against; same readings, several times slower).
 
     Sentences (cut at . ; ! ? outside quotations) are parsed one at a time -- no rule spans a
     sentence end -- and their readings combined; a sentence's readings depend on its words
@@ -640,7 +740,7 @@ def readings(text: str, start: str = "start", lenient: bool = False) -> list[tup
     if len(toks) > MAX_TOKENS:
         raise ParseFailure(f"more than {MAX_TOKENS} words")
     if start != "start":
-        return list(parse_sentence(s, start, lenient))
+        return list(parse_sentence(s, start, lenient, prune=prune))
     sentences, begin = [], None
     for t in toks:
         if t.norm == ".":
@@ -655,7 +755,7 @@ def readings(text: str, start: str = "start", lenient: bool = False) -> list[tup
     for sentence in sentences:
         # the lenient grammar is slower: only where a condition may start
         loose = lenient and bool(_COND_START.search(sentence))
-        options = parse_sentence(sentence, start, loose)
+        options = parse_sentence(sentence, start, loose, prune=prune)
         combos = [c + o for c in combos for o in options][:MAX_READINGS]
     return combos
 
@@ -710,9 +810,10 @@ def fixed_phrases() -> dict[str, str]:
 
 @functools.lru_cache(maxsize=4096)
 def parse_sentence(sentence: str, start: str = "start", lenient: bool = False,
-                   fast: bool = True) -> tuple:
+                   fast: bool = True, prune: bool = True) -> tuple:
     """The readings of one sentence (no STOP inside); ``fast`` answers a fixed phrase from
-    :func:`fixed_phrases` without parsing."""
+    :func:`fixed_phrases` without parsing; ``prune`` parses with the rules the sentence can
+    use only (:class:`Pruner`), else with the whole grammar."""
     s, toks = tokenize(sentence)
     if start == "start" and fast:
         words = [t.norm for t in toks]
@@ -723,7 +824,8 @@ def parse_sentence(sentence: str, start: str = "start", lenient: bool = False,
             return ((Clause(kind, text=s.strip(" ,.;:!?")),),)
     normal, where = _normal_form(toks)
     try:
-        tree = parser(start, lenient).parse(normal)
+        tree = (pruner(start, lenient).parse(normal, start) if prune
+                else parser(start, lenient).parse(normal))
     except LarkError as exc:
         raise ParseFailure(str(exc).splitlines()[0]) from None
     try:

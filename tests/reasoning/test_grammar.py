@@ -79,6 +79,39 @@ def test_help_lists_the_phrases_by_kind():
         assert all(p in text for p in phrases)
 
 
+def _utterances() -> list[str]:
+    """Every utterance the tests and the benchmark teach with: the phrase corpus, the paper's
+    transcripts (figs. 6, 7, 11-13), the benchmark's varied wording and the help phrases."""
+    import importlib
+
+    from benchmarks.bench_dialog import VARIED
+    from tests.reasoning.test_phrase_corpus import CORPUS
+    transcripts = importlib.import_module("service.scenarios.05_dialog").TRANSCRIPTS
+    texts = [t for t, _ in CORPUS] + [t for _, _, lines in transcripts for t, _ in lines]
+    texts += VARIED + [p for _, ps in grammar.HELP for p in ps]
+    return list(dict.fromkeys(texts))
+
+
+def _reading_set(text: str, prune: bool, **kw) -> set[str] | str:
+    try:
+        return {repr(r) for r in grammar.readings(text, prune=prune, **kw)}
+    except grammar.ParseFailure:
+        return "not a sentence"
+
+
+@pytest.mark.parametrize("text", _utterances())
+def test_the_pruned_parser_reads_like_the_whole_grammar(text):
+    """The fast path (:class:`reasoning.grammar.Pruner`: Earley over the rules the sentence can
+    use) against the reference (Earley over the whole grammar): the same readings, strict and
+    lenient, for every utterance the tests teach with."""
+    for lenient in (False, True):
+        grammar.parse_sentence.cache_clear()  # each side parses for itself
+        fast = _reading_set(text, True, lenient=lenient)
+        slow = _reading_set(text, False, lenient=lenient)
+        assert fast == slow, (text, lenient)
+    assert _reading_set(text, True, start="cond") == _reading_set(text, False, start="cond")
+
+
 def test_the_fixed_phrase_fast_path_agrees_with_the_parser():
     table = grammar.fixed_phrases()
     assert table["thank you"] == "thanks" and table["otherwise"] == "otherwise"
