@@ -504,10 +504,37 @@ class KnowledgeBase:
                 label = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL), "")
                 self._pending_labels.append(("remove", label, existing))
                 self._archive(root, "replaced", old)  # the old version stays retrievable
-            self._drop(root)
-            self._insert(triples)
+            self._rewrite(root, old, triples)
             self._pending_labels.append(("add", structure.label, structure.kind))
             return root
+
+    def _rewrite(self, root: str, old: list[Triple], new: list[Triple]) -> None:
+        """Make the graph ``root`` hold the ``new`` triples where it held ``old`` (inside a
+        write), rewriting only the (subject, predicate) pairs whose objects changed.
+
+        A task taught by dialog is saved after every utterance that changed it and an
+        utterance changes a few of its triples; dropping and inserting the whole graph made
+        the write grow with the task (~0.06 ms a triple on Oxigraph). The pairs are deleted
+        by pattern, not by their old values, so what the store holds is replaced whatever
+        form its values come back in (a value that reads back in another type or form only
+        makes its pair rewritten). When most pairs changed, the graph is written whole.
+        """
+        def by_pair(triples) -> dict[tuple[str, str], set]:
+            out: dict[tuple[str, str], set] = collections.defaultdict(set)
+            for s, p, o in triples:
+                out[(s, p)].add((type(o), o))  # typed: True == 1, yet not the same term
+            return out
+
+        before = by_pair(old)
+        after = by_pair(t for t in new if graph_of(t[0]) == root)
+        changed = {sp for sp in before.keys() | after.keys() if before.get(sp) != after.get(sp)}
+        if not before or 2 * len(changed) > len(after):
+            self._drop(root)
+            self._insert(new)
+            return
+        self._ops.extend(f"DELETE WHERE {{ GRAPH <{root}> {{ <{s}> <{p}> ?o }} }}"
+                         for s, p in sorted(changed & before.keys()))
+        self._insert(t for t in new if graph_of(t[0]) != root or (t[0], t[1]) in changed)
 
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
         """Store a task graph incrementally: rewrite only the named vertices and transition
