@@ -53,6 +53,37 @@ def test_replacing_keeps_no_stale_parts(store):
     assert {r[0] for r in rows} == {t[0] for t in triples if t[0].startswith(root + "/")}
 
 
+def _graph(store, root: str) -> set:
+    rows = store.values(f"SELECT ?s ?p ?o WHERE {{ GRAPH <{root}> {{ ?s ?p ?o }} }}")
+    return {tuple(str(v) for v in r) for r in rows if "generatedAtTime" not in str(r[1])
+            and "createdAt" not in str(r[1])}
+
+
+def test_saving_again_rewrites_what_changed_and_leaves_what_a_whole_save_leaves(store):
+    """A dialog saves its draft after every utterance; save rewrites only the (subject,
+    predicate) pairs that changed. Growing, changing and shrinking a task must leave exactly
+    the graph a save into an empty KB leaves."""
+    from kb.structures import Task, TaskItem
+
+    def task(texts):
+        return Task("say them", [TaskItem(str(n + 1), activity="say", params={"text": t},
+                                          on_success=str(n + 2) if n + 1 < len(texts) else None)
+                                 for n, t in enumerate(texts)], "1")
+
+    root = root_iri("task", "say them")
+    steps = [["hi"], ["hi", "ho"], ["hi", "ho", "hum"], ["hi", "HA", "hum"], ["hum"],
+             ["a", "b", "c", "d", "e", "f"], ["a", "b", "c", "d", "e", "f", "g"]]
+    for texts in steps:
+        store.save(task(texts))
+        assert store.load("say them") == task(texts)
+        store.save(task(texts))  # nothing changed: still the same
+        got = _graph(store, root)
+        store.delete("say them")
+        store.save(task(texts))
+        assert got == _graph(store, root), texts
+    assert len(store.versions("say them")) > len(steps)  # every replaced one is archived
+
+
 def test_a_label_belongs_to_one_kind(store):
     store.save(examples.talk_about_the_robots())
     task = examples.sound_the_alert()
