@@ -532,8 +532,11 @@ class KnowledgeBase:
             self._drop(root)
             self._insert(new)
             return
-        self._ops.extend(f"DELETE WHERE {{ GRAPH <{root}> {{ <{s}> <{p}> ?o }} }}"
-                         for s, p in sorted(changed & before.keys()))
+        gone = sorted(changed & before.keys())
+        if gone:  # one operation: each DELETE WHERE is a query of its own (~0.5 ms on Oxigraph)
+            pairs = " ".join(f"(<{s}> <{p}>)" for s, p in gone)
+            self._ops.append(f"DELETE {{ GRAPH <{root}> {{ ?s ?p ?o }} }} WHERE {{ GRAPH "
+                             f"<{root}> {{ VALUES (?s ?p) {{ {pairs} }} ?s ?p ?o }} }}")
         self._insert(t for t in new if graph_of(t[0]) != root or (t[0], t[1]) in changed)
 
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
