@@ -20,13 +20,19 @@ and apply (``Session.hear`` + ``apply_turn``, KB write included) of :data:`VARIE
 utterances in varied wording -- with 1,000 stored activities; target p50 < 5 ms, p99 < 20 ms.
 Measured twice: *cold* (the grammar's per-sentence cache cleared before every utterance: a
 sentence never heard before) and *warm* (each sentence heard before, as when a teacher repeats
-a phrase or a program replays a dialog). Writes ``benchmarks/results/dialog_grammar.json``.
+a phrase or a program replays a dialog). Each round teaches :data:`TAUGHT` anew (deleted before
+the round, untimed). Every utterance's wall time and the process's CPU time are recorded (CPU
+time leaves out the waiting for cores shared with other processes), with the load average.
+The parsers and the table of fixed phrases are built (and each parser used once) per process
+before timing. Writes
+``benchmarks/results/dialog_grammar.json``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -97,6 +103,10 @@ VARIED = [
 ]
 
 
+#: the task VARIED teaches
+TAUGHT = "guard the lab"
+
+
 def grammar_bench(stored: int, repeat: int) -> dict:
     from reasoning import grammar
     from reasoning.dialog import apply_turn
@@ -108,30 +118,67 @@ def grammar_bench(stored: int, repeat: int) -> dict:
             filler(kb, stored)
             from kb import examples
             kb.save(examples.sound_the_alert())
-            grammar.parser()  # built once per process (~1-2 s), not per utterance
-            grammar.parser(lenient=True)
+            # built once per process (~1-2 s), not per utterance: the parsers, the pruners of
+            # their rules (if this version has them) and the table of fixed phrases
+            for start, lenient in (("start", False), ("start", True), ("cond", False)):
+                grammar.parser(start, lenient)
+                if hasattr(grammar, "pruner"):
+                    grammar.pruner(start, lenient)
+            grammar.fixed_phrases()
+            # one parse with each: a lexer builds its scanner on first use (~0.1 s)
+            grammar.readings("say hi then go to the door")
+            grammar.readings("if the moon is blue, say hi", lenient=True)
+            grammar.readings("the door is open", start="cond")
             for mode in ("cold", "warm"):
                 if mode == "warm":  # every sentence heard once before
+                    if kb.exists(TAUGHT):
+                        kb.delete(TAUGHT)
                     s = Session(kb, locations)
                     for text in VARIED:
                         apply_turn(kb, s.hear(text, [9.1, 3.0] if text == "come here" else None))
-                times = []
+                times, cpu = [], []
                 for r in range(repeat):
+                    if kb.exists(TAUGHT):  # every round teaches it anew (no "replace it?")
+                        kb.delete(TAUGHT)
                     s = Session(kb, locations)
                     for n, text in enumerate(VARIED):
                         if mode == "cold":
                             grammar.parse_sentence.cache_clear()
-                        t0 = time.perf_counter()
+                        t0, c0 = time.perf_counter(), time.process_time()
                         turn = s.hear(text, [9.1, 3.0] if text == "come here" else None)
                         apply_turn(kb, turn)
                         times.append(time.perf_counter() - t0)
-                times.sort()
-                out[mode] = {"n": len(times),
-                             "p50_ms": round(statistics.median(times) * 1000, 2),
-                             "p99_ms": round(times[min(len(times) - 1,
-                                                       int(len(times) * 0.99))] * 1000, 2),
-                             "max_ms": round(times[-1] * 1000, 2)}
-    return {"stored": stored, **out}
+                        cpu.append(time.process_time() - c0)
+                out[mode] = {"n": len(times), **_percentiles(times, ""),
+                             **_percentiles(cpu, "cpu_")}
+    if hasattr(grammar, "pruner"):
+        out["parse"] = parse_bench(repeat)
+    return {"stored": stored, "load_average": [round(x, 2) for x in os.getloadavg()], **out}
+
+
+def parse_bench(repeat: int) -> dict:
+    """:func:`reasoning.grammar.readings` alone on :data:`VARIED`, cache cleared: the pruned
+    parser and the whole grammar (the reference), call by call in the same seconds (CPU ms)."""
+    from reasoning import grammar
+    cpu = {"pruned": [], "whole_grammar": []}
+    for _ in range(repeat):
+        for text in VARIED:
+            for name, prune in (("pruned", True), ("whole_grammar", False)):
+                grammar.parse_sentence.cache_clear()
+                c0 = time.process_time()
+                grammar.readings(text, prune=prune)
+                cpu[name].append(time.process_time() - c0)
+    out = {name: _percentiles(t, "cpu_") for name, t in cpu.items()}
+    out["ratio_total"] = round(sum(cpu["whole_grammar"]) / sum(cpu["pruned"]), 1)
+    return out
+
+
+def _percentiles(times: list[float], prefix: str) -> dict:
+    """p50, p99 and max in ms (p99 of n values: the value at rank 0.99 n)."""
+    t = sorted(times)
+    return {f"{prefix}p50_ms": round(statistics.median(t) * 1000, 2),
+            f"{prefix}p99_ms": round(t[min(len(t) - 1, int(len(t) * 0.99))] * 1000, 2),
+            f"{prefix}max_ms": round(t[-1] * 1000, 2)}
 
 
 def main() -> None:
