@@ -532,8 +532,12 @@ class KnowledgeBase:
         return root, triples
 
     # ------------------------------------------------------------------ structures
-    def save(self, structure: Structure) -> str:
+    def save(self, structure: Structure, *, archive: bool = True) -> str:
         """Store ``structure`` whole, replacing one of the same kind and label; return its IRI.
+
+        The one it replaces is kept as an earlier version (:meth:`versions`) unless
+        ``archive`` is False: a dialog saving a draft over its own previous draft of the same
+        training (one version per time a task is taught, not per sentence).
 
         Raises :class:`ConflictError` when the label belongs to a structure of another kind
         (activities share one label space), :class:`UnknownTermError` when a task graph names
@@ -550,7 +554,8 @@ class KnowledgeBase:
             if existing is not None:
                 label = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL), "")
                 self._pending_labels.append(("remove", label, existing))
-                self._archive(root, "replaced", old)  # the old version stays retrievable
+                if archive:
+                    self._archive(root, "replaced", old)  # the old version stays retrievable
             self._rewrite(root, old, triples)
             self._pending_labels.append(("add", structure.label, structure.kind))
             return root
@@ -652,15 +657,17 @@ class KnowledgeBase:
         except NotFoundError:
             return False
 
-    def delete(self, label: str, kind: str | None = None) -> None:
-        """Remove a stored structure and all its parts (NotFoundError if there is none)."""
+    def delete(self, label: str, kind: str | None = None, *, archive: bool = True) -> None:
+        """Remove a stored structure and all its parts (NotFoundError if there is none); it
+        is kept as an earlier version unless ``archive`` is False (see :meth:`save`)."""
         with self._write():
             root, old = self._stored(label, kind)
             types = {o for s, p, o in old if s == root and p == RDF_TYPE}
             found = next(k for t, k in CLASS_KIND.items() if t in types)
             label_now = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL), label)
             self._pending_labels.append(("remove", label_now, found))
-            self._archive(root, "deleted", old)  # kept as an earlier version (versions())
+            if archive:
+                self._archive(root, "deleted", old)  # kept as an earlier version (versions())
             self._drop(root)
 
     def structures(self, kind: str | None = None) -> list[ActivityInfo]:

@@ -112,16 +112,19 @@ class Turn:
     deletes: list[str] = field(default_factory=list)
     #: in execution mode, the activity the teacher asked for: {"activity", "params"}
     run: dict | None = None
+    #: normalised labels of the saves that replace this training's own draft: no earlier
+    #: version to keep (a task has one version per time it was taught, not per sentence)
+    drafts: frozenset[str] = frozenset()
 
 
 def apply_turn(kb, turn: Turn) -> None:
     """Store what a turn taught and forget what it undid (what every caller of
     :meth:`Session.hear` does with its effects)."""
     for structure in turn.saves:
-        kb.save(structure)
+        kb.save(structure, archive=normalize_label(structure.label) not in turn.drafts)
     for label in turn.deletes:
         if kb.exists(label):
-            kb.delete(label)
+            kb.delete(label, archive=normalize_label(label) not in turn.drafts)
 
 
 def runnable(run: dict) -> tuple[Any, dict | None]:
@@ -196,6 +199,7 @@ class Session:
         self.known: dict[str, tuple[str, str]] = {}  # drafts: normalised label -> (label, kind)
         self.emitted: dict[str, dict] = {}
         self._saves: list[Structure] = []
+        self._drafts: set[str] = set()  # see Turn.drafts
         self._deletes: list[str] = []
         self._run: dict | None = None
         self._rep = None
@@ -224,16 +228,16 @@ class Session:
             # where the teacher stands is a fact, kept even if the words are refused
             self.teacher_at = self._ground_teacher(teacher_at)
         snapshot = self._snapshot()
-        self._saves, self._deletes, self._run = [], [], None
+        self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
         try:
             replies = self._utterance(text)
         except _Refuse as why:
             self._restore(snapshot)
-            self._saves, self._deletes, self._run = [], [], None
+            self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
             replies = [str(why)]
         except _Offer as offer:
             self._restore(snapshot)
-            self._saves, self._deletes, self._run = [], [], None
+            self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
             self.offer = offer.offer
             replies = [str(offer)]
         except Exception:
@@ -245,7 +249,7 @@ class Session:
             replies = list(self.last_said) or ["I have not said anything yet."]
         self._autosave()
         return Turn(replies, self.mode, self.training, list(self._saves), list(self._deletes),
-                    self._run)
+                    self._run, frozenset(self._drafts))
 
     def move_teacher(self, teacher_at: Any) -> str:
         """The teacher now stands at ``teacher_at`` (a label or [x, y]); the grounded label."""
@@ -300,6 +304,8 @@ class Session:
         d = structure.to_dict()
         if self.emitted.get(k) != d:
             self._saves.append(structure)
+            if frame.saved:  # what is stored under the label is this training's own draft
+                self._drafts.add(k)
             self.emitted[k] = d
         self.known[k] = (structure.label, structure.kind)
         frame.saved = True
@@ -753,9 +759,11 @@ class Session:
         if frame.saved:
             if frame.prior is not None:
                 self._saves.append(frame.prior)
+                self._drafts.add(k)  # the draft goes; the prior is kept as it was
                 self.emitted[k] = frame.prior.to_dict()
             else:
                 self._deletes.append(frame.label)
+                self._drafts.add(k)  # a draft of a new label: nothing earlier to keep
                 self.emitted.pop(k, None)
                 self.known.pop(k, None)
             frame.saved = False

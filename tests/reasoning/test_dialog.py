@@ -489,3 +489,45 @@ def test_where_was_i_while_a_question_is_open(t):
     assert t.reply("Where was I?") == ("You previously said go to the door. When I'm finished "
                                        "with sound the alert, shall I resume patrol?")
     assert t.reply("Yes") == OK
+
+
+# ---------------------------------------------------------------- versions (issue 15 item 6)
+def _teach(kb, session, *lines):
+    from reasoning.dialog import apply_turn
+    for line in lines:
+        apply_turn(kb, session.hear(line))
+
+
+def _items(structure):
+    return [(i.activity, i.params) for i in structure.items]
+
+
+def test_a_task_has_one_version_per_time_it_was_taught(kb):
+    """Drafts are stored after every utterance, but only a new teaching keeps the version it
+    replaces: two teachings of four and two sentences are two versions, the first one what
+    the first teaching ended with."""
+    session = Session(kb, LAB)
+    _teach(kb, session, "When I say greet", "say hello", "say how are you", "go to the door",
+           "Thank you")
+    assert [v.reason for v in kb.versions("greet")] == ["current"]
+    first = kb.load("greet")
+    _teach(kb, session, "When I say greet", "yes", "say hi", "Thank you")
+    versions = kb.versions("greet")
+    assert [(v.number, v.reason) for v in versions] == [(1, "replaced"), (2, "current")]
+    assert _items(kb.load_version("greet", 1)) == _items(first)
+    assert _items(kb.load("greet")) == [("say", {"text": "hi"})]
+
+
+def test_no_to_the_readback_keeps_no_draft(kb):
+    """"No" puts back what the label held (or forgets a new label): the drafts of the
+    refused training leave no version behind."""
+    session = Session(kb, LAB)
+    _teach(kb, session, "When I say wave", "say hello", "Is that understood?", "No")
+    assert not kb.exists("wave")
+    with pytest.raises(Exception, match="no stored"):
+        kb.versions("wave")
+    _teach(kb, session, "say bye", "Thank you")
+    _teach(kb, session, "When I say wave", "yes", "say hi", "say ho", "Is that understood?",
+           "No", "Thank you")
+    assert [v.reason for v in kb.versions("wave")] == ["replaced", "current"]
+    assert _items(kb.load("wave")) == _items(kb.load_version("wave", 1))
