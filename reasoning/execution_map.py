@@ -40,6 +40,8 @@ Nothing here does I/O.
 from __future__ import annotations
 
 import copy
+import heapq
+import itertools
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -91,6 +93,62 @@ def _where(state: Zones, oid: str) -> tuple[str, ObjectState] | None:
     return None
 
 
+class _Locator:
+    """Where objects are in a state the planner changes only through :meth:`moved`: the
+    answers of :func:`_where` and of a scan of a zone for objects near a point, each without
+    scanning. Ids are unique in an observed scene (``check_snapshots``); should a Place ever
+    add an id that is still in a zone, :meth:`__call__` answers by the scan from then on, so
+    the answer is always :func:`_where`'s."""
+
+    def __init__(self, state: Zones, radius: float) -> None:
+        self.state = state
+        self.at = {o.id: (z, o) for z, zs in state.items() for o in zs.objects}
+        self.unique = len(self.at) == sum(len(zs.objects) for zs in state.values())
+        self.radius = radius
+        self._cell = radius * (1 + 1e-9)  # a hair over: rounding never hides a neighbour
+        self._grid: dict[tuple[str, int, int], list[ObjectState]] = {}
+        self._seq: dict[int, int] = {}  # id(object) -> when it entered its zone (list order)
+        self._order = itertools.count()
+        for z, zs in state.items():
+            for o in zs.objects:
+                self._enter(z, o)
+
+    def __call__(self, oid: str) -> tuple[str, ObjectState] | None:
+        return self.at.get(oid) if self.unique else _where(self.state, oid)
+
+    def near(self, zone: str, pos: tuple[float, ...]) -> list[ObjectState]:
+        """The objects of ``zone`` within ``radius`` (planar) of ``pos``, in the zone's order."""
+        c = self._cell
+        gx, gy = math.floor(pos[0] / c), math.floor(pos[1] / c)
+        found = [o for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                 for o in self._grid.get((zone, gx + dx, gy + dy), ())
+                 if planar_distance(o.pos, pos) <= self.radius]
+        return sorted(found, key=lambda o: self._seq[id(o)])
+
+    def moved(self, step: Step, obj: ObjectState) -> None:
+        """``obj`` left (a Pick) or entered (a Place) ``step.zone``."""
+        c = self._cell
+        key = (step.zone, math.floor(obj.pos[0] / c), math.floor(obj.pos[1] / c))
+        if step.primitive == "pick":
+            if self.at.get(obj.id, (None, None))[1] is obj:
+                del self.at[obj.id]
+            cell = self._grid[key]
+            del cell[next(k for k, o in enumerate(cell) if o is obj)]
+            del self._seq[id(obj)]
+            return
+        if obj.id in self.at:
+            self.unique = False
+        else:
+            self.at[obj.id] = (step.zone, obj)
+        self._enter(step.zone, obj)
+
+    def _enter(self, zone: str, obj: ObjectState) -> None:
+        c = self._cell
+        self._grid.setdefault((zone, math.floor(obj.pos[0] / c), math.floor(obj.pos[1] / c)),
+                              []).append(obj)
+        self._seq[id(obj)] = next(self._order)
+
+
 def _bind(task_map: TaskMap, observed: Zones) -> dict[str, str]:
     """Phase 0: task-map object id -> observed object id (id first, then type)."""
     types: dict[str, str] = {}
@@ -129,15 +187,13 @@ def _bind(task_map: TaskMap, observed: Zones) -> dict[str, str]:
 
 def _object_order(task_map: TaskMap) -> list[str]:
     """Objects in the order the map first touches them, then final-state objects it never did."""
-    order: list[str] = []
+    order: dict[str, None] = {}  # a dict keeps the first-touch order, and looks up at once
     for s in task_map.steps:
-        if s.object not in order:
-            order.append(s.object)
+        order.setdefault(s.object)
     for zs in task_map.final.values():
         for o in zs.objects:
-            if o.id not in order:
-                order.append(o.id)
-    return order
+            order.setdefault(o.id)
+    return list(order)
 
 
 def free_spot(state: Zones, zone: str, keep_clear: Iterable[tuple[float, float, float]] = (),
@@ -147,55 +203,160 @@ def free_spot(state: Zones, zone: str, keep_clear: Iterable[tuple[float, float, 
     from every spot in ``keep_clear``; None when the zone is full.
 
     ``extent`` is the free area in the zone's frame: half extents ``(hx, hy)`` around the
-    origin, or bounds ``(xmin, xmax, ymin, ymax)`` (e.g. the part the arm reaches).
+    origin, or bounds ``(xmin, xmax, ymin, ymax)`` (e.g. the part the arm reaches). The
+    candidates are the points of a :data:`GRID` over that area; a point is free when no
+    blocker is within ``clearance`` (planar distance) of it. One question; a planner that asks
+    again and again while objects come and go keeps a :class:`FreeSpace` instead.
     """
-    if len(extent) == 2:
-        xmin, xmax, ymin, ymax = -extent[0], extent[0], -extent[1], extent[1]
-    else:
-        xmin, xmax, ymin, ymax = extent
-    blockers = [o.pos for o in state.get(zone, ZoneState([])).objects] + list(keep_clear)
-    z = 0.0
-    if state.get(zone) and state[zone].objects:
-        z = min(o.pos[2] for o in state[zone].objects)
-    # a hash grid of the blockers (cell = clearance): a candidate checks 9 cells, not all
-    grid: dict[tuple[int, int], list] = {}
-    for b in blockers:
-        grid.setdefault((math.floor(b[0] / clearance), math.floor(b[1] / clearance)),
-                        []).append(b)
-    for x, y in _cells(round(xmin, 6), round(xmax, 6), round(ymin, 6), round(ymax, 6)):
-        gx, gy = math.floor(x / clearance), math.floor(y / clearance)
-        if all(planar_distance((x, y), b) > clearance
-               for dx in (-1, 0, 1) for dy in (-1, 0, 1) for b in grid.get((gx + dx, gy + dy), ())):
-            return (round(x, 4), round(y, 4), z)
-    return None
+    objects = state[zone].objects if zone in state else []
+    return FreeSpace(extent, clearance, objects, keep_clear).spot()
+
+
+class FreeSpace:
+    """The free points of one zone, kept while objects come and go.
+
+    Seed 001 section IV, third case of fig. 2: an obstruction is moved "to free space" in
+    another zone. :func:`free_spot` answers that once; a plan that clears hundreds of
+    obstructions asks hundreds of times while the zone fills, and rescanning the taken points
+    near the centre each time made planning quadratic in the objects (``docs/performance.md``).
+
+    Here the candidate points are walked once, nearest the centre first: a cursor stops at the
+    first free point and only moves on when that point is taken, since placing more objects
+    never frees a point. Taking an object away can free points the cursor has passed; they go
+    on a heap and are looked at again at the next question. The blockers are kept in a hash
+    grid (cells of one clearance), so a point is tested against the few blockers near it.
+    Over one plan the cursor passes each point at most once: the cost is the points of the
+    area that get taken plus the blockers added and removed, not their product.
+
+    The answer is the literal definition's (every point, nearest the centre first, against
+    every blocker; ``tests/reasoning/test_execution_map.py`` holds the two together): points
+    are ordered as :func:`_area` orders them and the distance test is
+    :func:`~reasoning.task_map.planar_distance`'s.
+    """
+
+    def __init__(self, extent: tuple[float, ...], clearance: float,
+                 objects: Iterable[ObjectState] = (),
+                 keep_clear: Iterable[tuple[float, ...]] = ()) -> None:
+        if len(extent) == 2:
+            bounds = (-extent[0], extent[0], -extent[1], extent[1])
+        else:
+            bounds = tuple(extent)
+        self.area = _area(*(round(b, 6) for b in bounds))
+        self.clearance = clearance
+        # a hair over the clearance: a blocker within it is always in the 3 x 3 cells around
+        # a point, whatever the rounding of the division
+        self._cell = clearance * (1 + 1e-9)
+        self._grid: dict[tuple[int, int], list] = {}
+        self._next = 0  # every point before it was taken when passed (or is in _again)
+        self._again: list[int] = []  # a heap of ranks before _next that may be free now
+        self._heights: dict[float, int] = {}  # resting heights of the objects there
+        self._low: list[float] = []  # a heap of those heights (gone ones skipped)
+        for pos in keep_clear:
+            self._put(pos)
+        for o in objects:
+            self.add(o.pos)
+
+    def add(self, pos: tuple[float, ...]) -> None:
+        """An object now rests at ``pos`` (zone frame)."""
+        self._put(pos)
+        z = pos[2]
+        self._heights[z] = self._heights.get(z, 0) + 1
+        heapq.heappush(self._low, z)
+
+    def remove(self, pos: tuple[float, ...]) -> None:
+        """The object that rested at ``pos`` left the zone."""
+        c = self._cell
+        self._grid[(math.floor(pos[0] / c), math.floor(pos[1] / c))].remove(pos)
+        z = pos[2]
+        self._heights[z] -= 1
+        if not self._heights[z]:
+            del self._heights[z]
+        # the points of its disc that the cursor passed may be free again
+        area, c = self.area, self.clearance
+        i0 = max(0, math.floor((pos[0] - c - area.xmin) / GRID) - 1)
+        i1 = min(len(area.xs) - 1, math.ceil((pos[0] + c - area.xmin) / GRID) + 1)
+        j0 = max(0, math.floor((pos[1] - c - area.ymin) / GRID) - 1)
+        j1 = min(len(area.ys) - 1, math.ceil((pos[1] + c - area.ymin) / GRID) + 1)
+        for i in range(i0, i1 + 1):
+            row = area.rank[i]
+            for j in range(j0, j1 + 1):
+                if row[j] < self._next:
+                    heapq.heappush(self._again, row[j])
+
+    def spot(self) -> tuple[float, float, float] | None:
+        """The free point nearest the centre, at the height of the lowest object there (0
+        with none); None when every point is taken."""
+        points, taken = self.area.points, self._taken
+        while self._next < len(points) and taken(points[self._next]):
+            self._next += 1
+        again = self._again
+        while again and taken(points[again[0]]):
+            heapq.heappop(again)
+        best = min(again[0] if again else len(points), self._next)
+        if best >= len(points):
+            return None
+        while self._low and self._low[0] not in self._heights:
+            heapq.heappop(self._low)
+        x, y = points[best]
+        return (round(x, 4), round(y, 4), self._low[0] if self._low else 0.0)
+
+    def _put(self, pos: tuple[float, ...]) -> None:
+        c = self._cell
+        self._grid.setdefault((math.floor(pos[0] / c), math.floor(pos[1] / c)), []).append(pos)
+
+    def _taken(self, point: tuple[float, float]) -> bool:
+        x, y = point
+        c, grid = self._cell, self._grid
+        gx, gy = math.floor(x / c), math.floor(y / c)
+        return any(planar_distance(point, b) <= self.clearance
+                   for dx in (-1, 0, 1) for dy in (-1, 0, 1) for b in grid.get((gx + dx, gy + dy), ()))
+
+
+@dataclass(frozen=True)
+class _Area:
+    """The free-space grid of an area: its coordinates, its points nearest the centre first
+    (``points[rank]``), and the rank of point (i, j)."""
+
+    xmin: float
+    ymin: float
+    xs: tuple[float, ...]
+    ys: tuple[float, ...]
+    points: tuple[tuple[float, float], ...]
+    rank: tuple[tuple[int, ...], ...]
 
 
 @lru_cache(maxsize=64)
-def _cells(xmin: float, xmax: float, ymin: float, ymax: float) -> tuple[tuple[float, float], ...]:
-    """The free-space grid of an area, nearest its centre first (cached per area)."""
+def _area(xmin: float, xmax: float, ymin: float, ymax: float) -> _Area:
+    xs = tuple(xmin + i * GRID for i in range(int((xmax - xmin) / GRID + 1e-9) + 1))
+    ys = tuple(ymin + j * GRID for j in range(int((ymax - ymin) / GRID + 1e-9) + 1))
     cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
-    xs = [xmin + i * GRID for i in range(int((xmax - xmin) / GRID + 1e-9) + 1)]
-    ys = [ymin + j * GRID for j in range(int((ymax - ymin) / GRID + 1e-9) + 1)]
-    return tuple((x, y) for _, x, y in sorted(((x - cx) ** 2 + (y - cy) ** 2, x, y)
-                                              for x in xs for y in ys))
+    order = sorted(((x - cx) ** 2 + (y - cy) ** 2, x, y, i, j)
+                   for i, x in enumerate(xs) for j, y in enumerate(ys))
+    rank = [[0] * len(ys) for _ in xs]
+    for r, (_, _, _, i, j) in enumerate(order):
+        rank[i][j] = r
+    return _Area(xmin, ymin, xs, ys, tuple((x, y) for _, x, y, _, _ in order),
+                 tuple(tuple(row) for row in rank))
 
 
-def _apply(state: Zones, step: Step, hand: list[ObjectState]) -> None:
-    """Advance the simulated state by one step (the robot holds at most one object)."""
+def _apply(state: Zones, step: Step, hand: list[ObjectState]) -> ObjectState | None:
+    """Advance the simulated state by one step (the robot holds at most one object); answer
+    the object that left or entered the step's zone (None: a Pick of what is not there)."""
     if step.primitive == "pick":
-        zs = state.setdefault(step.zone, ZoneState([]))
-        for o in zs.objects:
+        objects = state.setdefault(step.zone, ZoneState([])).objects
+        for k, o in enumerate(objects):
             if o.id == step.object:
-                zs.objects.remove(o)
+                del objects[k]
                 hand.append(o)
-                return
-    else:
-        obj = next((o for o in hand if o.id == step.object), None)
-        if obj is not None:
-            hand.remove(obj)
-        otype = obj.type if obj else step.object
-        state.setdefault(step.zone, ZoneState([])).objects.append(
-            ObjectState(step.object, otype, step.pos))
+                return o
+        return None
+    obj = next((o for o in hand if o.id == step.object), None)
+    if obj is not None:
+        hand.remove(obj)
+    otype = obj.type if obj else step.object
+    placed = ObjectState(step.object, otype, step.pos)
+    state.setdefault(step.zone, ZoneState([])).objects.append(placed)
+    return placed
 
 
 # --------------------------------------------------------------------------- the planner
@@ -221,7 +382,9 @@ def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERAN
     binding = _bind(task_map, observed)
     final_at = {o.id: (z, o) for z, zs in task_map.final.items() for o in zs.objects}
     order = _object_order(task_map)
-    state: Zones = copy.deepcopy(observed)
+    # the planner's own copy of the scene: new lists, the same (never changed) objects
+    state: Zones = {z: ZoneState(list(zs.objects), zs.pose) for z, zs in observed.items()}
+    where = _Locator(state, clearance)
     steps_of: dict[str, list[Step]] = {}
     for s in task_map.steps:
         steps_of.setdefault(s.object, []).append(s)
@@ -233,7 +396,7 @@ def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERAN
     at_final: set[str] = set()
     for oid in order:
         obs_id = binding.get(oid)
-        here = _where(state, obs_id) if obs_id else None
+        here = where(obs_id) if obs_id else None
         if oid in final_at:
             fzone, fobj = final_at[oid]
             first = steps_of.get(oid, [None])[0]
@@ -269,55 +432,64 @@ def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERAN
 
     original = {(s.primitive, s.object, s.zone) for s in task_map.steps}
     hand: list[ObjectState] = []
+    unbind = {v: k for k, v in binding.items()}  # observed id -> task-map id (one each)
+    # free space of the zones obstructions go to, made when first asked and kept up to date
+    spaces: dict[str, FreeSpace] = {}
+
+    def space(zone: str) -> FreeSpace:
+        if zone not in spaces:
+            spaces[zone] = FreeSpace(extents.get(zone, DEFAULT_EXTENT), FREE_FACTOR * clearance,
+                                     state[zone].objects if zone in state else (),
+                                     final_spots.get(zone, []))
+        return spaces[zone]
 
     def emit(step: Step, why: str | None = None) -> None:
         out.steps.append(step)
-        _apply(state, step, hand)
-        src = _unbind(binding, step.object)
+        moved = _apply(state, step, hand)
+        if moved is not None:
+            where.moved(step, moved)
+        if moved is not None and step.zone in spaces:
+            if step.primitive == "pick":
+                spaces[step.zone].remove(moved.pos)
+            else:
+                spaces[step.zone].add(moved.pos)
+        src = unbind.get(step.object, step.object)
         if why is not None or (step.primitive, src, step.zone) not in original:
             out.added.append((step, why or "phase 3: picked where it is now"))
 
+    bound = set(binding.values())
     for obs_id, fzone, fpos in todo:
-        outside = obs_id not in binding.values()
-        if _where(state, obs_id) is None and not outside:  # set aside earlier: in no zone
+        outside = obs_id not in bound
+        if where(obs_id) is None and not outside:  # set aside earlier: in no zone
             continue
-        for blocker in [b for b in state.get(fzone, ZoneState([])).objects
-                        if b.id != obs_id and b.id not in at_final
-                        and planar_distance(b.pos, fpos) <= clearance]:
-            _clear(blocker, fzone, state, final_spots, clearance, extents, emit, hand)
-        here = _where(state, obs_id)
+        for blocker in [b for b in where.near(fzone, fpos)
+                        if b.id != obs_id and b.id not in at_final]:
+            _clear(blocker, fzone, state, space, emit, hand)
+        here = where(obs_id)
         if here is not None:
             emit(Step("pick", obs_id, here[0], here[1].pos))
         emit(Step("place", obs_id, fzone, fpos))
         at_final.add(obs_id)  # in place now: it never blocks a later Place
     for obs_id in takeaway:
-        here = _where(state, obs_id)
+        here = where(obs_id)
         if here is not None:
             emit(Step("pick", obs_id, here[0], here[1].pos))
             hand.clear()
     return out
 
 
-def _clear(blocker: ObjectState, zone: str, state: Zones, final_spots: dict, clearance: float,
-           extents: dict, emit, hand: list[ObjectState]) -> None:
+def _clear(blocker: ObjectState, zone: str, state: Zones, space, emit,
+           hand: list[ObjectState]) -> None:
     """Fig. 2, "final position not free": move ``blocker`` out of ``zone`` first, to free space
     in another zone (section IV, third case), or set it aside when there is no other zone."""
     why = f"phase 4: {blocker.id} blocks the final position in {zone}"
     emit(Step("pick", blocker.id, zone, blocker.pos), why)
     for other in sorted(z for z in state if z != zone):
-        spot = free_spot(state, other, final_spots.get(other, []), FREE_FACTOR * clearance,
-                         extents.get(other, DEFAULT_EXTENT))
+        spot = space(other).spot()  # free_spot(state, other, final spots, 1.5 clearance)
         if spot is not None:
             emit(Step("place", blocker.id, other, spot), f"{why}; moved to free space in {other}")
             return
     hand.clear()  # set aside outside the zones of interest (fig. 4: a Pick alone)
-
-
-def _unbind(binding: dict[str, str], obs_id: str) -> str:
-    for k, v in binding.items():
-        if v == obs_id:
-            return k
-    return obs_id
 
 
 # --------------------------------------------------------------------------- assessing a step

@@ -10,8 +10,9 @@ from kb import examples
 from kb.structures import ObjectState as O
 from kb.structures import Step, ZoneState as Z
 from ontology.errors import ValidationError
-from reasoning.execution_map import (Monitor, UnreachableError, final_reached, free_spot, plan,
-                                     step_achieved)
+from kb.structures import TaskMap
+from reasoning.execution_map import (FreeSpace, Monitor, UnreachableError, final_reached, free_spot,
+                                     plan, step_achieved)
 from reasoning.task_map import learn_task_map
 
 BOWL_T, GLASS_T = (-0.0432, 0.0075, -0.0212), (-0.2226, 0.0148, -0.0164)
@@ -295,6 +296,96 @@ def test_free_spot_fast_path_matches_the_reference(seed):
     fast = free_spot(state, "z", keep, clearance=0.08, extent=(0.35, 0.25))
     slow = _free_spot_reference(state, "z", keep, 0.08, (0.35, 0.25))
     assert (fast[:2] if fast else None) == slow
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_free_space_kept_while_objects_come_and_go_matches_the_reference(seed):
+    """The planner's :class:`FreeSpace` answers, after every add and remove, what the literal
+    definition answers for the zone as it is then."""
+    import random
+    rng = random.Random(seed)
+    keep = [(rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), 0.0) for _ in range(4)]
+    here = [O(f"o{i}", "x", (rng.uniform(-0.35, 0.35), rng.uniform(-0.25, 0.25), 0.0))
+            for i in range(rng.randint(0, 10))]
+    space = FreeSpace((0.35, 0.25), 0.12, here, keep)
+    for k in range(60):
+        if here and rng.random() < 0.4:
+            gone = here.pop(rng.randrange(len(here)))
+            space.remove(gone.pos)
+        else:
+            obj = O(f"n{k}", "x", (round(rng.uniform(-0.35, 0.35), 2),
+                                   round(rng.uniform(-0.25, 0.25), 2), rng.choice([0.0, 0.01])))
+            here.append(obj)
+            space.add(obj.pos)
+        fast = space.spot()
+        slow = _free_spot_reference({"z": Z(list(here))}, "z", keep, 0.12, (0.35, 0.25))
+        assert (fast[:2] if fast else None) == slow, k
+        if fast is not None:
+            assert fast[2] == min((o.pos[2] for o in here), default=0.0)
+
+
+def _random_scene(rng):
+    """A task map and an observed scene on a coarse lattice, so that final spots are often
+    taken and zones fill up: every planner phase, obstructions moved and set aside."""
+    zones = [f"z{i}" for i in range(rng.randint(1, 4))]
+    lattice = [(round(-0.3 + 0.1 * i, 2), round(-0.2 + 0.1 * j, 2), 0.0)
+               for i in range(7) for j in range(5)]
+    initial, final, observed = ({z: [] for z in zones} for _ in range(3))
+    steps, free = [], {z: list(lattice) for z in zones}
+    goal = {z: list(lattice) for z in zones}
+    for z in zones:
+        rng.shuffle(free[z])
+        rng.shuffle(goal[z])
+    for i in range(rng.randint(3, 40)):
+        oid, otype = f"o{i}", rng.choice(["bowl", "cup", "plate"])
+        src, dst, z = rng.choice(zones), rng.choice(zones), rng.choice(zones)
+        if not goal[dst] or not free[z]:
+            break
+        s_pos, g_pos = rng.choice(lattice), goal[dst].pop()
+        initial[src].append(O(oid, otype, s_pos))
+        final[dst].append(O(oid, otype, g_pos))
+        steps += [Step("pick", oid, src, s_pos), Step("place", oid, dst, g_pos)]
+        observed[z].append(O(oid, otype, free[z].pop()))  # seen somewhere
+    for k in range(rng.randint(0, 20)):  # foreign objects, often on a final spot
+        z = rng.choice(zones)
+        spot = rng.choice(lattice)
+        if all(o.pos[:2] != spot[:2] for o in observed[z]):
+            observed[z].append(O(f"junk{k}", "box", spot))
+    tm = TaskMap("random", steps, {z: Z(v) for z, v in final.items()},
+                 {z: Z(v) for z, v in initial.items()})
+    return tm, {z: Z(v) for z, v in observed.items()}
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_obstructions_go_where_the_literal_free_spot_says(seed):
+    """Seeded random scenes: replaying the plan, every obstruction moved to free space lands on
+    the point the literal definition picks in the scene as it is then (inside the zone's area,
+    clear of every object and final spot), and one set aside had no free point in any other
+    zone. (The plans were also checked equal, step for step, to those of the planner before
+    :class:`FreeSpace` on 400 such scenes and the benchmark's: docs/performance.md.)"""
+    import random
+    from reasoning.execution_map import CLEARANCE, DEFAULT_EXTENT, FREE_FACTOR, _apply
+    rng = random.Random(seed)
+    tm, observed = _random_scene(rng)
+    em = plan(tm, observed)
+    freed = {id(s) for s, why in em.added if "free space" in why}
+    spots = {z: [o.pos for o in zs.objects] for z, zs in tm.final.items()}
+    state, hand = copy.deepcopy(observed), []
+    for n, step in enumerate(em.steps):
+        if step.primitive == "place" and id(step) in freed:
+            want = _free_spot_reference(state, step.zone, spots.get(step.zone, []),
+                                        FREE_FACTOR * CLEARANCE, DEFAULT_EXTENT)
+            assert want == step.pos[:2], (n, step)
+            assert abs(step.pos[0]) <= DEFAULT_EXTENT[0] and abs(step.pos[1]) <= DEFAULT_EXTENT[1]
+        _apply(state, step, hand)
+        aside = (step.primitive == "pick" and hand and
+                 (n + 1 == len(em.steps) or em.steps[n + 1].object != step.object))
+        if aside and any(id(step) == id(s) and why.startswith("phase 4") for s, why in em.added):
+            for other in state:
+                if other != step.zone:
+                    assert _free_spot_reference(state, other, spots.get(other, []),
+                                                FREE_FACTOR * CLEARANCE, DEFAULT_EXTENT) is None
+            hand.clear()
 
 
 def test_clearing_the_table_learned_and_planned():
