@@ -12,17 +12,25 @@ headless through ``sim.runner.run``; the figure is simulated seconds per wall se
 
 Run: ``python benchmarks/bench_execution_map.py`` (``--quick`` for fewer sizes, ``--no-sim``
 to skip the robot). Target (issue 4): 50 objects / 4 zones in < 10 ms; the table setting
->= 10x faster than real time. Writes ``benchmarks/results/execution_map.json`` (objects ->
-median milliseconds, one series per zone count; ``benchmarks/plots.py`` charts it).
+>= 10x faster than real time; issue 14: < 5 ms and near-linear growth. ``--before REV`` also
+times ``reasoning/execution_map.py`` as it was at git revision REV, loaded beside today's, call
+for call in the same run (the two alternate, so load changes hit both), checks that both plan
+the same steps, and prints each series' fitted growth exponent and the load average at the
+start and the end. Writes ``benchmarks/results/execution_map.json`` (objects -> median
+milliseconds, one series per zone count; ``benchmarks/plots.py`` charts it).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import random
 import statistics
+import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -77,16 +85,41 @@ def scene(n_objects: int, n_zones: int, seed: int = 0):
     return tm, {z: ZoneState(v) for z, v in observed.items()}
 
 
-def time_plan(n_objects: int, n_zones: int, repeat: int) -> tuple[float, int, list[float]]:
-    """Median milliseconds of ``plan`` on the scene, its step count, and every timing."""
+def time_plan(n_objects: int, n_zones: int, repeat: int, planners=(plan,)
+              ) -> tuple[list[float], int, list[list[float]]]:
+    """Median milliseconds of each planner on the scene (calls alternate between them), the
+    step count, and every timing; the planners must plan the same steps."""
     tm, observed = scene(n_objects, n_zones)
-    em = plan(tm, observed, extents={z: (2.0, 2.0) for z in observed})
-    times = []
+    extents = {z: (2.0, 2.0) for z in observed}
+    maps = [p(tm, observed, extents=extents).to_dict() for p in planners]
+    assert all(m == maps[0] for m in maps), f"the planners differ at {n_objects}/{n_zones}"
+    times: list[list[float]] = [[] for _ in planners]
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        plan(tm, observed, extents={z: (2.0, 2.0) for z in observed})
-        times.append((time.perf_counter() - t0) * 1000)
-    return statistics.median(times), len(em.steps), times
+        for p, series in zip(planners, times):
+            t0 = time.perf_counter()
+            p(tm, observed, extents=extents)
+            series.append((time.perf_counter() - t0) * 1000)
+    return [statistics.median(t) for t in times], len(maps[0]["steps"]), times
+
+
+def planner_at(rev: str):
+    """``plan`` of ``reasoning/execution_map.py`` as it was at git revision ``rev``."""
+    root = Path(__file__).resolve().parent.parent
+    src = subprocess.run(["git", "show", f"{rev}:reasoning/execution_map.py"], cwd=root,
+                         capture_output=True, text=True, check=True).stdout
+    name = f"execution_map_at_{rev.replace('/', '_')}"
+    module = types.ModuleType(name)
+    sys.modules[name] = module  # dataclasses look their module up
+    exec(compile(src, f"{rev}:reasoning/execution_map.py", "exec"), module.__dict__)
+    return module.plan
+
+
+def exponent(points: list[tuple[float, float]]) -> float:
+    """Least-squares slope of log(ms) on log(objects): 1 linear, 2 quadratic."""
+    xs, ys = [math.log(x) for x, _ in points], [math.log(y) for _, y in points]
+    mx, my = statistics.fmean(xs), statistics.fmean(ys)
+    return (sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+            / sum((x - mx) ** 2 for x in xs))
 
 
 def time_table_setting() -> tuple[float, float, str]:
@@ -102,26 +135,48 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--no-sim", action="store_true")
+    ap.add_argument("--before", metavar="REV", help="also time the planner at git revision "
+                    "REV, side by side")
     args = ap.parse_args()
     objects = [10, 50, 100] if args.quick else [10, 25, 50, 100, 200, 400, 800]
     zones = [1, 4] if args.quick else [1, 2, 4, 8]
+    planners = (plan,) if not args.before else (plan, planner_at(args.before))
     results = {"machine": machine(), "quick": args.quick, "planning": []}
+    if args.before:
+        results["before"] = {"rev": args.before, "planning": []}
     from service.progress import progress
+    heads = [f"{z} zone{'s' if z > 1 else ''}" for z in zones]
     with progress("execution maps", total=len(objects) * len(zones)) as bar:
-        bar.print("| objects | " + " | ".join(f"{z} zone{'s' if z > 1 else ''}"
-                                             for z in zones) + " |")
+        bar.print("| objects | " + " | ".join(heads) + " |")
         bar.print("| --- |" + " --- |" * len(zones))
         for n in objects:
             cells = []
             for z in zones:
                 repeat = 20 if n <= 100 else 7 if n <= 200 else 3
-                ms, nsteps, times = time_plan(n, z, repeat=repeat)
-                results["planning"].append({"objects": n, "zones": z, "median_ms": ms,
+                ms, nsteps, times = time_plan(n, z, repeat, planners)
+                results["planning"].append({"objects": n, "zones": z, "median_ms": ms[0],
                                             "runs": repeat, "steps": nsteps,
-                                            "min_ms": min(times), "max_ms": max(times)})
-                cells.append(f"{ms:.2f} ms ({nsteps} steps)")
+                                            "min_ms": min(times[0]), "max_ms": max(times[0])})
+                cell = f"{ms[0]:.2f} ms ({nsteps} steps)"
+                if args.before:
+                    results["before"]["planning"].append({
+                        "objects": n, "zones": z, "median_ms": ms[1], "runs": repeat,
+                        "steps": nsteps, "min_ms": min(times[1]), "max_ms": max(times[1])})
+                    cell = f"{ms[1]:.2f} -> {ms[0]:.2f} ms ({nsteps} steps)"
+                cells.append(cell)
                 bar.advance(note=f"{n} objects, {z} zones")
             bar.print(f"| {n} | " + " | ".join(cells) + " |")
+        series = [("now", results["planning"])]
+        if args.before:
+            series.insert(0, (f"at {args.before}", results["before"]["planning"]))
+        for name, rows in series:
+            fits = [exponent([(r["objects"], r["median_ms"]) for r in rows
+                              if r["zones"] == z and r["objects"] >= 50]) for z in zones]
+            bar.print(f"| fitted exponent, 50+ objects ({name}) | "
+                      + " | ".join(f"{f:.2f}" for f in fits) + " |")
+    results["machine"]["load_1min_at_end"] = os.getloadavg()[0]
+    print(f"load average (1 min): {results['machine']['load_1min_at_start']:.2f} at the start, "
+          f"{results['machine']['load_1min_at_end']:.2f} at the end")
     if not args.no_sim:
         sim_s, wall_s, status = time_table_setting()
         results["table_setting"] = {"status": status, "sim_s": sim_s, "wall_s": wall_s,

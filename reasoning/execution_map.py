@@ -305,11 +305,17 @@ class FreeSpace:
         self._grid.setdefault((math.floor(pos[0] / c), math.floor(pos[1] / c)), []).append(pos)
 
     def _taken(self, point: tuple[float, float]) -> bool:
+        """Whether a blocker is within the clearance of ``point`` (planar_distance, inlined:
+        this is the loop the planner spends its time in)."""
         x, y = point
-        c, grid = self._cell, self._grid
+        c, grid, clearance, hypot = self._cell, self._grid, self.clearance, math.hypot
         gx, gy = math.floor(x / c), math.floor(y / c)
-        return any(planar_distance(point, b) <= self.clearance
-                   for dx in (-1, 0, 1) for dy in (-1, 0, 1) for b in grid.get((gx + dx, gy + dy), ()))
+        for i in (gx - 1, gx, gx + 1):
+            for j in (gy - 1, gy, gy + 1):
+                for b in grid.get((i, j), ()):
+                    if hypot(x - b[0], y - b[1]) <= clearance:
+                        return True
+        return False
 
 
 @dataclass(frozen=True)
