@@ -220,13 +220,15 @@ class FreeSpace:
     obstructions asks hundreds of times while the zone fills, and rescanning the taken points
     near the centre each time made planning quadratic in the objects (``docs/performance.md``).
 
-    Here the candidate points are walked once, nearest the centre first: a cursor stops at the
-    first free point and only moves on when that point is taken, since placing more objects
-    never frees a point. Taking an object away can free points the cursor has passed; they go
-    on a heap and are looked at again at the next question. The blockers are kept in a hash
-    grid (cells of one clearance), so a point is tested against the few blockers near it.
-    Over one plan the cursor passes each point at most once: the cost is the points of the
-    area that get taken plus the blockers added and removed, not their product.
+    Here every candidate point counts the blockers within the clearance of it (a blocker
+    touches the points of its own disc: about 45 at the planner's 12 cm over a 5 cm grid,
+    however crowded the zone), and the points are walked once, nearest the centre first: a
+    cursor stops at the first free point and moves on only when that point is taken, since
+    placing more objects never frees a point. Taking an object away can free points the cursor
+    has passed; those go on a heap and are looked at first at the next question. So adding or
+    removing an object costs its disc, a question costs the points taken since the last one,
+    and one plan costs the points of the area plus its steps' discs: linear, where it was the
+    product of the steps and the taken points.
 
     The answer is the literal definition's (every point, nearest the centre first, against
     every blocker; ``tests/reasoning/test_execution_map.py`` holds the two together): points
@@ -243,79 +245,69 @@ class FreeSpace:
             bounds = tuple(extent)
         self.area = _area(*(round(b, 6) for b in bounds))
         self.clearance = clearance
-        # a hair over the clearance: a blocker within it is always in the 3 x 3 cells around
-        # a point, whatever the rounding of the division
-        self._cell = clearance * (1 + 1e-9)
-        self._grid: dict[tuple[int, int], list] = {}
+        self._taken = [0] * len(self.area.points)  # blockers within clearance, by rank
         self._next = 0  # every point before it was taken when passed (or is in _again)
-        self._again: list[int] = []  # a heap of ranks before _next that may be free now
+        self._again: list[int] = []  # a heap of ranks before _next freed since
         self._heights: dict[float, int] = {}  # resting heights of the objects there
         self._low: list[float] = []  # a heap of those heights (gone ones skipped)
         for pos in keep_clear:
-            self._put(pos)
+            self._mark(pos, 1)
         for o in objects:
             self.add(o.pos)
 
     def add(self, pos: tuple[float, ...]) -> None:
         """An object now rests at ``pos`` (zone frame)."""
-        self._put(pos)
+        self._mark(pos, 1)
         z = pos[2]
         self._heights[z] = self._heights.get(z, 0) + 1
         heapq.heappush(self._low, z)
 
     def remove(self, pos: tuple[float, ...]) -> None:
         """The object that rested at ``pos`` left the zone."""
-        c = self._cell
-        self._grid[(math.floor(pos[0] / c), math.floor(pos[1] / c))].remove(pos)
+        self._mark(pos, -1)
         z = pos[2]
         self._heights[z] -= 1
         if not self._heights[z]:
             del self._heights[z]
-        # the points of its disc that the cursor passed may be free again
-        area, c = self.area, self.clearance
-        i0 = max(0, math.floor((pos[0] - c - area.xmin) / GRID) - 1)
-        i1 = min(len(area.xs) - 1, math.ceil((pos[0] + c - area.xmin) / GRID) + 1)
-        j0 = max(0, math.floor((pos[1] - c - area.ymin) / GRID) - 1)
-        j1 = min(len(area.ys) - 1, math.ceil((pos[1] + c - area.ymin) / GRID) + 1)
-        for i in range(i0, i1 + 1):
-            row = area.rank[i]
-            for j in range(j0, j1 + 1):
-                if row[j] < self._next:
-                    heapq.heappush(self._again, row[j])
 
     def spot(self) -> tuple[float, float, float] | None:
         """The free point nearest the centre, at the height of the lowest object there (0
         with none); None when every point is taken."""
-        points, taken = self.area.points, self._taken
-        while self._next < len(points) and taken(points[self._next]):
+        taken, n = self._taken, len(self._taken)
+        while self._next < n and taken[self._next]:
             self._next += 1
         again = self._again
-        while again and taken(points[again[0]]):
+        while again and taken[again[0]]:
             heapq.heappop(again)
-        best = min(again[0] if again else len(points), self._next)
-        if best >= len(points):
+        best = min(again[0] if again else n, self._next)
+        if best >= n:
             return None
         while self._low and self._low[0] not in self._heights:
             heapq.heappop(self._low)
-        x, y = points[best]
+        x, y = self.area.points[best]
         return (round(x, 4), round(y, 4), self._low[0] if self._low else 0.0)
 
-    def _put(self, pos: tuple[float, ...]) -> None:
-        c = self._cell
-        self._grid.setdefault((math.floor(pos[0] / c), math.floor(pos[1] / c)), []).append(pos)
-
-    def _taken(self, point: tuple[float, float]) -> bool:
-        """Whether a blocker is within the clearance of ``point`` (planar_distance, inlined:
-        this is the loop the planner spends its time in)."""
-        x, y = point
-        c, grid, clearance, hypot = self._cell, self._grid, self.clearance, math.hypot
-        gx, gy = math.floor(x / c), math.floor(y / c)
-        for i in (gx - 1, gx, gx + 1):
-            for j in (gy - 1, gy, gy + 1):
-                for b in grid.get((i, j), ()):
-                    if hypot(x - b[0], y - b[1]) <= clearance:
-                        return True
-        return False
+    def _mark(self, pos: tuple[float, ...], delta: int) -> None:
+        """Count a blocker at ``pos`` in (``delta`` 1) or out (-1) of every point of its disc,
+        by the literal test (planar_distance, inlined: the planner's inner loop)."""
+        bx, by = pos[0], pos[1]
+        c, area, taken, hypot = self.clearance, self.area, self._taken, math.hypot
+        i0 = max(0, math.floor((bx - c - area.xmin) / GRID) - 1)
+        i1 = min(len(area.xs) - 1, math.ceil((bx + c - area.xmin) / GRID) + 1)
+        j0 = max(0, math.floor((by - c - area.ymin) / GRID) - 1)
+        j1 = min(len(area.ys) - 1, math.ceil((by + c - area.ymin) / GRID) + 1)
+        ys = area.ys[j0:j1 + 1]
+        for i in range(i0, i1 + 1):
+            dx = area.xs[i] - bx
+            if dx > c or -dx > c:
+                continue
+            row = area.rank[i]
+            for j, y in enumerate(ys, j0):
+                if hypot(dx, y - by) <= c:
+                    r = row[j]
+                    taken[r] += delta
+                    if delta < 0 and not taken[r] and r < self._next:
+                        heapq.heappush(self._again, r)
 
 
 @dataclass(frozen=True)
