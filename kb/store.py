@@ -1020,7 +1020,21 @@ class KnowledgeBase:
         """Who taught the stored structure ``label``, when, how and from what, as a
         :class:`kb.provenance.Provenance` (None when it was stored without provenance)."""
         from kb import provenance
-        return provenance.read(*self._stored(label, kind))
+        from kb.provenance import WAS_DERIVED_FROM
+        if kind is not None and kind not in KINDS:
+            raise NotFoundError(f"unknown kind {kind!r}; one of {', '.join(KINDS)}")
+        root = root_iri(kind or "task", label)
+        # the root and what it was derived from, not the whole structure (a task map's states)
+        rows = self._select(
+            f"SELECT ?s ?p ?o WHERE {{ GRAPH <{root}> {{ {{ BIND(<{root}> AS ?s) ?s ?p ?o }} "
+            f"UNION {{ <{root}> <{WAS_DERIVED_FROM}> ?s . ?s ?p ?o }} }} }}")
+        triples = [(str(s), str(p), o) for s, p, o in rows]
+        types = {o for s, p, o in triples if s == root and p == RDF_TYPE}
+        found = next((k for t, k in CLASS_KIND.items() if t in types), None)
+        if found is None or (kind is not None and found != kind):
+            what = "graph" if kind == "graph" else (kind or "activity")
+            raise NotFoundError(f"no stored {what} with label {label!r}")
+        return provenance.read(root, triples)
 
     def versions(self, label: str, kind: str | None = None) -> list:
         """Every version of the structure with ``label``, oldest first, as

@@ -446,12 +446,14 @@ def check_options(epsilon: Any = None, min_duration: Any = None,
 
 
 def learn_network(trace: Trace | dict, label: str, epsilon: float | None = None,
-                  min_duration: float | None = None, max_distance: float | None = None
-                  ) -> Learned:
+                  min_duration: float | None = None, max_distance: float | None = None,
+                  max_nodes: int | None = None) -> Learned:
     """Build a behavior network from one demonstration (seed 002 section 3.2, steps 1-4).
 
     ``trace`` is a :class:`Trace` or its JSON shape (validated; ValidationError names the
     field). Returns a :class:`Learned` with the :class:`~kb.structures.BehaviorNetwork`.
+    ``max_nodes`` bounds the behavior nodes that survive the filter: every pair of them gets a
+    link, so ValidationError is raised before the links are built when there are more.
 
     >>> frames = [{"t": float(t), "effects": {"Track(green)": t < 5, "PickUp(box)": t >= 3}}
     ...           for t in range(10)]
@@ -468,6 +470,9 @@ def learn_network(trace: Trace | dict, label: str, epsilon: float | None = None,
     nodes = builder.finish()
     kept, dropped = filter_nodes(nodes, min_dur, max_dist)
     kept, unmarked = keep_salient(kept, builder.any_salient)
+    if max_nodes is not None and len(kept) > max_nodes:
+        raise ValidationError(f"trace: at most {max_nodes} behavior nodes allowed in a network, "
+                              f"the trace makes {len(kept)} (after the filter)")
     network = BehaviorNetwork.from_dict(assemble(label, kept).to_dict())  # validates the label
     return Learned(network, dropped + unmarked, len(nodes))
 

@@ -27,6 +27,10 @@ from pydantic import (AfterValidator, model_validator, BaseModel, BeforeValidato
                       Field, Tag)
 from pydantic_core import PydanticCustomError
 
+from service.limits import (MAX_DEMONSTRATION_OBJECTS, MAX_DEMONSTRATION_STEPS, MAX_FRAME_BEHAVIORS,
+                            MAX_OBSERVATION_OBJECTS, MAX_OBSERVATION_PROPERTIES, MAX_SNAPSHOTS,
+                            MAX_STATE_OBJECTS, MAX_TRACE_FRAMES, MAX_ZONE_OBJECTS, MAX_ZONES)
+
 # --------------------------------------------------------------------------- building blocks
 
 #: the tags of the "LABEL or [x, y]" and "NAME or SCENARIO" unions: they appear in pydantic's
@@ -129,18 +133,30 @@ class Zone(_Shape):
     """S^i_k: what one zone of interest holds, and optionally where the zone is."""
 
     pose: Pose = None
-    objects: list[ObjectState] = Field(..., max_length=1000)
+    objects: list[ObjectState] = Field(..., max_length=MAX_ZONE_OBJECTS)
 
 
-def zone_state(most: int | None = None):
-    """ZONE STATE: ``{ZONE: {"pose" (optional), "objects": [...]}}``, at most ``most`` zones."""
-    return Annotated[Annotated[dict[Key, Zone], Field(max_length=most)],
-                     BeforeValidator(_expect_object("an object of zones {ZONE: {objects}}")),
-                     Field(examples=[{"table": {"objects": [
-                         {"id": "bowl", "type": "bowl", "pos": [0.0, 0.0, 0.0]}]}}])]
+def _state_objects(zones: dict) -> dict:
+    """At most :data:`~service.limits.MAX_STATE_OBJECTS` objects over all the zones."""
+    got = sum(len(z.objects) for z in zones.values())
+    if got > MAX_STATE_OBJECTS:
+        raise PydanticCustomError(
+            "over_limit", "at most {most} objects allowed in one zone state (all its zones), "
+            "got {got}", {"most": MAX_STATE_OBJECTS, "got": got})
+    return zones
 
 
-ZoneState = zone_state()
+#: ZONE STATE: ``{ZONE: {"pose" (optional), "objects": [...]}}``, bounded in zones, objects a
+#: zone and objects in all (``service/limits.py``)
+ZoneState = Annotated[
+    Annotated[dict[Key, Zone], Field(max_length=MAX_ZONES)],
+    AfterValidator(_state_objects),
+    BeforeValidator(_expect_object("an object of zones {ZONE: {objects}}")),
+    Field(description=f"at most {MAX_ZONES} zones, {MAX_ZONE_OBJECTS} objects a zone and "
+          f"{MAX_STATE_OBJECTS} objects in all",
+          json_schema_extra={"x-max-objects": MAX_STATE_OBJECTS},
+          examples=[{"table": {"objects": [
+              {"id": "bowl", "type": "bowl", "pos": [0.0, 0.0, 0.0]}]}}])]
 
 
 class Step(_Shape):
@@ -218,7 +234,11 @@ class Scenario(_Closed):
     obstacles: list[Obstacle] = Field(None, max_length=300)
     robot: Robot = None
     people: list[Person] = Field(None, max_length=100)
-    zones: zone_state(50) = None
+    #: a scenario's zones are bounded like any ZONE STATE (and sim/scenario.py holds each zone
+    #: to the simulator's own MAX_ZONE_OBJECTS)
+    zones: Annotated[dict[Key, Zone], Field(max_length=MAX_ZONES),
+                     BeforeValidator(_expect_object("an object of zones {ZONE: {objects}}"))
+                     ] = None
     targets: list[Target] = Field(None, max_length=200)
     doors: dict[Key, Door] = Field(None, max_length=100)
     faults: Faults = None
@@ -255,14 +275,16 @@ class Observation(_Shape):
     """OBSERVATION: one step of a task-graph demonstration (seed 003 section III)."""
 
     activity: Text = Field(..., examples=["Reach"])
-    properties: dict[Key, Any] = Field(None, examples=[{"IsInHand": True}])
-    objects: list[Text] = Field(None, examples=[["Orange"]])
+    properties: dict[Key, Any] = Field(None, max_length=MAX_OBSERVATION_PROPERTIES,
+                                       examples=[{"IsInHand": True}])
+    objects: list[Text] = Field(None, max_length=MAX_OBSERVATION_OBJECTS, examples=[["Orange"]])
 
 
 class Frame(_Shape):
     t: Finite = Field(..., description="sim seconds; frames in increasing time")
-    effects: dict[Key, bool] = Field(None, description="BEHAVIOR_ID: whether its "
-                                                "effect holds", examples=[{"Track(green)": True}])
+    effects: dict[Key, bool] = Field(None, max_length=MAX_FRAME_BEHAVIORS,
+                                     description="BEHAVIOR_ID: whether its effect holds",
+                                     examples=[{"Track(green)": True}])
     params: dict[Key, dict[str, Any]] = Field(
         None, examples=[{"Track(green)": {"angle": 90, "distance": 0.4}}])
     salient: bool = None
@@ -272,7 +294,7 @@ class Trace(_Shape):
     """TRACE: a behavior-network demonstration as the learner observed it (seed 002 section 3.2)."""
 
     dt: Finite = Field(..., gt=0, description="seconds between frames")
-    frames: list[Frame] = Field(..., min_length=1)
+    frames: list[Frame] = Field(..., min_length=1, max_length=MAX_TRACE_FRAMES)
 
 
 # --------------------------------------------------------------------------- request bodies
@@ -309,11 +331,23 @@ class RunRequest(_Closed):
     picture: bool = Field(None, description="also answer a PNG of the robot's path")
 
 
+def _demonstration_objects(snapshots: list) -> list:
+    got = sum(len(z.objects) for snap in snapshots for z in snap.values())
+    if got > MAX_DEMONSTRATION_OBJECTS:
+        raise PydanticCustomError(
+            "over_limit", "at most {most} objects allowed over all the snapshots of one "
+            "demonstration, got {got}", {"most": MAX_DEMONSTRATION_OBJECTS, "got": got})
+    return snapshots
+
+
 class TaskMapRequest(_Shape):
     """``POST /taskmaps``: the zone states observed during one demonstration, in order."""
 
     label: Text = Field(..., examples=["set the table"])
-    snapshots: list[ZoneState] = Field(..., max_length=1000)
+    snapshots: Annotated[list[ZoneState], AfterValidator(_demonstration_objects)] = Field(
+        ..., max_length=MAX_SNAPSHOTS,
+        description=f"at most {MAX_SNAPSHOTS} snapshots and {MAX_DEMONSTRATION_OBJECTS} "
+        "objects over all of them", json_schema_extra={"x-max-objects": MAX_DEMONSTRATION_OBJECTS})
 
 
 class PlanRequest(_Shape):
@@ -335,7 +369,8 @@ class PlanOut(_Shape):
 class Demonstration(_Shape):
     """``POST /graphs/{name}/demonstrations``: one demonstration, step by step."""
 
-    steps: list[Observation] = Field(..., min_length=1, examples=[[
+    steps: list[Observation] = Field(..., min_length=1, max_length=MAX_DEMONSTRATION_STEPS,
+                                     examples=[[
         {"activity": "Reach", "objects": ["Orange"]},
         {"activity": "Take", "properties": {"IsInHand": True}}]])
 

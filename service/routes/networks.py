@@ -25,35 +25,17 @@ from reasoning.behavior_network import (DEFAULT_EPSILON, DEFAULT_MAX_DISTANCE,
                                         DEFAULT_MIN_DURATION, learn_network)
 from service.openapi import errors
 from service.deps import KB, Writer
+from service.limits import MAX_NETWORK_NODES, MAX_TRACE_FRAMES  # noqa: F401 (the limits of a TRACE)
 from service.schemas import NetworkRequest, plain
 
 router = APIRouter(tags=["networks"])
 
-#: the most frames a TRACE may hold (10 minutes at the learner's 10 Hz)
-MAX_TRACE_FRAMES = 6000
-#: the most behaviors one frame may report
-MAX_FRAME_BEHAVIORS = 200
 TEACHER_FIELDS = ("network", "world", "seed", "max_time")
 DEFAULT_TEACHER_TIME = 200.0  # sim seconds the teacher has to complete its task
 MAX_TEACHER_TIME = 600.0
 
 _TEACHER_EXAMPLE = {"label": "visit the targets (from a robot)",
                     "teacher": {"network": "visit the targets", "world": "visiting", "seed": 1}}
-
-
-def check_trace_size(trace: Any) -> None:
-    """A TRACE within the documented limits, else a 422 naming the limit."""
-    frames = trace.get("frames") if isinstance(trace, dict) else None
-    if isinstance(frames, list):
-        if len(frames) > MAX_TRACE_FRAMES:
-            raise ValidationError(f"trace.frames: {len(frames)} frames is more than the "
-                                       f"limit of {MAX_TRACE_FRAMES}")
-        for i, fr in enumerate(frames):
-            effects = fr.get("effects") if isinstance(fr, dict) else None
-            if isinstance(effects, dict) and len(effects) > MAX_FRAME_BEHAVIORS:
-                raise ValidationError(
-                    f"trace.frames[{i}].effects: {len(effects)} behaviors is more than the "
-                    f"limit of {MAX_FRAME_BEHAVIORS}")
 
 
 def _from_teacher(kb, body: dict) -> dict:
@@ -120,8 +102,7 @@ def post_network(kb: KB, body: Annotated[NetworkRequest,
         return _from_teacher(kb, given)
     if body.trace is None:
         raise ValidationError("trace: missing (or give a 'teacher' instead)")
-    check_trace_size(given["trace"])
     learned = learn_network(given["trace"], body.label, body.epsilon, body.min_duration,
-                            body.max_distance)
+                            body.max_distance, max_nodes=MAX_NETWORK_NODES)
     kb.save(learned.network)
     return learned.to_dict()

@@ -7,8 +7,10 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from kb.structures import TaskMap, zones_from_dict
+from ontology.errors import ValidationError
 from reasoning.execution_map import plan
 from reasoning.task_map import learn_from_json
+from service.limits import MAX_STATE_OBJECTS, MAX_TASKMAP_STEPS
 from service.openapi import errors
 from service.deps import KB, Writer
 from service.schemas import PlanOut, PlanRequest, TaskMapOut, TaskMapRequest, plain
@@ -22,11 +24,25 @@ def _public(tm: TaskMap) -> dict:
             "final": out["final"], "initial": out["initial"]}
 
 
+def check_size(tm: TaskMap) -> None:
+    """A learned map within the limits that only learning reveals (``service/limits.py``):
+    each snapshot is bounded, but many snapshots can make many steps, and a final state put
+    together from snapshots of one zone each can hold more objects than any one of them."""
+    if len(tm.steps) > MAX_TASKMAP_STEPS:
+        raise ValidationError(f"snapshots: at most {MAX_TASKMAP_STEPS} steps allowed in a task "
+                              f"map, the demonstration makes {len(tm.steps)}")
+    final = sum(len(z.objects) for z in tm.final.values())
+    if final > MAX_STATE_OBJECTS:
+        raise ValidationError(f"snapshots: at most {MAX_STATE_OBJECTS} objects allowed in a "
+                              f"task map's final state, the demonstration leaves {final}")
+
+
 @router.post("/taskmaps", dependencies=[Writer], responses={200: {"model": TaskMapOut}, **errors(401, 409, 422)}, summary="Learn and store a task map from one "
              "demonstration (seed 001 section III)")
 def learn(kb: KB, body: TaskMapRequest) -> dict:
     given = plain(body)
     tm = learn_from_json(given["label"], given["snapshots"])
+    check_size(tm)
     kb.save(tm)
     return _public(tm)
 

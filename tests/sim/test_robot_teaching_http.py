@@ -75,7 +75,8 @@ def test_a_teacher_that_is_not_a_network_and_trace_limits(taught, auth):
     frames = [{"t": i * 0.1, "effects": {}} for i in range(MAX_TRACE_FRAMES + 1)]
     r = taught.post("/networks", headers=auth, json={"label": "long", "trace": {
         "dt": 0.1, "frames": frames}})
-    assert r.status_code == 422 and f"limit of {MAX_TRACE_FRAMES}" in r.json()["detail"]
+    assert r.status_code == 422 and (f"trace.frames: at most {MAX_TRACE_FRAMES} allowed"
+                                     in r.json()["detail"])
     r = taught.post("/networks", headers=auth, json={
         "label": "both", "trace": {"dt": 1, "frames": []}, "teacher": {"network": "x"}})
     assert r.status_code == 422 and "not both" in r.json()["detail"]
