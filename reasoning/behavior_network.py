@@ -93,6 +93,19 @@ def parse_behavior_id(value: Any, where: str) -> tuple[str, str | None]:
     return btype, (target.strip() if target else None)
 
 
+def observed_behavior(value: Any, where: str) -> tuple[str, str]:
+    """A BEHAVIOR_ID of a TRACE: a behavior type *with its target* (DESIGN.md, TRACE). Every
+    behavior a learner owns acts on something (the color it tracks, the box it picks up,
+    drops or pushes, the door it opens); a network learned from ``"Track"`` alone would track
+    nothing until its time ran out, so the trace is refused instead (issue #14, clear ends)."""
+    btype, target = parse_behavior_id(value, where)
+    if target is None:
+        example = {"Track": "green", "OpenDoor": "door"}.get(btype, "box")
+        raise ValidationError(f"{where}: {value!r} names no target; {btype} needs one, as in "
+                              f"'{btype}({example})'")
+    return btype, target
+
+
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValidationError(f"{where}: expected a number, got {value!r}")
@@ -182,7 +195,7 @@ class Trace:
             effects: dict[str, bool] = {}
             for bid, value in effects_in.items():
                 if bid not in known:
-                    parse_behavior_id(bid, f"{at}.effects")
+                    observed_behavior(bid, f"{at}.effects")
                     known[bid] = bid
                 if not isinstance(value, bool):
                     raise ValidationError(f"{at}.effects.{bid}: expected true or false, got "
@@ -197,7 +210,7 @@ class Trace:
             params: dict[str, dict] = {}
             for bid, values in params_in.items():
                 if bid not in known:
-                    parse_behavior_id(bid, f"{at}.params")
+                    observed_behavior(bid, f"{at}.params")
                     known[bid] = bid
                 if not isinstance(values, dict):
                     raise ValidationError(f"{at}.params.{bid}: expected an object, got "

@@ -150,6 +150,10 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
             from sim.pictures.scene import scene_image
             image = scene_image(w)
     reason = None if status == "success" else end_reason(status, transcript, label, limit)
+    if status == "timeout":
+        for ev in close_open_tasks(transcript, round(sim_time, 1), reason):
+            if on_event is not None:
+                on_event(ev)
     return RunResult(status, sim_time, transcript, label, path, scenario,
                      time.perf_counter() - wall, said, image, limit, stopped, reason)
 
@@ -181,6 +185,30 @@ def check_calls(resolver: Resolver, structure, seen: set | None = None) -> None:
                                       f"called without {missing}, which it needs")
         elif resolver.kb is not None and resolver.kb.exists(label):
             check_calls(resolver, resolver.kb.load(label), seen)
+
+
+def close_open_tasks(transcript: list[dict], t: float, reason: str) -> list[dict]:
+    """At a timeout, end every task still running (innermost first) with a ``task_end`` of
+    status ``timeout`` and the run's reason, so that each ``task_start`` has its end and every
+    end that did not succeed says why (issue #14, clear ends). Answers the events added."""
+    open_tasks: list[dict] = []
+    for e in transcript:
+        if e["event"] == "task_start":
+            open_tasks.append(e)
+        elif e["event"] == "task_end":
+            k = next((k for k in range(len(open_tasks) - 1, -1, -1)
+                      if open_tasks[k].get("label") == e.get("label")), None)
+            if k is not None:
+                del open_tasks[k]
+    added = []
+    for start in reversed(open_tasks):
+        ev = {"t": t, "event": "task_end", "label": start.get("label"), "status": "timeout",
+              "reason": reason}
+        if "kind" in start:
+            ev["kind"] = start["kind"]
+        transcript.append(ev)
+        added.append(ev)
+    return added
 
 
 def end_reason(status: str, transcript: list[dict], label: str, limit: float) -> str:
