@@ -73,6 +73,19 @@ def _expect_object(what: str):
     return check
 
 
+def most(n: int) -> BeforeValidator:
+    """At most ``n`` items (a list) or keys (an object), checked *before* the items are: a
+    list or object over a size limit is refused at once, however large (pydantic's own
+    ``max_length`` checks after validating every item: 1.3 s for 60,000 objects). The field's
+    ``Field(max_length=n)`` stays, for the OpenAPI document."""
+    def check(v: Any) -> Any:
+        if isinstance(v, (list, dict)) and len(v) > n:
+            raise PydanticCustomError("too_long", "at most {max_length} allowed",
+                                      {"max_length": n})
+        return v
+    return BeforeValidator(check)
+
+
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 # the length rules below are written into the document only (json_schema_extra) and checked by
 # the validators, so that the message says what the value is ("expected [x, y]: 2 numbers")
@@ -133,12 +146,25 @@ class Zone(_Shape):
     """S^i_k: what one zone of interest holds, and optionally where the zone is."""
 
     pose: Pose = None
-    objects: list[ObjectState] = Field(..., max_length=MAX_ZONE_OBJECTS)
+    objects: Annotated[list[ObjectState], most(MAX_ZONE_OBJECTS)] = Field(
+        ..., max_length=MAX_ZONE_OBJECTS)
 
 
-def _state_objects(zones: dict) -> dict:
-    """At most :data:`~service.limits.MAX_STATE_OBJECTS` objects over all the zones."""
-    got = sum(len(z.objects) for z in zones.values())
+def _count(objects: Any) -> int:
+    """How many objects a zone holds, validated (a :class:`Zone`) or raw JSON."""
+    if isinstance(objects, Zone):
+        return len(objects.objects)
+    inner = objects.get("objects") if isinstance(objects, dict) else None
+    return len(inner) if isinstance(inner, list) else 0
+
+
+def _state_objects(zones: Any) -> Any:
+    """At most :data:`~service.limits.MAX_STATE_OBJECTS` objects over all the zones (counted
+    on the raw JSON first, so a huge state is refused before its objects are validated)."""
+    if not isinstance(zones, dict) or len(zones) > MAX_ZONES or any(
+            _count(z) > MAX_ZONE_OBJECTS for z in zones.values()):
+        return zones  # the nearer limit names it (a zone's objects, the zones)
+    got = sum(_count(z) for z in zones.values())
     if got > MAX_STATE_OBJECTS:
         raise PydanticCustomError(
             "over_limit", "at most {most} objects allowed in one zone state (all its zones), "
@@ -150,7 +176,7 @@ def _state_objects(zones: dict) -> dict:
 #: zone and objects in all (``service/limits.py``)
 ZoneState = Annotated[
     Annotated[dict[Key, Zone], Field(max_length=MAX_ZONES)],
-    AfterValidator(_state_objects),
+    BeforeValidator(_state_objects), most(MAX_ZONES),
     BeforeValidator(_expect_object("an object of zones {ZONE: {objects}}")),
     Field(description=f"at most {MAX_ZONES} zones, {MAX_ZONE_OBJECTS} objects a zone and "
           f"{MAX_STATE_OBJECTS} objects in all",
@@ -230,22 +256,22 @@ class Scenario(_Closed):
 
     world: Text = Field(None, description="a built-in world: lab, kitchen, arena, "
                                   "sorting", examples=["lab"])
-    locations: dict[Key, Point] = Field(None, max_length=500)
-    obstacles: list[Obstacle] = Field(None, max_length=300)
+    locations: Annotated[dict[Key, Point], most(500)] = Field(None, max_length=500)
+    obstacles: Annotated[list[Obstacle], most(300)] = Field(None, max_length=300)
     robot: Robot = None
-    people: list[Person] = Field(None, max_length=100)
+    people: Annotated[list[Person], most(100)] = Field(None, max_length=100)
     #: a scenario's zones are bounded like any ZONE STATE (and sim/scenario.py holds each zone
     #: to the simulator's own MAX_ZONE_OBJECTS)
-    zones: Annotated[dict[Key, Zone], Field(max_length=MAX_ZONES),
+    zones: Annotated[dict[Key, Zone], Field(max_length=MAX_ZONES), most(MAX_ZONES),
                      BeforeValidator(_expect_object("an object of zones {ZONE: {objects}}"))
                      ] = None
-    targets: list[Target] = Field(None, max_length=200)
-    doors: dict[Key, Door] = Field(None, max_length=100)
+    targets: Annotated[list[Target], most(200)] = Field(None, max_length=200)
+    doors: Annotated[dict[Key, Door], most(100)] = Field(None, max_length=100)
     faults: Faults = None
     seed: int = Field(None, ge=0, le=2**32 - 1)
     #: loose bodies (boxes, posts); their shapes are checked by sim/scenario.py, which names
     #: the field (world.props[0].shape)
-    props: list[dict[str, Any]] = Field(None, max_length=100)
+    props: Annotated[list[dict[str, Any]], most(100)] = Field(None, max_length=100)
 
 
 def _world_tag(v: Any) -> str:
@@ -275,14 +301,17 @@ class Observation(_Shape):
     """OBSERVATION: one step of a task-graph demonstration (seed 003 section III)."""
 
     activity: Text = Field(..., examples=["Reach"])
-    properties: dict[Key, Any] = Field(None, max_length=MAX_OBSERVATION_PROPERTIES,
+    properties: Annotated[dict[Key, Any], most(MAX_OBSERVATION_PROPERTIES)] = Field(
+        None, max_length=MAX_OBSERVATION_PROPERTIES,
                                        examples=[{"IsInHand": True}])
-    objects: list[Text] = Field(None, max_length=MAX_OBSERVATION_OBJECTS, examples=[["Orange"]])
+    objects: Annotated[list[Text], most(MAX_OBSERVATION_OBJECTS)] = Field(
+        None, max_length=MAX_OBSERVATION_OBJECTS, examples=[["Orange"]])
 
 
 class Frame(_Shape):
     t: Finite = Field(..., description="sim seconds; frames in increasing time")
-    effects: dict[Key, bool] = Field(None, max_length=MAX_FRAME_BEHAVIORS,
+    effects: Annotated[dict[Key, bool], most(MAX_FRAME_BEHAVIORS)] = Field(
+        None, max_length=MAX_FRAME_BEHAVIORS,
                                      description="BEHAVIOR_ID: whether its effect holds",
                                      examples=[{"Track(green)": True}])
     params: dict[Key, dict[str, Any]] = Field(
@@ -294,7 +323,8 @@ class Trace(_Shape):
     """TRACE: a behavior-network demonstration as the learner observed it (seed 002 section 3.2)."""
 
     dt: Finite = Field(..., gt=0, description="seconds between frames")
-    frames: list[Frame] = Field(..., min_length=1, max_length=MAX_TRACE_FRAMES)
+    frames: Annotated[list[Frame], most(MAX_TRACE_FRAMES)] = Field(
+        ..., min_length=1, max_length=MAX_TRACE_FRAMES)
 
 
 # --------------------------------------------------------------------------- request bodies
@@ -331,8 +361,14 @@ class RunRequest(_Closed):
     picture: bool = Field(None, description="also answer a PNG of the robot's path")
 
 
-def _demonstration_objects(snapshots: list) -> list:
-    got = sum(len(z.objects) for snap in snapshots for z in snap.values())
+def _demonstration_objects(snapshots: Any) -> Any:
+    if not isinstance(snapshots, list):
+        return snapshots
+    counts = [sum(_count(z) for z in snap.values()) if isinstance(snap, dict) else 0
+              for snap in snapshots]
+    if any(n > MAX_STATE_OBJECTS for n in counts):
+        return snapshots  # the nearer limit names it (that snapshot's objects)
+    got = sum(counts)
     if got > MAX_DEMONSTRATION_OBJECTS:
         raise PydanticCustomError(
             "over_limit", "at most {most} objects allowed over all the snapshots of one "
@@ -344,7 +380,8 @@ class TaskMapRequest(_Shape):
     """``POST /taskmaps``: the zone states observed during one demonstration, in order."""
 
     label: Text = Field(..., examples=["set the table"])
-    snapshots: Annotated[list[ZoneState], AfterValidator(_demonstration_objects)] = Field(
+    snapshots: Annotated[list[ZoneState], BeforeValidator(_demonstration_objects),
+                         most(MAX_SNAPSHOTS)] = Field(
         ..., max_length=MAX_SNAPSHOTS,
         description=f"at most {MAX_SNAPSHOTS} snapshots and {MAX_DEMONSTRATION_OBJECTS} "
         "objects over all of them", json_schema_extra={"x-max-objects": MAX_DEMONSTRATION_OBJECTS})
@@ -369,7 +406,8 @@ class PlanOut(_Shape):
 class Demonstration(_Shape):
     """``POST /graphs/{name}/demonstrations``: one demonstration, step by step."""
 
-    steps: list[Observation] = Field(..., min_length=1, max_length=MAX_DEMONSTRATION_STEPS,
+    steps: Annotated[list[Observation], most(MAX_DEMONSTRATION_STEPS)] = Field(
+        ..., min_length=1, max_length=MAX_DEMONSTRATION_STEPS,
                                      examples=[[
         {"activity": "Reach", "objects": ["Orange"]},
         {"activity": "Take", "properties": {"IsInHand": True}}]])

@@ -106,6 +106,9 @@ def _final_state_put_together():
 
 
 OVER_TASKMAP = [
+    ("the issue's 20,000 objects",  # accepted before: 133 MB of KB and a 48 s delete
+     [{"table": {"objects": objects(20_000)}}, {"table": {"objects": []}}],
+     f"snapshots[0].table.objects: at most {MAX_ZONE_OBJECTS} allowed, got 20000"),
     ("zone objects",
      [{"table": {"objects": objects(MAX_ZONE_OBJECTS + 1)}}, {"table": {"objects": []}}],
      f"snapshots[0].table.objects: at most {MAX_ZONE_OBJECTS} allowed, got "
