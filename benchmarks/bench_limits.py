@@ -7,7 +7,9 @@ FastAPI's TestClient): for each kind of structure a client sends, one at the lim
 stored structure read back, what ``GET /activities/{label}`` answers), ``DELETE``; the triples
 the structure holds (one ``COUNT`` over its named graph) and the growth of the KB directory
 on disk after the save (``du``: RocksDB's log and tables, so a few KB of noise). Each is
-repeated (``--repeat``, default 3) and the median reported. Last, the issue's own case: a
+repeated (``--repeat``, default 3) and the median reported, in wall time and in CPU time (this
+process, which runs the app, plus the store process, from /proc): on the shared 2-core
+machine the wall time is mostly waiting for a core, the CPU time is what the work costs. Last, the issue's own case: a
 20,000-object snapshot, now refused, and how long the refusal takes.
 
 Run: ``python benchmarks/bench_limits.py`` (about a minute on an idle machine). Writes
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
 import os
 import statistics
 import sys
@@ -36,6 +39,7 @@ from tests.service.test_limits import CYCLE, moved, objects, sequence_trace  # n
 
 TOKEN = "bench"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
+JSON = {**AUTH, "Content-Type": "application/json"}
 
 
 def taskmap_wide(share: float) -> list:
@@ -81,8 +85,33 @@ def triples_in(client, iri: str) -> int:
     return int(r.json()["results"]["bindings"][0]["n"]["value"])
 
 
-def measure(client, kb_dir: Path, kind: str, share: float, repeat: int) -> dict:
-    """Median seconds of POST, GET and DELETE of one structure, its triples and disk growth."""
+class Clock:
+    """Wall and CPU seconds of a block: CPU of this process and of the store process."""
+
+    def __init__(self, store_pid: int | None) -> None:
+        self.store_pid = store_pid
+
+    def cpu(self) -> float:
+        t = os.times()
+        own = t.user + t.system
+        if self.store_pid is None:
+            return own
+        with open(f"/proc/{self.store_pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        return own + (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def __enter__(self):
+        self.wall, self.cpu0 = time.perf_counter(), self.cpu()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.wall = time.perf_counter() - self.wall
+        self.used = self.cpu() - self.cpu0
+
+
+def measure(client, kb_dir: Path, kind: str, share: float, repeat: int, clock: Clock) -> dict:
+    """Median seconds (wall, CPU) of POST, GET and DELETE of one structure, its triples and
+    disk growth."""
     saves, loads, deletes, growth, triples = [], [], [], [], 0
     for k in range(repeat):
         label = f"{kind} {share:g} {k}"
@@ -95,9 +124,10 @@ def measure(client, kb_dir: Path, kind: str, share: float, repeat: int) -> dict:
         else:
             post = (f"/graphs/{label}/demonstrations", {"steps": demonstration(share)})
         before = du(kb_dir)
-        t = time.perf_counter()
-        r = client.post(post[0], json=post[1], headers=AUTH)
-        saves.append(time.perf_counter() - t)
+        body = json.dumps(post[1])
+        with clock as c:
+            r = client.post(post[0], content=body, headers=JSON)
+        saves.append((c.wall, c.used))
         assert r.status_code == 200, r.text[:300]
         growth.append(du(kb_dir) - before)
         if kind == "task graph":
@@ -107,17 +137,19 @@ def measure(client, kb_dir: Path, kind: str, share: float, repeat: int) -> dict:
             iri = next(a["iri"] for a in client.get("/activities").json() if a["label"] == label)
             get, delete = (f"/activities/{label}", (f"/activities/{label}", None))
         triples = triples_in(client, iri)
-        t = time.perf_counter()
-        assert client.get(get).status_code == 200
-        loads.append(time.perf_counter() - t)
-        t = time.perf_counter()
-        r = client.delete(delete[0], params=delete[1], headers=AUTH)
-        deletes.append(time.perf_counter() - t)
+        with clock as c:
+            assert client.get(get).status_code == 200
+        loads.append((c.wall, c.used))
+        with clock as c:
+            r = client.delete(delete[0], params=delete[1], headers=AUTH)
+        deletes.append((c.wall, c.used))
         assert r.status_code in (200, 204), r.text[:200]
-    return {"kind": kind, "share": share, "triples": triples,
-            "save_s": statistics.median(saves), "load_s": statistics.median(loads),
-            "delete_s": statistics.median(deletes), "disk_bytes": statistics.median(growth),
-            "body_bytes": len(__import__("json").dumps(post[1]))}
+    out = {"kind": kind, "share": share, "triples": triples,
+           "disk_bytes": statistics.median(growth), "body_bytes": len(body)}
+    for name, series in (("save", saves), ("load", loads), ("delete", deletes)):
+        out[f"{name}_s"] = statistics.median(w for w, _ in series)
+        out[f"{name}_cpu_s"] = statistics.median(u for _, u in series)
+    return out
 
 
 def main() -> None:
@@ -132,24 +164,29 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         kb_dir = Path(tmp) / "kb"
         with TestClient(create_app(kb_dir, token=TOKEN)) as client:
+            owner = getattr(client.app.state.kb, "_owner", None)
+            proc = getattr(owner, "proc", None)
+            clock = Clock(proc.pid if proc is not None else None)
             print("| structure | share of the limits | triples | POST | GET | DELETE | on disk "
                   "| bytes a triple |")
             print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
             for kind in ("task map (wide)", "task map (long)", "behavior network",
                          "task graph"):
                 for share in (0.5, 1.0):
-                    row = measure(client, kb_dir, kind, share, args.repeat)
+                    row = measure(client, kb_dir, kind, share, args.repeat, clock)
                     results["structures"].append(row)
-                    print(f"| {kind} | {share:.0%} | {row['triples']:,} | "
-                          f"{row['save_s'] * 1000:.0f} ms | {row['load_s'] * 1000:.0f} ms | "
-                          f"{row['delete_s'] * 1000:.0f} ms | {row['disk_bytes'] / 1e6:.2f} MB "
+                    cells = " | ".join(f"{row[f'{op}_s'] * 1000:.0f} ms "
+                                       f"({row[f'{op}_cpu_s'] * 1000:.0f} ms CPU)"
+                                       for op in ("save", "load", "delete"))
+                    print(f"| {kind} | {share:.0%} | {row['triples']:,} | {cells} | "
+                          f"{row['disk_bytes'] / 1e6:.2f} MB "
                           f"| {row['disk_bytes'] / max(1, row['triples']):.0f} |")
             # the issue's case: one snapshot of 20,000 objects (in 200 zones of 100)
             huge = {f"z{k}": {"objects": objects(100, f"z{k}o")} for k in range(200)}
-            body = {"label": "huge", "snapshots": [huge, huge]}
-            t = time.perf_counter()
-            r = client.post("/taskmaps", json=body, headers=AUTH)
-            took = time.perf_counter() - t
+            body = json.dumps({"label": "huge", "snapshots": [huge, huge]})
+            with clock as c:
+                r = client.post("/taskmaps", content=body, headers=JSON)
+            took = c.wall
             results["refused_20000"] = {"status": r.status_code, "seconds": took,
                                         "detail": r.json()["detail"][:200]}
             print(f"\n20,000-object snapshot: {r.status_code} in {took * 1000:.0f} ms: "
