@@ -162,7 +162,10 @@ def main() -> None:
                     results["before"]["planning"].append({
                         "objects": n, "zones": z, "median_ms": ms[1], "runs": repeat,
                         "steps": nsteps, "min_ms": min(times[1]), "max_ms": max(times[1])})
-                    cell = f"{ms[1]:.2f} -> {ms[0]:.2f} ms ({nsteps} steps)"
+                    # median (fastest) before -> after: on a loaded machine the fastest call
+                    # is the one least interrupted
+                    cell = (f"{ms[1]:.2f} ({min(times[1]):.2f}) -> {ms[0]:.2f} "
+                            f"({min(times[0]):.2f}) ms")
                 cells.append(cell)
                 bar.advance(note=f"{n} objects, {z} zones")
             bar.print(f"| {n} | " + " | ".join(cells) + " |")
@@ -170,10 +173,11 @@ def main() -> None:
         if args.before:
             series.insert(0, (f"at {args.before}", results["before"]["planning"]))
         for name, rows in series:
-            fits = [exponent([(r["objects"], r["median_ms"]) for r in rows
-                              if r["zones"] == z and r["objects"] >= 50]) for z in zones]
-            bar.print(f"| fitted exponent, 50+ objects ({name}) | "
-                      + " | ".join(f"{f:.2f}" for f in fits) + " |")
+            for stat in ("median_ms", "min_ms"):
+                fits = [exponent([(r["objects"], r[stat]) for r in rows
+                                  if r["zones"] == z and r["objects"] >= 50]) for z in zones]
+                bar.print(f"| fitted exponent of the {stat[:-3]}, 50+ objects ({name}) | "
+                          + " | ".join(f"{f:.2f}" for f in fits) + " |")
     results["machine"]["load_1min_at_end"] = os.getloadavg()[0]
     print(f"load average (1 min): {results['machine']['load_1min_at_start']:.2f} at the start, "
           f"{results['machine']['load_1min_at_end']:.2f} at the end")

@@ -109,6 +109,7 @@ class _Locator:
         self._grid: dict[tuple[str, int, int], list[ObjectState]] = {}
         self._seq: dict[int, int] = {}  # id(object) -> when it entered its zone (list order)
         self._order = itertools.count()
+        self._zone_ids: dict[str, list[str]] = {}  # each zone's object ids, in list order
         for z, zs in state.items():
             for o in zs.objects:
                 self._enter(z, o)
@@ -118,12 +119,39 @@ class _Locator:
 
     def near(self, zone: str, pos: tuple[float, ...]) -> list[ObjectState]:
         """The objects of ``zone`` within ``radius`` (planar) of ``pos``, in the zone's order."""
-        c = self._cell
-        gx, gy = math.floor(pos[0] / c), math.floor(pos[1] / c)
+        c, r, hypot, (x, y) = self._cell, self.radius, math.hypot, pos[:2]
+        gx, gy = math.floor(x / c), math.floor(y / c)
         found = [o for dx in (-1, 0, 1) for dy in (-1, 0, 1)
                  for o in self._grid.get((zone, gx + dx, gy + dy), ())
-                 if planar_distance(o.pos, pos) <= self.radius]
+                 if hypot(o.pos[0] - x, o.pos[1] - y) <= r]  # planar_distance(o.pos, pos)
         return sorted(found, key=lambda o: self._seq[id(o)])
+
+    def apply(self, step: Step, hand: list[ObjectState]) -> ObjectState | None:
+        """:func:`_apply` on the state, with the ids of each zone's objects kept beside its
+        list, so a Pick finds its object by a search of strings rather than of objects (the
+        same first match); the index follows."""
+        if step.primitive == "pick":
+            objects = self.state.setdefault(step.zone, ZoneState([])).objects
+            ids = self._ids(step.zone)
+            try:
+                k = ids.index(step.object)
+            except ValueError:
+                return None
+            obj = objects.pop(k)
+            del ids[k]
+            hand.append(obj)
+        else:
+            ids = self._ids(step.zone)  # before the Place adds to the list
+            obj = _apply(self.state, step, hand)
+            ids.append(obj.id)
+        self.moved(step, obj)
+        return obj
+
+    def _ids(self, zone: str) -> list[str]:
+        ids = self._zone_ids.get(zone)
+        if ids is None:
+            ids = self._zone_ids[zone] = [o.id for o in self.state.get(zone, ZoneState()).objects]
+        return ids
 
     def moved(self, step: Step, obj: ObjectState) -> None:
         """``obj`` left (a Pick) or entered (a Place) ``step.zone``."""
@@ -443,9 +471,7 @@ def plan(task_map: TaskMap, observed: Zones, tolerance: float = POSITION_TOLERAN
 
     def emit(step: Step, why: str | None = None) -> None:
         out.steps.append(step)
-        moved = _apply(state, step, hand)
-        if moved is not None:
-            where.moved(step, moved)
+        moved = where.apply(step, hand)  # _apply(state, step, hand), and the index follows
         if moved is not None and step.zone in spaces:
             if step.primitive == "pick":
                 spaces[step.zone].remove(moved.pos)
