@@ -178,6 +178,10 @@ def execution_map_charts(data: dict) -> dict[str, str]:
     for r in data.get("planning") or []:
         name = f"{r['zones']} zone{'s' if r['zones'] > 1 else ''}"
         series.setdefault(name, []).append((r["objects"], r["median_ms"]))
+    before = data.get("before") or {}
+    for r in before.get("planning") or []:  # bench_execution_map.py --before REV, same run
+        name = f"{r['zones']} zone{'s' if r['zones'] > 1 else ''} at {before.get('rev')}"
+        series.setdefault(name, []).append((r["objects"], r["median_ms"]))
     chart = line_chart("Execution-map planning: cost against scene size", "objects in the scene",
                        "milliseconds (median)", series, growth=True)
     return {"bench-execution-map.svg": chart} if chart else {}
