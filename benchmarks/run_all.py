@@ -30,6 +30,7 @@ BENCHMARKS = {
     "bench_reasoning.py": ([], ["--quick"]),
     "bench_dialog.py": ([], ["--sizes", "0,1000", "--repeat", "1"]),
     "bench_execution_map.py": ([], ["--quick"]),
+    "bench_limits.py": ([], ["--repeat", "1"]),
     "bench_networks.py": ([], ["--quick"]),
     "bench_sim.py": ([], ["--repeat", "1"]),
     "bench_http.py": ([], ["--quick"]),
