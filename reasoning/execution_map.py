@@ -94,9 +94,9 @@ def _where(state: Zones, oid: str) -> tuple[str, ObjectState] | None:
 
 
 class _Locator:
-    """Where objects are in a state the planner changes only through :meth:`moved`: the
-    answers of :func:`_where` and of a scan of a zone for objects near a point, each without
-    scanning. Ids are unique in an observed scene (``check_snapshots``); should a Place ever
+    """Where objects are, in a state the planner changes only through :meth:`apply`: the
+    answers of :func:`_where` and of a scan of a zone for the objects near a point, without
+    the scans (issue 14: they made planning quadratic in the objects). Ids are unique in an observed scene (``check_snapshots``); should a Place ever
     add an id that is still in a zone, :meth:`__call__` answers by the scan from then on, so
     the answer is always :func:`_where`'s."""
 
