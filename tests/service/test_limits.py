@@ -201,6 +201,18 @@ def test_a_network_at_the_limits_saves_reads_back_and_deletes(client, auth):
     assert client.get("/activities/long watch").status_code == 404
 
 
+def test_a_frame_at_the_behavior_limit_is_learned(client, auth):
+    """200 behaviors seen in one frame: accepted; each lasts one frame, so the filter drops
+    them all (too short) and the network is Init alone."""
+    trace = {"dt": 0.1, "frames": [
+        {"t": 0.0, "effects": {f"Track(t{i})": True for i in range(MAX_FRAME_BEHAVIORS)}},
+        {"t": 0.1, "effects": {}}]}
+    r = client.post("/networks", json={"label": "a crowd", "trace": trace}, headers=auth)
+    assert r.status_code == 200, r.text[:300]
+    assert [n["id"] for n in r.json()["nodes"]] == ["Init"]
+    assert len(r.json()["dropped"]) == MAX_FRAME_BEHAVIORS
+
+
 OVER_NETWORK = [
     ("trace frames", {"dt": 0.1, "frames": [{"t": round(i * 0.1, 3)}
                                             for i in range(MAX_TRACE_FRAMES + 1)]},
