@@ -93,6 +93,19 @@ def parse_behavior_id(value: Any, where: str) -> tuple[str, str | None]:
     return btype, (target.strip() if target else None)
 
 
+def observed_behavior(value: Any, where: str) -> tuple[str, str]:
+    """A BEHAVIOR_ID of a TRACE: a behavior type *with its target* (DESIGN.md, TRACE). Every
+    behavior a learner owns acts on something (the color it tracks, the box it picks up,
+    drops or pushes, the door it opens); a network learned from ``"Track"`` alone would track
+    nothing until its time ran out, so the trace is refused instead (issue #14, clear ends)."""
+    btype, target = parse_behavior_id(value, where)
+    if target is None:
+        example = {"Track": "green", "OpenDoor": "door"}.get(btype, "box")
+        raise ValidationError(f"{where}: {value!r} names no target; {btype} needs one, as in "
+                              f"'{btype}({example})'")
+    return btype, target
+
+
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValidationError(f"{where}: expected a number, got {value!r}")
@@ -182,7 +195,7 @@ class Trace:
             effects: dict[str, bool] = {}
             for bid, value in effects_in.items():
                 if bid not in known:
-                    parse_behavior_id(bid, f"{at}.effects")
+                    observed_behavior(bid, f"{at}.effects")
                     known[bid] = bid
                 if not isinstance(value, bool):
                     raise ValidationError(f"{at}.effects.{bid}: expected true or false, got "
@@ -197,7 +210,7 @@ class Trace:
             params: dict[str, dict] = {}
             for bid, values in params_in.items():
                 if bid not in known:
-                    parse_behavior_id(bid, f"{at}.params")
+                    observed_behavior(bid, f"{at}.params")
                     known[bid] = bid
                 if not isinstance(values, dict):
                     raise ValidationError(f"{at}.params.{bid}: expected an object, got "
@@ -446,12 +459,14 @@ def check_options(epsilon: Any = None, min_duration: Any = None,
 
 
 def learn_network(trace: Trace | dict, label: str, epsilon: float | None = None,
-                  min_duration: float | None = None, max_distance: float | None = None
-                  ) -> Learned:
+                  min_duration: float | None = None, max_distance: float | None = None,
+                  max_nodes: int | None = None) -> Learned:
     """Build a behavior network from one demonstration (seed 002 section 3.2, steps 1-4).
 
     ``trace`` is a :class:`Trace` or its JSON shape (validated; ValidationError names the
     field). Returns a :class:`Learned` with the :class:`~kb.structures.BehaviorNetwork`.
+    ``max_nodes`` bounds the behavior nodes that survive the filter: every pair of them gets a
+    link, so ValidationError is raised before the links are built when there are more.
 
     >>> frames = [{"t": float(t), "effects": {"Track(green)": t < 5, "PickUp(box)": t >= 3}}
     ...           for t in range(10)]
@@ -468,6 +483,9 @@ def learn_network(trace: Trace | dict, label: str, epsilon: float | None = None,
     nodes = builder.finish()
     kept, dropped = filter_nodes(nodes, min_dur, max_dist)
     kept, unmarked = keep_salient(kept, builder.any_salient)
+    if max_nodes is not None and len(kept) > max_nodes:
+        raise ValidationError(f"trace: at most {max_nodes} behavior nodes allowed in a network, "
+                              f"the trace makes {len(kept)} (after the filter)")
     network = BehaviorNetwork.from_dict(assemble(label, kept).to_dict())  # validates the label
     return Learned(network, dropped + unmarked, len(nodes))
 
