@@ -60,7 +60,14 @@ ANGLE_TOL = 15.0  # deg
 DIST_TOL = 0.15  # m
 KEEP = 1.8  # a met Track goal stays met within KEEP times the tolerances
 DROP_MEMORY = 4.0  # s
-ARM_REACH = 1.0  # m from the base centre to a graspable object (horizontal)
+#: m from the base centre (horizontal) within which the arm puts its hand over an object at a
+#: stand's height: measured with ``Robot.arm_ik``, the hand gets there up to 0.9 m and misses by
+#: 7-8 cm at 1.0 m (the figure used before). Nothing on the floor is in reach: the hand stops
+#: about 0.28 m above it wherever the base can stand
+ARM_REACH = 0.9
+HAND_SPEED = 0.4  # m/s: PickUp moves its hand's target in a straight line at this speed
+STALL = 1.5  # s the hand may stand still short of its target before the base moves closer
+NEAREST_REACH = 0.6  # m: PickUp moves no closer than this to the object it reaches for
 CRUISE = 0.45  # m/s
 #: the nearest our robot's body lets a tracked target be, ahead and beside it (m): a Husky is
 #: about 1 m long and 0.67 m wide, seed 002's Pioneer 0.44 m long, so fig. 5's 40-50 cm goals
@@ -539,9 +546,15 @@ class Search:
 def explore_points(walls, start: tuple[float, float], spacing: float = EXPLORE_SPACING,
                    margin: float = EXPLORE_MARGIN, posts=()) -> list[tuple[float, float]]:
     """Points ``spacing`` apart over the bounding box of ``walls`` (``margin`` in), at least
-    ``CLEARANCE`` from every wall and a robot's length from every post (a target or a prop);
-    none when there are no walls (an open world: Track then only turns). At most
-    ``MAX_EXPLORE_POINTS``, the spacing grown to fit."""
+    ``CLEARANCE`` from every wall and a robot's length (``CLEARANCE + 0.35``) from every post
+    (a target or a prop); none when there are no walls (an open world: Track then only turns).
+    At most ``MAX_EXPLORE_POINTS``, the spacing grown to fit.
+
+    A point too near a post is moved straight away from it to that distance, not dropped: in
+    the arena two of the four points fall 1.06 m from the gate's posts, and dropping them left
+    the half of the arena beyond the gate unexplored (a robot that met the gate's goals short
+    of the gate then never found the destination). A point that cannot be cleared so is
+    dropped."""
     ends = [pt for seg in walls for pt in seg]
     if len(ends) < 2:
         return []
@@ -556,14 +569,36 @@ def explore_points(walls, start: tuple[float, float], spacing: float = EXPLORE_S
         spacing *= 1.25
     xs = [x0 + (x1 - x0) * (i + 0.5) / nx for i in range(nx)]
     ys = [y0 + (y1 - y0) * (j + 0.5) / ny for j in range(ny)]
-    return [(px, py) for px in xs for py in ys
-            if all(navigation.point_segment_distance((px, py), seg) >= CLEARANCE
-                   for seg in walls)
-            and all(math.dist((px, py), post) >= CLEARANCE + 0.35 for post in posts)]
+    room = CLEARANCE + 0.35
+
+    def clear(pt) -> bool:
+        return (all(navigation.point_segment_distance(pt, seg) >= CLEARANCE for seg in walls)
+                and all(math.dist(pt, post) >= room - 1e-9 for post in posts))
+
+    out = []
+    for pt in ((px, py) for px in xs for py in ys):
+        for post in posts:
+            d = math.dist(pt, post)
+            if d < room:
+                if d < 1e-6:
+                    break
+                pt = (post[0] + (pt[0] - post[0]) * room / d,
+                      post[1] + (pt[1] - post[1]) * room / d)
+        if clear(pt):
+            out.append(pt)
+    return out
 
 
 class PickUp(GoalBehavior):
-    """PickUp(object): reach for it with the arm and close the gripper on it."""
+    """PickUp(object): reach for it with the arm and close the gripper on it.
+
+    Out of reach (farther than ``ARM_REACH``, horizontally) it drives closer while no other
+    behavior drives the base. In reach, the hand goes over the object and then down onto it,
+    its target moved in a straight line at ``HAND_SPEED`` from where the hand is: a joint-space
+    swing to the final pose passes the arm's links through the object's height and knocks it
+    off its stand. If the hand gets no closer to the object for ``STALL`` seconds the object
+    is out of the arm's workspace from here (reached for at the edge of the arm's range): the
+    reach is shortened by 0.15 m, down to ``NEAREST_REACH``, and the base moves closer."""
 
     type = "PickUp"
     resource = "arm"
@@ -575,14 +610,23 @@ class PickUp(GoalBehavior):
         super().__init__(behavior, params)
         self.router = Router()
         self._goal: tuple[float, float] | None = None
+        self.start(None)
+
+    def start(self, obs: Observation | None) -> None:
+        self.reach = ARM_REACH
+        self._goal = None
+        self._hand: tuple[float, float, float] | None = None  # the hand's target now
+        self._hand_t = 0.0
+        self._descending = False  # over the object, going down onto it
+        self._best: tuple[float, float] | None = None  # (since, the hand's least distance)
 
     def _approach(self, obs: Observation, pos, under: set[str]) -> tuple[float, float]:
-        """Where to stand to reach the object: ``ARM_REACH - 0.2`` from it, on the side
+        """Where to stand to reach the object: 0.1 m inside the reach from it, on the side
         nearest the robot that keeps clear of the posts and the walls (kept once chosen)."""
         if self._goal is not None:
             return self._goal
         x, y, _ = obs.sensors.pose
-        near = ARM_REACH - 0.2
+        near = self.reach - 0.1
         posts = [q[:2] for n, q in obs.sensors.objects.items()
                  if q[2] > 0.2 and n not in under and n != self.target]
         best, best_cost = None, math.inf
@@ -603,13 +647,40 @@ class PickUp(GoalBehavior):
         self._goal = best
         return best
 
+    def _hand_towards(self, obs: Observation, ee, want) -> tuple[float, float, float]:
+        """The hand's next target on the straight line to ``want`` (up first if it is lower
+        than ``want`` and not yet over it)."""
+        if self._hand is None:
+            self._hand, self._hand_t = tuple(ee), obs.t
+        hx, hy, hz = self._hand
+        step = HAND_SPEED * max(obs.t - self._hand_t, 0.0)
+        self._hand_t = obs.t
+        aim = want
+        if hz < want[2] - 0.02 and math.hypot(want[0] - hx, want[1] - hy) > 0.06:
+            aim = (hx, hy, want[2])
+        gap = math.dist(aim, self._hand)
+        if gap <= step:
+            self._hand = tuple(aim)
+        else:
+            self._hand = tuple(h + (a - h) * step / gap for h, a in zip(self._hand, aim))
+        return self._hand
+
+    def _stalled(self, obs: Observation, ee, pos) -> bool:
+        """Whether the hand has come no closer than 1 cm to the object for ``STALL`` s."""
+        d = math.dist(ee, pos)
+        if self._best is None or d < self._best[1] - 0.01:
+            self._best = (obs.t, d)
+            return False
+        return obs.t - self._best[0] > STALL
+
     def act(self, obs: Observation, command: Command) -> None:
         pos = obs.sensors.objects.get(self.target)
         if pos is None:
             return
         x, y, yaw = obs.sensors.pose
         d = math.hypot(pos[0] - x, pos[1] - y)
-        if d > ARM_REACH:
+        if d > self.reach:
+            self._hand, self._best, self._descending = None, None, False
             # out of reach: creep closer if no other behavior drives the base, round the
             # posts in between (what the object stands on is not one of them)
             if command.base_owner is None:
@@ -626,12 +697,20 @@ class PickUp(GoalBehavior):
                 self._wants(command)
             return
         ee = obs.sensors.end_effector
-        above = ee is not None and math.hypot(ee[0] - pos[0], ee[1] - pos[1]) < 0.06
+        if ee is None:
+            return
+        off = math.hypot(ee[0] - pos[0], ee[1] - pos[1])
+        self._descending = off < (0.12 if self._descending else 0.06)
         self._goal = None
-        # come from above, then down onto it (a straight reach sweeps it off its stand)
-        command.arm_target = (pos[0], pos[1], pos[2] + (0.07 if above else 0.3))
-        if ee is not None and math.dist(ee, pos) < robot_mod.GRASP_REACH * 0.9:
+        # come from above, then down onto it
+        want = (pos[0], pos[1], pos[2] + (0.07 if self._descending else 0.3))
+        command.arm_target = self._hand_towards(obs, ee, want)
+        if math.dist(ee, pos) < robot_mod.GRASP_REACH * 0.9:
             command.grasp = self.target
+        elif self._stalled(obs, ee, pos) and self.reach > NEAREST_REACH:
+            self.reach = max(NEAREST_REACH, min(self.reach, d) - 0.15)
+            self._hand, self._best, self._goal = None, None, None
+            self._descending = False
 
 
 class Drop(GoalBehavior):
