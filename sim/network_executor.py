@@ -11,9 +11,10 @@ Choices (``docs/networks.md``):
 * Several behaviors may be active at once (PickUp holds the box while Track drives). Each
   behavior uses a resource, the base or the arm; the first active node in network order gets
   it. With no arm behavior active the arm folds home; with no base behavior the base stops.
-* Track nodes learned as one step (first observed within 4 s of each other, their intervals
-  overlapping: a gate's two posts) that have not been achieved a minute after they first
-  acted steer together to the one pose that meets both goals
+* Track nodes seen together in the demonstration (their intervals overlap: a gate's two
+  posts, :func:`reasoning.network_structure.seen_together`, the reading that also makes them
+  one step of the task) that have not been achieved a minute after they first acted steer
+  together to the one pose that meets both goals
   (:meth:`sim.goal_behaviors.Track.joint_pose`), entering it straight along its heading.
 * Failure, as the paper's one failed run ("a time-out in tracking the green target"): a node
   that stays active ``NODE_TIMEOUT`` sim seconds without achieving its goal, or
@@ -32,13 +33,13 @@ from __future__ import annotations
 
 from kb.structures import BehaviorNetwork
 from reasoning.activation import INIT, NetworkRun
+from reasoning.network_structure import seen_together
 from sim.activity import Activity, Command, Sensors
 from sim.executors import register, register_behavior
 from sim.goal_behaviors import ARM_HOME, GoalBehavior, Perceiver, Track, make
 from sim.status import Status
 
 NODE_TIMEOUT = 90.0
-TOGETHER = 4.0  # s (the same reading as sim.teacher.steps)
 IDLE_TIMEOUT = 30.0
 
 
@@ -57,16 +58,14 @@ class NetworkActivity(Activity):
         self.behaviors: dict[str, GoalBehavior] = {
             n.id: make(n.behavior, n.params) for n in network.nodes if n.behavior != INIT}
         self.targets = {b.target for b in self.behaviors.values() if isinstance(b, Track)}
-        # Tracks learned as one step of the task (first observed within TOGETHER seconds,
-        # their intervals overlapping: a gate's two posts) steer to one joint pose
+        # Tracks seen together in the demonstration (a gate's two posts) steer to one joint
+        # pose
         nodes = {n.id: n for n in network.nodes}
         for i, b in self.behaviors.items():
             if isinstance(b, Track):
-                a = nodes[i].interval
-                b.companions = [
-                    o for j, o in self.behaviors.items() if j != i and isinstance(o, Track)
-                    and abs(nodes[j].interval[0] - a[0]) <= TOGETHER
-                    and nodes[j].interval[0] < a[1] and a[0] < nodes[j].interval[1]]
+                b.companions = [o for j, o in self.behaviors.items()
+                                if j != i and isinstance(o, Track)
+                                and seen_together(nodes[i], nodes[j])]
         self.targets |= set(self.params.get("targets", []))
         self.signals: list[tuple[float, str]] = []
         self.run_state: NetworkRun | None = None
