@@ -7,7 +7,7 @@ random start poses in the arena, the success rate and the mean sim time.
 
 The networks: the fig. 5 network of ``kb/examples.py`` (``deliver_the_box()``) run as
 ``POST /run`` runs it (:func:`sim.runner.run`) in the built-in ``arena``; the delivery network
-a simulated human teaches (``sim.teacher.human_teaches``, fig. 4) in the same arena; and the
+a simulated human teaches (``sim.human_teacher.human_teaches``, fig. 4) in the same arena; and the
 visiting-targets network (fig. 6, human-taught) in the built-in ``visiting`` world. Start
 poses are uniform over the arena floor (0.8 m from the walls, 1 m from every post and the
 box's stand), with a uniform heading, from ``random.Random(seed)``; the first target is "out
@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from results_io import machine, write_results  # noqa: E402
 
 from kb import examples  # noqa: E402
-from sim import teacher as T  # noqa: E402
+from sim.human_teacher import delivery_script, human_teaches, visiting_script  # noqa: E402
 from sim.goal_behaviors import CAMERA_HALF_FOV, CAMERA_RANGE  # noqa: E402
 from sim.runner import run  # noqa: E402
 from sim.worlds import arena, get  # noqa: E402
@@ -108,12 +108,12 @@ def main() -> None:
         if name == "fig5":
             net, world = examples.deliver_the_box(), "arena"
         elif name == "delivery":
-            net, world = T.human_teaches(arena.SCENARIO, T.delivery_script(),
-                                         "deliver the box (learned)").network, "arena"
+            net, world = human_teaches(arena.SCENARIO, delivery_script(),
+                                       "deliver the box (learned)").network, "arena"
         else:
-            net, world = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
-                                         T.visiting_script(), "visit the targets",
-                                         props=False).network, "visiting"
+            net, world = human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                                       visiting_script(), "visit the targets",
+                                       props=False).network, "visiting"
         poses = start_poses(get(world), args.starts, args.seed)
         res = trial(name, net, world, poses, args.max_time)
         results[name] = res

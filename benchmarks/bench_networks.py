@@ -5,6 +5,7 @@ task transfer rate of robot-to-robot teaching.
     python benchmarks/bench_networks.py --quick         # small sizes, 2 trials, no TTR: a minute
     python benchmarks/bench_networks.py --append docs/performance.md
     python benchmarks/bench_networks.py --learning-rate-only   # section 4.1 alone
+    python benchmarks/bench_networks.py --ttr-only [--noise 2,0.03]   # section 5.2 alone
 
 Targets (issue 5): learning from a 10-minute trace at 10 Hz with 30 behaviors in < 1 s; one
 activation-spreading step over a 100-node network in < 1 ms; the delivery task headless >= 10x
@@ -146,13 +147,14 @@ def bench_activation(rows: list, quick: bool) -> dict:
 
 
 def bench_delivery(rows: list) -> dict:
-    from sim import teacher as T
+    from sim.episodes import run_network
+    from sim.human_teacher import delivery_script, human_teaches
     from sim.worlds import arena
-    demo = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box")
+    demo = human_teaches(arena.SCENARIO, delivery_script(), "deliver the box")
     rows.append(("delivery demonstration (human teacher, learner watching)",
                  f"{demo.sim_time:.0f} sim s in {demo.wall_time:.1f} s = "
                  f"{demo.sim_time / demo.wall_time:.0f}x real time", ""))
-    run = T.run_network(demo.network, arena.SCENARIO)
+    run = run_network(demo.network, arena.SCENARIO)
     rows.append((f"delivery run by the learned network ({run.status})",
                  f"{run.sim_time:.0f} sim s in {run.wall_time:.1f} s = "
                  f"{run.sim_time / run.wall_time:.0f}x real time", ">= 10x"))
@@ -164,71 +166,65 @@ def bench_delivery(rows: list) -> dict:
 
 
 def bench_learning_rate(rows: list, trials: int, results: dict) -> list[str]:
-    """Section 4.1, learning from humans: repeated demonstrations of the delivery task (the
-    teacher's path jittered by up to 15 cm, the learner's tracker noisy), each learned network
-    inspected (same task?) and run; then one learned network run repeatedly (the base case)."""
-    from sim import teacher as T
+    """Section 4.1, learning from humans (:func:`sim.experiments.learning_from_humans`):
+    repeated demonstrations of the delivery task (the teacher's walking goals jittered by up
+    to 15 cm, the learner's tracker noisy), each learned network inspected (same task?) and
+    run; then one learned network run repeatedly (the base case)."""
+    from sim import experiments as X
     from sim.worlds import arena
-    noise = (2.0, 0.03)
-    ref = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box").network
-    learned_ok = performed_ok = 0
-    detail = []
-    for seed in range(trials):
-        demo = T.human_teaches(arena.SCENARIO, T.jittered(T.delivery_script(), seed, 0.15),
-                               "deliver the box", seed=seed, noise=noise)
-        same = T.same_task(demo.network, ref)
-        run = T.run_network(demo.network, arena.SCENARIO, seed=seed, noise=noise)
-        learned_ok += same
-        performed_ok += same and run.status == "success"
-        detail.append(f"{'ok' if same else 'wrong'}/{run.status}")
-        if not same:  # which step of the method lost it: what the learner built instead
-            detail[-1] += " (learned " + " > ".join("+".join(g) for g in T.steps(demo.network))
-            detail[-1] += "; dropped " + ", ".join(sorted({f"{d.behavior}: {d.reason}"
-                                                           for d in demo.learned.dropped}))
-            detail[-1] += ")"
-        elif run.status != "success":
-            end = [e for e in run.transcript if e["event"] == "task_end"]
-            detail[-1] += f" ({end[-1].get('reason') if end else 'no end'})"
-        log(f"human demonstration {seed + 1}/{trials}: structure {'ok' if same else 'wrong'}, "
-            f"run {run.status}")
-    lo, hi = T.binomial_ci(performed_ok, trials, 0.95)
-    rows.append((f"learning from a human: {trials} demonstrations, structure right and run "
-                 f"right", f"{performed_ok}/{trials}, 95% CI [{lo:.3f}, {hi:.3f}]",
+
+    def trial_done(t) -> None:
+        log(f"human demonstration {t.seed + 1}/{trials}: {t.describe()}")
+
+    ref = X.reference_delivery(arena.SCENARIO).network
+    rate = X.learning_from_humans(arena.SCENARIO, trials, reference=ref, on_trial=trial_done)
+    detail = [t.describe() for t in rate.trials]
+    lo, hi = X.binomial_ci(rate.right, trials, 0.95)
+    rows.append((f"learning from a human: {trials} demonstrations (walking goals jittered by "
+                 f"up to {X.JITTER * 100:g} cm, tracker noise {X.NOISE[0]:g} deg / "
+                 f"{X.NOISE[1] * 100:g} cm, seeds 0-{trials - 1}), structure right and run "
+                 f"right", f"{rate.right}/{trials}, 95% CI [{lo:.3f}, {hi:.3f}]; "
+                 f"{rate.structure_right}/{trials} structurally right",
                  "paper: 9/10, [0.5552, 0.9975]"))
-    base_ok = 0
-    for seed in range(trials):
-        run = T.run_network(ref, arena.SCENARIO, seed=100 + seed, noise=noise)
-        base_ok += run.status == "success"
-        log(f"base case {seed + 1}/{trials}: {run.status}")
-    blo, bhi = T.binomial_ci(base_ok, trials, 0.95)
-    rows.append((f"base case: one learned network run {trials} times", f"{base_ok}/{trials}, "
-                 f"95% CI [{blo:.3f}, {bhi:.3f}]", "paper: 9/10"))
-    results["learning_rate"] = {"trials": trials, "structure_right": learned_ok,
-                                "structure_and_run_right": performed_ok, "ci95": [lo, hi],
+    runs = X.base_case(ref, arena.SCENARIO, trials, on_run=lambda seed, run: log(
+        f"base case seed {seed}: {run.status} {run.reason or ''}"))
+    base_ok = sum(r.status == "success" for r in runs)
+    blo, bhi = X.binomial_ci(base_ok, trials, 0.95)
+    rows.append((f"base case: one learned network run {trials} times (seeds 100-"
+                 f"{99 + trials})", f"{base_ok}/{trials}, 95% CI [{blo:.3f}, {bhi:.3f}]",
+                 "paper: 9/10"))
+    base_detail = [r.status + (f" ({r.reason})" if r.status != "success" else "")
+                   for r in runs]
+    results["learning_rate"] = {"trials": trials, "noise": list(X.NOISE), "jitter": X.JITTER,
+                                "structure_right": rate.structure_right,
+                                "structure_and_run_right": rate.right, "ci95": [lo, hi],
+                                "run_sim_s": [round(t.run.sim_time, 1) for t in rate.trials],
                                 "base_case_success": base_ok, "base_case_ci95": [blo, bhi],
-                                "detail": detail}
-    return [f"- human demonstrations (structure/run): {', '.join(detail)}; "
-            f"{learned_ok}/{trials} structurally right"]
+                                "detail": detail, "base_case_detail": base_detail}
+    return [f"- human demonstrations (structure/run), seeds 0-{trials - 1}: "
+            f"{', '.join(detail)}; {rate.structure_right}/{trials} structurally right",
+            f"- base case runs, seeds 100-{99 + trials}: {', '.join(base_detail)}"]
 
 
 def bench_ttr(rows: list, trials: int, noises: list[tuple[float, float]],
               max_links: int, results: dict) -> list[str]:
-    from sim import teacher as T
+    from sim import experiments as X
+    from sim.human_teacher import human_teaches, visiting_script
     from sim.worlds import arena
-    human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
-                            T.visiting_script(), "visit the targets", props=False)
+    human = human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                          visiting_script(), "visit the targets", props=False)
     lines = []
     results["ttr"] = []
     for noise in noises:
         ttrs, reasons, wall = [], {}, time.perf_counter()
         for seed in range(trials):
-            chain = T.transfer_chain(human.network, arena.VISITING, seed, noise, max_links)
+            chain = X.transfer_chain(human.network, arena.VISITING, seed, noise, max_links)
             ttrs.append(chain.ttr)
             key = chain.reason.split(" ")[0] + (" " + chain.reason.split(" ")[1]
                                                 if chain.reason.startswith("teacher") else "")
             reasons[key] = reasons.get(key, 0) + 1
             log(f"noise {noise}: trial {seed + 1}/{trials} TTR {chain.ttr} ({chain.reason})")
-        mean, lo, hi = T.geometric_ci(ttrs, 0.98)
+        mean, lo, hi = X.geometric_ci(ttrs, 0.98)
         censored = sum(1 for t in ttrs if t > max_links)
         results["ttr"].append({"noise_deg": noise[0], "noise_m": noise[1], "trials": trials,
                                "max_links": max_links, "ttrs": ttrs, "mean": mean,
@@ -258,6 +254,9 @@ def main() -> None:
     ap.add_argument("--learning-rate-only", action="store_true",
                     help="only section 4.1's experiment (human demonstrations learned and run, "
                          "and the base case)")
+    ap.add_argument("--ttr-only", action="store_true",
+                    help="only section 5.2's chains (all three noise levels, or --noise)")
+    ap.add_argument("--noise", help="with --ttr-only: one noise level, DEG,METRES")
     ap.add_argument("--append", type=Path, help="append the figures to this markdown file")
     args = ap.parse_args()
     quick_ttr = args.trials is not None  # --quick skips the chains unless trials were asked
@@ -267,6 +266,14 @@ def main() -> None:
         args.no_ttr = True
     rows: list = []
     results: dict = {"machine": machine(), "quick": args.quick}
+    if args.ttr_only:
+        noises = ([tuple(float(v) for v in args.noise.split(","))] if args.noise
+                  else [(0.0, 0.0), (2.0, 0.03), (5.0, 0.08)])
+        lines = bench_ttr(rows, args.trials, noises, args.max_links, results)
+        write_results("networks", results, merge=True)
+        print("\n".join(["| measurement | result | target |", "| --- | --- | --- |"]
+                        + [f"| {a} | {b} | {c} |" for a, b, c in rows] + [""] + lines))
+        return
     if args.learning_rate_only:
         lines = bench_learning_rate(rows, args.trials, results)
         write_results("networks", results, merge=True)

@@ -534,7 +534,8 @@ def learn_cmd(label: str = typer.Argument(..., help="the label to store the lear
     learner robot follows a teacher robot running TEACHER, and learns LABEL."""
     _import_pybullet_quietly()
     from sim.scenario import scenario_from
-    from sim.teacher import learn_from_robot, sequence
+    from reasoning.network_structure import sequence
+    from sim.robot_teacher import learn_from_robot
 
     scenario = scenario_from(_scenario_option(world, None, []), "--world")
     with _open(kb) as store:

@@ -1,5 +1,10 @@
 """The scripted human teacher of seed 002's demonstrations (section 3.1, figs. 4 and 6).
 
+:func:`human_teaches` is one human-led demonstration (section 4.1): the person walks its
+script, the learner robot follows it (:func:`sim.follow.follow`) and watches
+(:class:`sim.learner.Learner`), and the TRACE it recorded is learned into a network
+(:func:`reasoning.behavior_network.learn_network`).
+
 :class:`HumanTeacher` is a person (a visual-only body, moved kinematically) who walks at
 ``WALK`` m/s and waits for the robot when it lags, hands the robot the box ("placed it between
 the robot's grippers"), takes it back at the destination, and raises the saliency marker
@@ -11,11 +16,19 @@ a little (a person never walks the same path twice).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
+from typing import Callable
 
 import pybullet as p
 
-from sim.goal_behaviors import TEACHER_RADIUS
+from reasoning.behavior_network import learn_network
+from sim.activity import Command
+from sim.behaviors import AvoidObstacles
+from sim.episodes import Episode, draw, target_names, world_for
+from sim.follow import follow
+from sim.goal_behaviors import ARM_HOME, TEACHER_RADIUS
+from sim.learner import Learner
 from sim.world import TICK, World
 
 WALK = 0.45  # m/s
@@ -146,3 +159,42 @@ def jittered(script, seed: int, amount: float):
                                   st.at[1] + rng.uniform(-amount, amount)), st.seconds, st.obj)
         out.append(st)
     return start, out
+
+
+def human_teaches(scenario, script, label: str, props: bool = True, seed: int = 0,
+                  max_time: float = 200.0, picture=None,
+                  progress: Callable[[float], None] | None = None,
+                  noise: tuple[float, float] = (0.0, 0.0)) -> Episode:
+    """A human-led demonstration: the robot follows, watches, and learns a network labelled
+    ``label``. ``script`` is ``(start, steps)`` (:func:`delivery_script`); ``noise`` is the
+    learner's tracker noise (deg, m); ``progress(sim_time)`` is called every 5 sim seconds."""
+    wall = time.perf_counter()
+    start, steps = script
+    with world_for(scenario, seed, props) as w:
+        objects = ("box",) if props else ()
+        learner = Learner(target_names(w.scenario), objects, seed, noise[0], noise[1])
+        teacher = HumanTeacher(w, start, steps)
+        posts = [t.at for t in w.scenario.targets]
+        avoid = AvoidObstacles()
+        robot_path = []
+        while not teacher.done and w.t < max_time:
+            sensors = w.sense()
+            teacher.tick(sensors.pose[:2])
+            learner.observe(sensors, teacher.salient, [(teacher.xy, TEACHER_RADIUS)])
+            cmd = Command()
+            v, wz = follow(sensors.pose, teacher.xy, trail=teacher.path, posts=posts)
+            cmd.drive(v, wz, "follow")
+            avoid(sensors, cmd)
+            cmd.arm_joints = list(ARM_HOME)
+            w.act(cmd)
+            robot_path.append(sensors.pose[:2])
+            w.step(TICK)
+            if progress is not None and int(w.t * 10) % 50 == 0:
+                progress(w.t)
+        paths = {"learner": robot_path, "teacher": teacher.path}
+        wall += draw(w, picture, paths)
+        sim_time = w.t
+        status = "success" if teacher.done else "timeout"
+    trace = learner.trace()
+    learned = learn_network(trace, label)
+    return Episode(status, sim_time, time.perf_counter() - wall, trace, learned, paths)

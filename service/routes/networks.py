@@ -3,7 +3,7 @@
 The demonstration is either a TRACE (``"trace"``) or a robot teacher (``"teacher": {"network":
 LABEL, "world": SCENARIO (default "arena"), "seed": N}``): a teacher robot runs the stored
 network in that world while a learner robot follows it and records the trace
-(:func:`sim.teacher.learn_from_robot`, seed 002 section 5); the answer then also has
+(:func:`sim.robot_teacher.learn_from_robot`, seed 002 section 5); the answer then also has
 ``"trace"`` (what the learner recorded), ``"reproduces"`` (whether the learned network has the
 teacher network's steps in the same order and the teacher completed its task),
 ``"teacher_status"`` and ``"sim_time"``.
@@ -58,7 +58,7 @@ def check_trace_size(trace: Any) -> None:
 
 def _from_teacher(kb, body: dict) -> dict:
     from sim.scenario import scenario_from, seed_from
-    from sim.teacher import learn_from_robot
+    from sim.robot_teacher import learn_from_robot
 
     label = body["label"]
     if not isinstance(label, str) or not label.strip():

@@ -16,12 +16,15 @@ TITLE = "Behavior networks: learning by watching a teacher in the arena (seed 00
 
 
 def run(kb, say, output: Path) -> None:
-    from sim import teacher as T
+    from reasoning.network_structure import same_task, steps
+    from sim.episodes import run_network
+    from sim.human_teacher import delivery_script, human_teaches, visiting_script
+    from sim.robot_teacher import robot_teaches
     from sim.worlds import arena
 
     say("### A human teaches 'deliver the box' (fig. 4(a))")
-    demo = T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box",
-                           picture=output / "arena_demonstration.png")
+    demo = human_teaches(arena.SCENARIO, delivery_script(), "deliver the box",
+                         picture=output / "arena_demonstration.png")
     frames = demo.trace["frames"]
     say(f"The robot followed its teacher for {demo.sim_time:.0f} sim s ({len(frames)} frames, "
         f"{sum(f['salient'] for f in frames)} with the marker up).")
@@ -47,7 +50,7 @@ def run(kb, say, output: Path) -> None:
         "arena_demonstration.png")
     say("")
     say("### The robot runs the learned network on its own")
-    run = T.run_network(net, arena.SCENARIO, picture=output / "arena_delivery.png")
+    run = run_network(net, arena.SCENARIO, picture=output / "arena_delivery.png")
     for e in run.transcript:
         if e["event"] in ("signal", "task_end"):
             what = e.get("node") or e.get("status")
@@ -57,14 +60,14 @@ def run(kb, say, output: Path) -> None:
         f"the trajectory: arena_delivery.png")
     say("")
     say("### A robot teaches another robot 'visit the targets' (fig. 6)")
-    human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
-                            T.visiting_script(), "visit the targets", props=False)
-    say(f"Human-taught steps: {T.steps(human.network)}")
-    ep = T.robot_teaches(human.network, arena.VISITING, "visit the targets", seed=1,
-                         noise=(2.0, 0.03), picture=output / "arena_robot_teacher.png")
+    human = human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                          visiting_script(), "visit the targets", props=False)
+    say(f"Human-taught steps: {steps(human.network)}")
+    ep = robot_teaches(human.network, arena.VISITING, "visit the targets", seed=0,
+                       noise=(2.0, 0.03), picture=output / "arena_robot_teacher.png")
     say(f"Teacher robot: {ep.status}; it signalled {', '.join(n for _, n in ep.signals)}")
-    same = T.same_task(ep.network, human.network)
-    say(f"Learner robot's steps: {T.steps(ep.network)} -> "
+    same = same_task(ep.network, human.network)
+    say(f"Learner robot's steps: {steps(ep.network)} -> "
         f"{'the same task' if same else 'a different task'} (arena_robot_teacher.png)")
     say("The task transfer rate over many seeded chains is measured by "
         "benchmarks/bench_networks.py (docs/networks.md).")

@@ -22,7 +22,9 @@ def run(kb, say, output) -> None:
     if oxigraph_binary() is None:
         say("Skipped: the `oxigraph` server is not installed (pip install oxigraph).")
         return
-    from sim import teacher as T
+    from reasoning.network_structure import steps
+    from sim.human_teacher import human_teaches, visiting_script
+    from sim.robot_teacher import ROBOT_EPSILON, robot_teaches
     from sim.worlds import arena
 
     with tempfile.TemporaryDirectory(prefix="taskkb-fleet-") as tmp, \
@@ -50,20 +52,20 @@ def run(kb, say, output) -> None:
             say(f"Imported the demo KB into the shared server ({added} triples); robot A now "
                 f"lists {len(a.get('/activities').json())} activities.")
             # robot A learns 'visit the targets' from a person (seed 002, fig. 6) ...
-            human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
-                                    T.visiting_script(), "visit the targets", props=False)
+            human = human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                                  visiting_script(), "visit the targets", props=False)
             r = a.post("/networks", json={"label": "visit the targets", "trace": human.trace},
                        headers=auth["A"])
             say(f"Robot A learned 'visit the targets' from a person: "
                 f"{len(r.json()['nodes'])} behaviors, {len(r.json()['links'])} links.")
             # ... robot B follows robot A and learns it from the robot (seed 002, section V)
             network = b.app.state.kb.load("visit the targets")  # stored by A, read by B
-            ep = T.robot_teaches(network, arena.VISITING, "visit the targets", seed=1)
+            ep = robot_teaches(network, arena.VISITING, "visit the targets", seed=1)
             r = b.post("/networks", json={"label": "visit the targets, from robot A",
-                                          "trace": ep.trace, "epsilon": T.ROBOT_EPSILON},
+                                          "trace": ep.trace, "epsilon": ROBOT_EPSILON},
                        headers=auth["B"])
             say(f"Robot B watched robot A ({ep.status}) and stored 'visit the targets, from "
-                f"robot A': steps {T.steps(ep.network)}.")
+                f"robot A': steps {steps(ep.network)}.")
             run = a.post("/run", json={"activity": "visit the targets, from robot A",
                                        "world": arena.VISITING, "max_time": 120}).json()
             visited = [e["node"] for e in run["transcript"] if e["event"] == "signal"]

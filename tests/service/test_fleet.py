@@ -63,7 +63,7 @@ def test_a_task_taught_to_one_robot_runs_on_the_other(fleet):
 
 def test_a_network_one_robot_learned_from_another_lands_for_every_robot(fleet):
     from reasoning.behavior_network import learn_network
-    from sim import teacher as T
+    from sim.robot_teacher import ROBOT_EPSILON, robot_teaches
     from sim.worlds import arena
     from tests.service.test_networks import visiting_trace
 
@@ -73,10 +73,10 @@ def test_a_network_one_robot_learned_from_another_lands_for_every_robot(fleet):
     assert r.status_code == 200, r.text
     known = learn_network(visiting_trace(), "visit the targets").network
     # robot B follows robot A through the arena and learns the task from it (seed 002, V)
-    episode = T.robot_teaches(known, arena.VISITING, "visit the targets", seed=1)
+    episode = robot_teaches(known, arena.VISITING, "visit the targets", seed=1)
     assert episode.status == "success"
     r = b.post("/networks", json={"label": "visit the targets as taught by robot A",
-                                  "trace": episode.trace, "epsilon": T.ROBOT_EPSILON})
+                                  "trace": episode.trace, "epsilon": ROBOT_EPSILON})
     assert r.status_code == 200, r.text
     # every robot has it: robot A runs what robot B learned from it
     stored = a.get("/activities/visit the targets as taught by robot A").json()

@@ -7,19 +7,23 @@ import math
 import pytest
 
 from reasoning.behavior_network import learn_network
-from sim import teacher as T
+from reasoning.network_structure import same_task, steps
+from sim.episodes import run_network
+from sim.experiments import geometric_ci, transfer_chain
+from sim.human_teacher import delivery_script, human_teaches, visiting_script
+from sim.robot_teacher import robot_teaches
 from sim.worlds import arena
 
 
 @pytest.fixture(scope="module")
 def delivery():
-    return T.human_teaches(arena.SCENARIO, T.delivery_script(), "deliver the box")
+    return human_teaches(arena.SCENARIO, delivery_script(), "deliver the box")
 
 
 @pytest.fixture(scope="module")
 def visiting():
-    return T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
-                           T.visiting_script(), "visit the targets", props=False)
+    return human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                         visiting_script(), "visit the targets", props=False)
 
 
 def links(net):
@@ -37,9 +41,9 @@ def first_activations(transcript):
 def test_object_delivery_fig5_learned_from_a_human_teacher(delivery):
     assert delivery.status == "success"
     net = delivery.network
-    assert T.steps(net) == [["Track(light-green)"], ["PickUp(box)"],
-                            ["Track(light-orange)", "Track(yellow)"], ["Track(dark-green)"],
-                            ["Drop(box)"], ["Track(light-green)"]]
+    assert steps(net) == [["Track(light-green)"], ["PickUp(box)"],
+                          ["Track(light-orange)", "Track(yellow)"], ["Track(dark-green)"],
+                          ["Drop(box)"], ["Track(light-green)"]]
     lk = links(net)
     # carrying the box the whole time through the gate and to the destination: permanent
     for tracked in ("Track(light-orange)", "Track(yellow)", "Track(dark-green)"):
@@ -60,7 +64,7 @@ def test_object_delivery_fig5_learned_from_a_human_teacher(delivery):
 
 def test_learned_delivery_runs_on_its_own(delivery, tmp_path):
     png = tmp_path / "delivery.png"
-    run = T.run_network(delivery.network, arena.SCENARIO, picture=png)
+    run = run_network(delivery.network, arena.SCENARIO, picture=png)
     assert run.status == "success", run.transcript[-1]
     order = first_activations(run.transcript)
     assert order[:2] == ["Track(light-green)#1", "PickUp(box)"]
@@ -85,7 +89,7 @@ def test_world_changes_mid_run_box_knocked_out_and_put_back(delivery):
                                               physicsClientId=w.client)
             state["done"] = True
 
-    run = T.run_network(delivery.network, arena.SCENARIO, world_hook=knock, max_time=120)
+    run = run_network(delivery.network, arena.SCENARIO, world_hook=knock, max_time=120)
     assert state["done"]
     events = [(e["event"], e.get("node")) for e in run.transcript]
     # the source is tracked again, the box picked up again, and then delivered
@@ -109,40 +113,56 @@ def test_the_simulated_learner_produces_the_post_networks_trace(delivery, client
 def test_visiting_targets_fig6(visiting):
     assert visiting.status == "success"
     net = visiting.network
-    assert T.steps(net) == [["Track(light-orange)", "Track(yellow)"], ["Track(light-green)"],
-                            ["Track(orange)", "Track(pink)"]]
+    assert steps(net) == [["Track(light-orange)", "Track(yellow)"], ["Track(light-green)"],
+                          ["Track(orange)", "Track(pink)"]]
     assert not {n.behavior for n in net.nodes} & {"Track(green)", "Track(bottom-yellow)"}
     assert ("Track(green)", "far") in {(d.behavior, d.reason) for d in visiting.learned.dropped}
-    run = T.run_network(net, arena.VISITING, props=False)
+    run = run_network(net, arena.VISITING, props=False)
     assert run.status == "success"
 
 
-@pytest.mark.xfail(reason="issue #14: since sim.navigation routes round posts (they were "
-                   "unroutable points), this seeded noisy transmission (seed 1, 2 deg / 3 cm) "
-                   "shows the learner the green distractor at a signal and fails; the "
-                   "noise-free one passes (tests/sim/test_robot_teaching_http.py)",
-                   strict=False)
 def test_a_robot_teacher_passes_the_task_on(visiting):
-    ep = T.robot_teaches(visiting.network, arena.VISITING, "visit the targets", seed=1,
-                         noise=(2.0, 0.03))
+    ep = robot_teaches(visiting.network, arena.VISITING, "visit the targets", seed=0,
+                       noise=(2.0, 0.03))
     assert ep.status == "success"
     assert [n for _, n in ep.signals] == [n.id for n in visiting.network.nodes if n.id != "Init"]
     assert any(f["salient"] for f in ep.trace["frames"])
-    assert T.same_task(ep.network, visiting.network), T.steps(ep.network)
+    assert same_task(ep.network, visiting.network), steps(ep.network)
+
+
+def test_a_robot_teacher_can_show_its_learner_a_distractor(visiting):
+    """Why a noisy transmission fails (seed 1, 2 deg / 3 cm; seeds 2 and 4 alike, 0, 3 and 5
+    pass, ``docs/networks.md``): the teacher does the task and signals each behavior, but it
+    achieves the return gate's pink post while its learner, 1.35 m behind on a trail that has
+    not yet turned south, faces the green distractor 2.4 m away; green stays tracked through
+    the signal's 4 s and is last seen 1.55 m away, inside the 2 m filter, so the paper's
+    method (every behavior whose effects hold at a signal pertains to the task) learns it."""
+    ep = robot_teaches(visiting.network, arena.VISITING, "visit the targets", seed=1,
+                       noise=(2.0, 0.03))
+    assert ep.status == "success"
+    assert [n for _, n in ep.signals] == [n.id for n in visiting.network.nodes if n.id != "Init"]
+    green = [n for n in ep.network.nodes if n.behavior == "Track(green)"]
+    assert len(green) == 1 and green[0].salient and green[0].params["distance"] < 2.0
+    (pink_signal,) = [t for t, n in ep.signals if n == "Track(pink)"]
+    assert green[0].interval[0] < pink_signal < green[0].interval[1]
+    assert not same_task(ep.network, visiting.network)
+    net = ep.network
+    without = type(net)(net.label, [n for n in net.nodes if n.behavior != "Track(green)"], [])
+    assert same_task(without, visiting.network)  # the rest of the task came across
 
 
 def test_task_transfer_chain_ends_with_a_failure(visiting):
-    chain = T.transfer_chain(visiting.network, arena.VISITING, seed=0, noise=(2.0, 0.03),
-                             max_links=3)
+    chain = transfer_chain(visiting.network, arena.VISITING, seed=0, noise=(2.0, 0.03),
+                           max_links=3)
     assert 1 <= chain.ttr <= 4 and len(chain.episodes) == min(chain.ttr, 3)
     assert chain.reason
-    mean, lo, hi = T.geometric_ci([chain.ttr] * 3)
+    mean, lo, hi = geometric_ci([chain.ttr] * 3)
     assert lo <= mean <= hi
 
 
 def test_geometric_confidence_interval():
-    mean, lo, hi = T.geometric_ci([2, 2, 3, 2, 6, 2, 2, 3, 2, 1])  # the paper's mean of 2.5
+    mean, lo, hi = geometric_ci([2, 2, 3, 2, 6, 2, 2, 3, 2, 1])  # the paper's mean of 2.5
     assert mean == 2.5 and 1.4 < lo < 2.0 and 4.0 < hi < 8.0
-    assert T.geometric_ci([1, 1, 1])[1] == 1.0
-    narrow = T.geometric_ci([2, 3] * 20)
+    assert geometric_ci([1, 1, 1])[1] == 1.0
+    narrow = geometric_ci([2, 3] * 20)
     assert narrow[2] - narrow[1] < hi - lo

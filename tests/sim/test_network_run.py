@@ -6,7 +6,7 @@ from fastapi.testclient import TestClient
 from kb import KnowledgeBase
 from service.app import create_app
 from sim.scenario import scenario_from
-from sim.teacher import delivery_script, human_teaches
+from sim.human_teacher import delivery_script, human_teaches
 from sim.worlds.arena import SCENARIO
 
 

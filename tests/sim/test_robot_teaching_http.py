@@ -2,7 +2,7 @@
 follows a teacher robot running a stored network and learns its own. Real app, real pybullet.
 
 The teacher network is fig. 6(b)'s visiting-targets task, as the simulated human taught it
-(``sim.teacher.human_teaches``; kept in ``fixtures/visiting_network.json`` so the test does not
+(``sim.human_teacher.human_teaches``; kept in ``fixtures/visiting_network.json`` so the test does not
 spend a demonstration on it)."""
 
 from __future__ import annotations
