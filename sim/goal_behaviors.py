@@ -66,7 +66,7 @@ DROP_MEMORY = 4.0  # s
 #: about 0.28 m above it wherever the base can stand
 ARM_REACH = 0.9
 HAND_SPEED = 0.4  # m/s: PickUp moves its hand's target in a straight line at this speed
-STALL = 1.5  # s the hand may stand still short of its target before the base moves closer
+STALL = 1.5  # s the hand may get no closer to the object before the base moves closer
 NEAREST_REACH = 0.6  # m: PickUp moves no closer than this to the object it reaches for
 CRUISE = 0.45  # m/s
 #: the nearest our robot's body lets a tracked target be, ahead and beside it (m): a Husky is
