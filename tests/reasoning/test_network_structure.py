@@ -16,7 +16,8 @@ LG, PU, LO, Y, DG, DROP = ("Track(light-green)", "PickUp(box)", "Track(light-ora
 def delivery(gate=((17.0, 27.5), (18.5, 28.0)), extra=None, without=()):
     """A delivery demonstration as section 4.1's runs record it: the gate's yellow post first
     seen at ``gate[0]``, the light-orange at ``gate[1]``."""
-    spans = {LG: [(3, 11, {"angle": 90, "distance": 1.2}), (50, 56, {"angle": 95, "distance": 1.2})],
+    spans = {LG: [(3, 11, {"angle": 90, "distance": 1.2}),
+                  (50, 56, {"angle": 95, "distance": 1.2})],
              PU: [(8.5, 36)], Y: [(*gate[0], {"angle": 0.5, "distance": 0.9})],
              LO: [(*gate[1], {"angle": 179, "distance": 1.1})],
              DG: [(29, 33, {"angle": 88, "distance": 1.2})], DROP: [(36, 40)]}
