@@ -161,6 +161,12 @@ class Backend(ABC):
     def select(self, query: str) -> tuple[list[str], list[list]]:
         """A SELECT over the union default graph: variable names and rows of plain values."""
 
+    def sole_writer(self) -> object | None:
+        """A token that stays the same while this connection is the only one that can have
+        written the store, or None when that is not known (the KB then reads instead of
+        trusting what it wrote last: :meth:`kb.store.KnowledgeBase.save`)."""
+        return None
+
     def peek(self, query: str) -> tuple[list[str], list[list]]:
         """:meth:`select` for a tiny answer asked very often (the change marks); a backend
         may answer it on a cheaper path."""

@@ -38,7 +38,7 @@ HOLDER = "taskkb.holder"
 _SQLITE = b"SQLite format 3\x00"
 
 _registry_lock = threading.Lock()
-_registry: dict[str, list] = {}  # resolved path -> [Store, open count]
+_registry: dict[str, list] = {}  # resolved path -> [Store, open count, openings so far]
 
 
 class StoreHeld(KBFileError):
@@ -209,14 +209,22 @@ class EmbeddedBackend(Backend):
                     if created:
                         _remove_tree(path)
                     raise KBFileError(f"{path}: cannot open the store ({_first(exc)})") from None
-                entry = _registry[key] = [store, 0]
+                entry = _registry[key] = [store, 0, 0]
                 try:
                     write_holder(path)
                 except OSError:
                     pass  # a read-only medium: nobody else can write it either
             entry[1] += 1
-        self._key, self.store = key, entry[0]
+            entry[2] += 1
+        self._key, self.store, self._entry = key, entry[0], entry
         self._closed = False
+
+    def sole_writer(self) -> int | None:
+        """See :meth:`Backend.sole_writer`: this is the only open connection to the store in
+        this process (and no other process can open the directory while it is held), and the
+        number of connections opened so far, which any other opening changes."""
+        entry = self._entry
+        return entry[2] if entry[1] == 1 and not self._closed else None
 
     # ------------------------------------------------------------------ queries
     def _query(self, query: str, union: bool = True, default_graphs=None, named_graphs=None):

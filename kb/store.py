@@ -153,6 +153,9 @@ class KnowledgeBase:
         self._seen: tuple[str | None, str | None] = (None, None)  # (change id, tbox id)
         self._synced_at = 0.0
         self._refreshing = False  # a background read of the change marks is under way
+        #: (root, data version, change mark, sole-writer token, triples) of the last save
+        #: (:meth:`_stored_triples`)
+        self._written: tuple | None = None
         self._refresher: threading.Thread | None = None
         self._wake = threading.Event()
         self._closed = False
@@ -543,22 +546,49 @@ class KnowledgeBase:
         (activities share one label space), :class:`UnknownTermError` when a task graph names
         a class the TBox does not have. On any error nothing is written.
         """
-        with self._write():
-            root, triples = encode(structure, functools.lru_cache(maxsize=None)(self.class_iri))
-            old = self._triples_of(root)
-            types = {o for s, p, o in old if s == root and p == RDF_TYPE}
-            existing = next((k for t, k in CLASS_KIND.items() if t in types), None)
-            if existing is not None and existing != structure.kind:
-                raise ConflictError(f"label {structure.label!r} is already used by a stored "
-                                    f"{existing}; delete it first or choose another label")
-            if existing is not None:
-                label = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL), "")
-                self._pending_labels.append(("remove", label, existing))
-                if archive:
-                    self._archive(root, "replaced", old)  # the old version stays retrievable
-            self._rewrite(root, old, triples)
-            self._pending_labels.append(("add", structure.label, structure.kind))
+        with self._lock:  # the record at the end is of this write
+            nested = self._ops is not None  # a part of an enclosing write, committed later
+            with self._write():
+                root, triples = encode(structure,
+                                       functools.lru_cache(maxsize=None)(self.class_iri))
+                old = self._stored_triples(root)
+                types = {o for s, p, o in old if s == root and p == RDF_TYPE}
+                existing = next((k for t, k in CLASS_KIND.items() if t in types), None)
+                if existing is not None and existing != structure.kind:
+                    raise ConflictError(f"label {structure.label!r} is already used by a "
+                                        f"stored {existing}; delete it first or choose another "
+                                        "label")
+                if existing is not None:
+                    label = next((str(o) for s, p, o in old if s == root and p == RDFS_LABEL),
+                                 "")
+                    self._pending_labels.append(("remove", label, existing))
+                    if archive:
+                        self._archive(root, "replaced", old)  # the old version stays retrievable
+                self._rewrite(root, old, triples)
+                self._pending_labels.append(("add", structure.label, structure.kind))
+                self._written = None
+            if not nested:
+                # what the graph holds now, for the next save of the same structure (a dialog
+                # saves its draft after every utterance): valid while nothing else is written
+                self._written = (root, self._data_version, self._seen[0],
+                                 self._backend.sole_writer(),
+                                 [t for t in triples if graph_of(t[0]) == root])
             return root
+
+    def _stored_triples(self, root: str) -> list[Triple]:
+        """The triples of the graph ``root``: read from the store, or, when this KB wrote
+        them last and nothing has been written since, the ones it wrote. Nothing since: not
+        by this KB (its data version), not by another connection to an embedded store (the
+        backend's :meth:`~kb.backend.Backend.sole_writer` token), not by anyone on a shared
+        server (one look at its change marks)."""
+        w = self._written
+        if w is None or w[0] != root or w[1] != self._data_version:
+            return self._triples_of(root)
+        if self._backend.shared:
+            trusted = self._read_meta().get("change") == w[2]
+        else:
+            trusted = w[3] is not None and self._backend.sole_writer() == w[3]
+        return list(w[4]) if trusted else self._triples_of(root)
 
     def _rewrite(self, root: str, old: list[Triple], new: list[Triple]) -> None:
         """Make the graph ``root`` hold the ``new`` triples where it held ``old`` (inside a

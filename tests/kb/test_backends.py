@@ -250,3 +250,27 @@ def test_peek_answers_as_select_and_outlives_a_dropped_connection(location):
         if conn is not None and conn.sock is not None:
             conn.sock.close()  # as a server's idle timeout would
         assert backend.peek(query) == backend.select(query)
+
+
+def test_a_save_after_another_connections_write_leaves_no_stale_parts(location):
+    """A KB saving a structure it saved last trusts what it wrote only while nobody else
+    wrote: a second connection's save in between is read, not overwritten blind."""
+    from kb.structures import Task, TaskItem
+
+    def task(*words):
+        items = [TaskItem(id=str(i), activity="say", params={"text": w})
+                 for i, w in enumerate(words, 1)]
+        return Task("greet", items, first="1")
+    with KnowledgeBase.open(location) as a, KnowledgeBase.open(location) as b:
+        a.save(task("hi", "how are you", "bye"))
+        b.save(task("one", "two", "three", "four", "five"))
+        a.save(task("hi", "ciao"))
+        def parts():  # the structure's triples, less when it was stored (a clock reading)
+            return {tuple(t) for t in a.structure_triples("greet")[1]
+                    if not t[1].endswith("generatedAtTime")}
+        whole = parts()
+        assert a.load("greet").to_dict() == b.load("greet").to_dict() == task("hi",
+                                                                              "ciao").to_dict()
+        b.delete("greet")
+        b.save(task("hi", "ciao"))  # a whole save from nothing: the same triples
+        assert parts() == whole
