@@ -49,6 +49,54 @@ def clear(a: Point, b: Point, obstacles: list[Segment], clearance: float) -> boo
     return all(segment_distance((a, b), o) >= clearance for o in obstacles)
 
 
+#: how much farther than asked two boxes must be apart for :class:`_Boxes` to skip the exact
+#: distance (far above the rounding of a few metres' arithmetic, so no answer changes)
+_SURELY = 1e-9
+
+
+def _box(seg: Segment) -> tuple[float, float, float, float]:
+    (ax, ay), (bx, by) = seg
+    return min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)
+
+
+class _Boxes:
+    """The obstacles with their bounding boxes, to skip those surely far enough away.
+
+    Two segments are at least as far apart as their bounding boxes, so an obstacle whose box
+    is more than ``limit`` (plus :data:`_SURELY`) from a segment's box keeps ``limit`` from it
+    and its exact distance need not be computed: every answer is the one the exact test alone
+    gives, only cheaper (the planner's cost was most of a network run's control)."""
+
+    def __init__(self, obstacles: list[Segment]) -> None:
+        self.items = [(o, _box(o)) for o in obstacles]
+
+    def clear(self, a: Point, b: Point, limit: float) -> bool:
+        """:func:`clear` (a-b keeps ``limit`` from every obstacle)."""
+        x0, y0, x1, y1 = min(a[0], b[0]), min(a[1], b[1]), max(a[0], b[0]), max(a[1], b[1])
+        far = (limit + _SURELY) ** 2
+        seg = (a, b)
+        for o, (ox0, oy0, ox1, oy1) in self.items:
+            gx = max(ox0 - x1, x0 - ox1, 0.0)
+            gy = max(oy0 - y1, y0 - oy1, 0.0)
+            if gx * gx + gy * gy > far:
+                continue
+            if segment_distance(seg, o) < limit:
+                return False
+        return True
+
+    def point_clear(self, c: Point, limit: float) -> bool:
+        """Whether point ``c`` keeps ``limit`` from every obstacle."""
+        far = (limit + _SURELY) ** 2
+        for o, (ox0, oy0, ox1, oy1) in self.items:
+            gx = max(ox0 - c[0], c[0] - ox1, 0.0)
+            gy = max(oy0 - c[1], c[1] - oy1, 0.0)
+            if gx * gx + gy * gy > far:
+                continue
+            if point_segment_distance(c, o) < limit:
+                return False
+        return True
+
+
 def _corners(seg: Segment, r: float) -> list[Point]:
     (ax, ay), (bx, by) = seg
     length = math.hypot(bx - ax, by - ay)
@@ -71,27 +119,31 @@ def plan(start: Point, goal: Point, obstacles: list[Segment], clearance: float =
     with ``relax_near_only`` only from the obstacles that end is already that close to, so a
     post a few metres on is still given its full clearance (the arena's Router).
     """
-    if clear(start, goal, obstacles, clearance):
+    boxes = _Boxes(obstacles)
+    if boxes.clear(start, goal, clearance):
         return [goal]
     margin = clearance * 1.25
     nodes: list[Point] = [start, goal]
     for o in obstacles:
         for c in _corners(o, margin):
-            if all(point_segment_distance(c, q) >= clearance for q in obstacles):
+            if boxes.point_clear(c, clearance):
                 nodes.append(c)
+    if relax_near_only:  # the obstacles the start and the goal are already close to
+        near_end = [{k for k, o in enumerate(obstacles)
+                     if point_segment_distance(e, o) < clearance} for e in (start, goal)]
+        relaxed = [(_Boxes([o for k, o in enumerate(obstacles) if k in near]),
+                    _Boxes([o for k, o in enumerate(obstacles) if k not in near]))
+                   for near in (near_end[0], near_end[1], near_end[0] | near_end[1])]
+
     # the start or goal may sit closer to a wall than the clearance: relax for their own edges
     def ok(i: int, j: int) -> bool:
         if i > 1 and j > 1:
-            return clear(nodes[i], nodes[j], obstacles, clearance)
+            return boxes.clear(nodes[i], nodes[j], clearance)
         if not relax_near_only:
-            return clear(nodes[i], nodes[j], obstacles, clearance * 0.6)
-        ends = [nodes[k] for k in (i, j) if k <= 1]
-        for o in obstacles:
-            near = any(point_segment_distance(e, o) < clearance for e in ends)
-            if segment_distance((nodes[i], nodes[j]), o) < (clearance * 0.6 if near
-                                                            else clearance):
-                return False
-        return True
+            return boxes.clear(nodes[i], nodes[j], clearance * 0.6)
+        near, rest = relaxed[2 if i <= 1 and j <= 1 else min(i, j)]
+        return (near.clear(nodes[i], nodes[j], clearance * 0.6)
+                and rest.clear(nodes[i], nodes[j], clearance))
 
     dist = {0: 0.0}
     prev: dict[int, int] = {}
