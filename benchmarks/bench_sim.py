@@ -1,37 +1,83 @@
-"""Simulation benchmark for issue 3 ("the robot and the executor").
+"""Simulation benchmark: physics alone, and every scenario's run against it (issues 3 and 14).
 
 Measures, headless (pybullet DIRECT, 240 Hz physics, 10 Hz control):
 
 * raw physics: steps per second for the Husky + Kuka with a table and 5 objects (DESIGN.md's
   reference figure: ~5,000 steps/s on this kind of machine);
-* the lab scenario's real-time factor (sim seconds per wall second) for the two seed-000
-  experiments, run through ``sim.runner.run`` exactly as ``POST /run`` does: Patrol the lab
-  (fig. 9 schedule) and Give the lab tour (fig. 15 schedule);
 * the cost of one control tick's perception (``World.sense``) and of a TinyRenderer camera
-  image, to show why perception reads the simulation state.
+  image, to show why perception reads the simulation state;
+* for every scenario (the lab's patrol and tour, the kitchen's table setting plain and with
+  faults, the arena's delivery and visiting networks), run through ``sim.runner.run`` exactly
+  as ``POST /run`` does: the run's physics steps per wall second against what pybullet alone
+  achieves stepping the same scene (the scenario's world built the same way, the robot
+  standing, stepped just before and just after the run; their mean). Issue 14's target: the
+  run keeps at least 80% of it, so control, perception and planning cost little on top of
+  physics. The run's own share of wall time spent in ``stepSimulation`` is shown beside it (it
+  does not depend on how busy the machine is between the two measurements).
 
-Run: ``python benchmarks/bench_sim.py`` (``--repeat N`` to take the best of N runs).
+Run: ``python benchmarks/bench_sim.py`` (every scenario; ``--quick``: the patrol, the table
+setting with faults and the fig. 5 delivery; ``--only NAME``, repeatable; ``--repeat N``: the
+best of N runs). ``--against DIR`` measures each scenario twice, side by side, in alternating
+child processes: once with the code checked out in ``DIR`` (the "before", e.g. a ``git
+worktree`` of an earlier commit) and once with this checkout's. Results:
+``benchmarks/results/sim.json``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import json
+import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
-import pybullet as p
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 
-from kb import KnowledgeBase
-from sim import runner
-from sim.pictures.scene import scene_image
-from sim.scenario import scenario_from
-from sim.world import World
-from sim.worlds.lab import lab_tasks
+#: name -> (label, world, seed): the scenarios of the per-scenario comparison
+QUICK = ("patrol", "table-faults", "delivery")
 
-lab_demo = importlib.import_module("service.scenarios.10_lab")
+
+def scenarios() -> dict[str, tuple[str, object, int]]:
+    """Every scenario, as the demo runs it (``service/scenarios/``)."""
+    lab = importlib.import_module("service.scenarios.10_lab")
+    table = importlib.import_module("service.scenarios.20_set_the_table")
+    out = {
+        "patrol": ("patrol the lab", {"world": "lab", "robot": {"at": "lab center"},
+                                      "people": lab.PATROL_PEOPLE}, 0),
+        "tour": ("give the lab tour", {"world": "lab", "robot": {"at": "door"},
+                                       "people": lab.TOUR_PEOPLE}, 0),
+    }
+    for name, n in (("table", 0), ("table-faults", 2), ("table-slips", 3)):
+        _title, faults, world = table.STARTS[n]
+        world = {"world": world} if isinstance(world, str) else dict(world)
+        if faults:
+            world["faults"] = faults
+        out[name] = ("set the table", world, n)
+    out["delivery"] = ("deliver the box", "arena", 0)
+    out["visiting"] = ("visit the targets", "visiting", 0)
+    return out
+
+
+DESCRIPTION = {
+    "patrol": "lab: patrol the lab (fig. 9 schedule)",
+    "tour": "lab: give the lab tour (fig. 15 schedule)",
+    "table": "kitchen: set the table (first perform test)",
+    "table-faults": "kitchen with faults: crowded grasps (1.0) and drops (0.5)",
+    "table-slips": "kitchen with faults: slips (0.3)",
+    "delivery": "arena: deliver the box (fig. 5 network)",
+    "visiting": "visiting: visit the targets (human-taught network)",
+}
 
 
 def physics_steps_per_second(steps: int = 4800) -> float:
+    import pybullet as p
+
+    from sim.scenario import scenario_from
+    from sim.world import World
     sc = scenario_from({"locations": {"o": [0, 0]}, "robot": {"at": "o"}})
     with World(sc) as w:
         w.add_object("table", (1.2, 0, 0.35), size=(0.4, 0.6, 0.35), mass=0.0)
@@ -44,7 +90,11 @@ def physics_steps_per_second(steps: int = 4800) -> float:
 
 
 def perception_costs(n: int = 200) -> tuple[float, float]:
-    with World(scenario_from({"world": "lab", "people": lab_demo.PATROL_PEOPLE})) as w:
+    from sim.pictures.scene import scene_image
+    from sim.scenario import scenario_from
+    from sim.world import World
+    lab = importlib.import_module("service.scenarios.10_lab")
+    with World(scenario_from({"world": "lab", "people": lab.PATROL_PEOPLE})) as w:
         t = time.perf_counter()
         for _ in range(n):
             w.sense()
@@ -55,28 +105,128 @@ def perception_costs(n: int = 200) -> tuple[float, float]:
     return sense, camera
 
 
+def scene_alone(world, seed: int, steps: int) -> float:
+    """Physics steps per wall second of pybullet alone stepping ``world``'s scene."""
+    import pybullet as p
+
+    from sim.scenario import scenario_from
+    from sim.world import World
+    with World(scenario_from(world), seed=seed) as w:
+        t = time.perf_counter()
+        for _ in range(steps):
+            p.stepSimulation(physicsClientId=w.client)
+        return steps / (time.perf_counter() - t)
+
+
+def kb_with_tasks():
+    """A fresh in-memory KB with every scenario's activity (the visiting network is taught
+    once, by the simulated human, as the demo does)."""
+    from kb import KnowledgeBase, examples
+    from sim.worlds.lab import lab_tasks
+    kb = KnowledgeBase.open(None)
+    for s in lab_tasks():
+        kb.save(s)
+    kb.save(examples.set_the_table())
+    kb.save(examples.deliver_the_box())
+    return kb
+
+
+def visiting_network(kb) -> None:
+    from sim import teacher as T
+    from sim.worlds import arena
+    human = T.human_teaches(dict(arena.VISITING, robot=arena.VISITING_LEARNER),
+                            T.visiting_script(), "visit the targets", props=False)
+    kb.save(human.network)
+
+
+def measure(names, repeat: int = 1, alone_steps: int = 2400) -> list[dict]:
+    """Each scenario's run and pybullet alone on its scene (before and after the run)."""
+    from sim import runner
+    table = scenarios()
+    rows = []
+    with kb_with_tasks() as kb:
+        if "visiting" in names:
+            visiting_network(kb)
+        for name in names:
+            label, world, seed = table[name]
+            before = scene_alone(world, seed, alone_steps)
+            best = None
+            for _ in range(repeat):
+                r = runner.run(kb, label, world, max_time=400, seed=seed)
+                best = r if best is None or r.wall_time < best.wall_time else best
+            after = scene_alone(world, seed, alone_steps)
+            steps = round(best.sim_time * 240)
+            alone = (before + after) / 2
+            physics = getattr(best, "physics_time", 0.0) or None
+            rows.append({"name": name, "status": best.status, "sim_s": best.sim_time,
+                         "wall_s": best.wall_time, "run_steps_per_s": steps / best.wall_time,
+                         "alone_steps_per_s": alone, "alone_before": before,
+                         "alone_after": after, "ratio": steps / best.wall_time / alone,
+                         "physics_share": physics / best.wall_time if physics else None,
+                         "load": os.getloadavg()[0]})
+    return rows
+
+
+def row_text(r: dict, tag: str = "") -> str:
+    share = f"{r['physics_share']:.0%}" if r.get("physics_share") else "-"
+    return (f"| {DESCRIPTION[r['name']]}{tag} | {r['status']} | {r['sim_s']:.1f} s | "
+            f"{r['sim_s'] / r['wall_s']:.1f}x | {r['run_steps_per_s']:,.0f} | "
+            f"{r['alone_steps_per_s']:,.0f} | **{r['ratio']:.0%}** | {share} | "
+            f"{r['load']:.1f} |")
+
+
+HEADER = ("| scenario | status | sim time | real time | run steps/s | pybullet alone steps/s | "
+          "run / alone | run's physics share | load (1 min) |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+
+
+def child(code: Path, name: str, repeat: int, alone_steps: int) -> dict:
+    """One scenario measured in a child process with the code of checkout ``code``."""
+    env = dict(os.environ, PYTHONPATH=str(code))
+    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", name,
+                          "--repeat", str(repeat), "--alone-steps", str(alone_steps)],
+                         cwd=code, env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}")
+    ap.add_argument("--only", action="append", choices=list(DESCRIPTION))
+    ap.add_argument("--against", type=Path, help="a checkout to compare with, side by side")
+    ap.add_argument("--alone-steps", type=int, default=None)
+    ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    alone_steps = args.alone_steps or (1200 if args.quick else 2400)
+    if args.child:  # one scenario, as JSON on the last line (for --against)
+        print(json.dumps(measure([args.child], args.repeat, alone_steps)[0]))
+        return
+    sys.path.insert(0, str(ROOT))
+    sys.path.insert(0, str(HERE))
+    from results_io import machine, write_results
+    names = args.only or list(QUICK if args.quick else DESCRIPTION)
     print(f"physics: {physics_steps_per_second():,.0f} steps/s "
           "(Husky+Kuka, table, 5 objects, 240 Hz)")
     sense, camera = perception_costs()
     print(f"perception: World.sense {sense * 1e3:.2f} ms per tick; one 480x360 camera image "
           f"{camera * 1e3:.0f} ms")
-    with KnowledgeBase.open(None) as kb:
-        for s in lab_tasks():
-            kb.save(s)
-        for label, people, robot in (("patrol the lab", lab_demo.PATROL_PEOPLE, "lab center"),
-                                      ("give the lab tour", lab_demo.TOUR_PEOPLE, "door")):
-            best = None
-            for _ in range(args.repeat):
-                r = runner.run(kb, label, {"world": "lab", "robot": {"at": robot},
-                                           "people": people}, max_time=300)
-                best = r if best is None or r.wall_time < best.wall_time else best
-            print(f"{label}: {best.status}, {best.sim_time:.1f} sim s in {best.wall_time:.2f} "
-                  f"wall s = {best.sim_time / best.wall_time:.1f}x real time "
-                  f"({best.sim_time * 240 / best.wall_time:,.0f} physics steps/s incl. control)")
+    results = {"machine": machine(), "quick": args.quick, "scenarios": []}
+    print(HEADER)
+    if args.against is None:
+        rows = measure(names, args.repeat, alone_steps)
+        for r in rows:
+            print(row_text(r))
+        results["scenarios"] = rows
+    else:
+        results["against"] = str(args.against)
+        for name in names:  # before, after, alternating: both see the same load
+            old = child(args.against.resolve(), name, args.repeat, alone_steps)
+            new = child(ROOT, name, args.repeat, alone_steps)
+            print(row_text(old, " (before)"), flush=True)
+            print(row_text(new, " (after)"), flush=True)
+            results["scenarios"].append({"name": name, "before": old, "after": new})
+    write_results("sim", results)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ BENCHMARKS = {
     "bench_dialog.py": ([], ["--sizes", "0,1000", "--repeat", "1"]),
     "bench_execution_map.py": ([], ["--quick"]),
     "bench_networks.py": ([], ["--quick"]),
-    "bench_sim.py": ([], ["--repeat", "1"]),
+    "bench_sim.py": ([], ["--quick"]),
     "bench_http.py": ([], ["--quick"]),
     "bench_validation.py": ([], ["--quick"]),
     "bench_pictures.py": ([], ["--quick"]),

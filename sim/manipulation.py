@@ -154,6 +154,8 @@ class ZoneLayer:
             self.furniture.append(self._furniture(geo))
             for obj in state.objects:
                 self.add(zone, obj)
+        #: the furniture's edges on the robot's map (the zones do not move during a run)
+        self.outlines = [seg for zone in self.geometry for seg in self.outline(zone)]
         self._sense, self._act = world.sense, world.act
         world.sense, world.act = self.sense, self.act
         world.zone_layer = self
@@ -206,13 +208,19 @@ class ZoneLayer:
         p.resetBaseVelocity(self.body(oid), (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
     # ------------------------------------------------------------------ perception (eq. 2)
-    def perceive(self, holding: str | None = None) -> dict[str, ZoneState]:
-        """The ZONE STATE of every zone, from the simulation state, in each zone's frame."""
+    def perceive(self, holding: str | None = None, positions: dict | None = None
+                 ) -> dict[str, ZoneState]:
+        """The ZONE STATE of every zone, from the simulation state, in each zone's frame
+        (``positions``: the objects' centres already read this tick, by id)."""
         out = {z: ZoneState([], (g.x, g.y, g.yaw)) for z, g in self.geometry.items()}
+        held = self.world.robot.held_name
         for oid, otype in self.types.items():
-            if oid == holding or oid == self.world.robot.held_name:
+            if oid == holding or oid == held:
                 continue
-            pos, _ = p.getBasePositionAndOrientation(self.body(oid), physicsClientId=self.client)
+            pos = positions.get(oid) if positions is not None else None
+            if pos is None:
+                pos, _ = p.getBasePositionAndOrientation(self.body(oid),
+                                                         physicsClientId=self.client)
             bottom = (pos[0], pos[1], pos[2] - shape_of(otype)[1] / 2)
             for zone, geo in self.geometry.items():
                 local = geo.to_zone(bottom)
@@ -237,9 +245,8 @@ class ZoneLayer:
     def sense(self):
         sensors = self._sense()
         # the furniture is on the robot's map, so Goto plans around it (it is not a wall)
-        sensors.obstacles = list(sensors.obstacles) + [
-            seg for zone in self.geometry for seg in self.outline(zone)]
-        sensors.extra["zones"] = self.perceive(sensors.holding)
+        sensors.obstacles = list(sensors.obstacles) + self.outlines
+        sensors.extra["zones"] = self.perceive(sensors.holding, sensors.objects)
         sensors.extra["zone_geometry"] = dict(self.geometry)
         sensors.extra["object_types"] = dict(self.types)
         sensors.extra["faults"], self.injected = self.injected, []

@@ -35,6 +35,7 @@ panel's centre, which is what OpenDoor's effect watches.
 from __future__ import annotations
 
 import math
+import time
 
 import pybullet as p
 import pybullet_data
@@ -93,6 +94,8 @@ class World:
         p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=c)
         self.plane = p.loadURDF("plane.urdf", physicsClientId=c)
         self.steps = 0
+        #: wall seconds spent in ``stepSimulation`` (what a benchmark compares the run with)
+        self.physics_seconds = 0.0
         self.locations = dict(scenario.locations)
         self.obstacles = list(scenario.obstacles)
         self.walls = [self._wall(a, b) for a, b in self.obstacles]
@@ -175,12 +178,15 @@ class World:
         """Every door's state, by name."""
         return {name: self.door_open(name) for name in self.doors}
 
-    def door_panel(self, name: str) -> tuple[tuple[float, float], tuple[float, float]]:
-        """The panel's segment on the floor now (hinge, free end)."""
+    def door_panel(self, name: str, q: float | None = None
+                   ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The panel's segment on the floor now (hinge, free end); ``q``: its hinge angle,
+        when already read this tick."""
         d = self.scenario.doors[name]
         length = math.dist(d.hinge, d.end)
         yaw = math.atan2(d.end[1] - d.hinge[1], d.end[0] - d.hinge[0])
-        q = p.getJointState(self.doors[name], 0, physicsClientId=self.client)[0]
+        if q is None:
+            q = p.getJointState(self.doors[name], 0, physicsClientId=self.client)[0]
         return d.hinge, (d.hinge[0] + length * math.cos(yaw + q),
                          d.hinge[1] + length * math.sin(yaw + q))
 
@@ -220,9 +226,12 @@ class World:
 
     def step(self, seconds: float = TICK) -> None:
         """Advance the physics by ``seconds`` of simulated time."""
-        for _ in range(max(1, round(seconds * PHYSICS_HZ))):
-            p.stepSimulation(physicsClientId=self.client)
-            self.steps += 1
+        n, c = max(1, round(seconds * PHYSICS_HZ)), self.client
+        t0 = time.perf_counter()
+        for _ in range(n):
+            p.stepSimulation(physicsClientId=c)
+        self.physics_seconds += time.perf_counter() - t0
+        self.steps += n
         self._update_people()
         x, y, _ = self.robot.pose()
         self.path.append((self.t, x, y))
@@ -285,10 +294,13 @@ class World:
             pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
             objects[name] = tuple(pos)
         obstacles = list(self.obstacles)
-        for name in self.doors:
-            a, b = self.door_panel(name)
+        doors = {}
+        for name, body in self.doors.items():  # one joint read a door a tick
+            q = p.getJointState(body, 0, physicsClientId=self.client)[0]
+            a, b = self.door_panel(name, q)
             objects[name] = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, WALL_HEIGHT / 2)
-            if not self.door_open(name):  # a closed door is on the map
+            doors[name] = abs(q) > DOOR_OPEN_ANGLE  # as door_open() says
+            if not doors[name]:  # a closed door is on the map
                 obstacles.append((a, b))
         heard, self.heard = self.heard, []
         sensors = Sensors(t=self.t, dt=TICK, pose=(x, y, yaw), speed=self.robot.speed(),
@@ -298,7 +310,7 @@ class World:
                           holding=self.robot.held_name,
                           end_effector=self.robot.end_effector())
         if self.doors:  # door name -> open?, for conditions such as "the door is open"
-            sensors.extra["doors"] = self.doors_open()
+            sensors.extra["doors"] = doors
         return sensors
 
     # ------------------------------------------------------------------ acting
