@@ -70,14 +70,6 @@ NUDGE = 0.05  # m the fingers push an object whose grasp failed
 
 DEFAULT_FAULTS = {"crowded_grasp": 0.0, "drop": 0.0, "slip": 0.0}
 
-#: null-space inverse kinematics for the Kuka iiwa: joint limits and a rest posture reaching
-#: forward and down, so a target on a table top gets one consistent elbow-up solution
-#: (``Robot.arm_ik`` without them drifts into folded solutions far from the target)
-IK_LOWER = [-2.96, -2.09, -2.96, -2.09, -2.96, -2.09, -3.05]
-IK_UPPER = [-v for v in IK_LOWER]
-IK_RANGE = [5.8, 4.0, 5.8, 4.0, 5.8, 4.0, 6.0]
-IK_REST = [0.0, 0.9, 0.0, -1.2, 0.0, 1.0, 0.0]
-
 
 def shape_of(type_: str) -> tuple[float, float, float, tuple]:
     return SHAPES.get(type_.casefold(), DEFAULT_SHAPE)
@@ -252,22 +244,9 @@ class ZoneLayer:
         sensors.extra["faults"], self.injected = self.injected, []
         return sensors
 
-    def reach_ik(self, target) -> list[float]:
-        """Joint positions putting the gripper at ``target`` (world), pointing down."""
-        robot = self.world.robot
-        down = p.getQuaternionFromEuler((0, -math.pi, 0))
-        sol = p.calculateInverseKinematics(
-            robot.arm, 6, target, down, lowerLimits=IK_LOWER, upperLimits=IK_UPPER,
-            jointRanges=IK_RANGE, restPoses=IK_REST, maxNumIterations=200,
-            residualThreshold=1e-4, physicsClientId=self.client)
-        return list(sol[:len(robot.arm_joints)])
-
     def act(self, command) -> None:
         robot = self.world.robot
-        reach = command.extra.pop("reach", None)
-        if reach is not None:  # the manipulation executor's arm target (null-space IK)
-            command.arm_target = None
-            command.arm_joints = self.reach_ik(reach)
+        reach = command.arm_target  # the world's act solves it (Robot.arm_ik)
         if command.grasp is not None and robot.held is None and command.grasp in self.types:
             self._carry_from = self.zone_of(command.grasp)
             self._lift_checked = False

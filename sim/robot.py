@@ -14,9 +14,15 @@ Top speed is 0.4 m/s, an indoor service robot's pace (the paper's transcripts im
 
 The gripper is a fixed constraint between the arm's last link and the grasped object (made
 only when the object is within ``GRASP_REACH`` of the end effector); the arm is position
-controlled towards joint targets, which :meth:`Robot.arm_ik` computes with
-``calculateInverseKinematics`` for an end-effector position in the world frame. These are the
-hooks the manipulation executors build on.
+controlled towards joint targets. :meth:`Robot.arm_ik` is the one inverse kinematics every arm
+motion goes through (a ``Command.arm_target``: the task-map executor's reaches, the networks'
+PickUp and Drop): pybullet's ``calculateInverseKinematics`` in its null-space form, with the
+iiwa's joint limits and a rest posture reaching forward and down (``IK_LOWER`` ...
+``IK_REST``; without them the solver drifts into folded solutions far from a table-top
+target), and a check of the solution: :meth:`Robot.forward` puts the end effector where those
+joints would (the arm's own kinematic chain, read once from pybullet), and the
+:class:`Reach` says how far that is from the target and whether it is within
+``IK_TOLERANCE``. These are the hooks the manipulation executors build on.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ import math
 import os
 import sys
 from contextlib import contextmanager
+from dataclasses import dataclass
 
 import pybullet as p
 import pybullet_data
@@ -39,8 +46,35 @@ ARM_MOUNT = (0.0, 0.0, 0.5)  # kuka base in the husky base frame
 ARM_HOME = (0.0, 0.6, 0.0, -1.6, 0.0, 0.9, 0.0)  # folded above the top plate
 EE_LINK = 6
 GRASP_REACH = 0.15
+DOWN = p.getQuaternionFromEuler((0, -math.pi, 0))  # the gripper pointing down
 #: the robot's footprint radius (m), used by the planner to keep clear of walls
 RADIUS = 0.55
+
+#: null-space inverse kinematics for the Kuka iiwa: joint limits and a rest posture reaching
+#: forward and down, so a target on a table top gets one consistent elbow-up solution
+IK_LOWER = [-2.96, -2.09, -2.96, -2.09, -2.96, -2.09, -3.05]
+IK_UPPER = [-v for v in IK_LOWER]
+IK_RANGE = [5.8, 4.0, 5.8, 4.0, 5.8, 4.0, 6.0]
+IK_REST = [0.0, 0.9, 0.0, -1.2, 0.0, 1.0, 0.0]
+IK_ITERATIONS = 200
+IK_RESIDUAL = 1e-4
+#: m between a target and where the solution puts the end effector for it to count as reached
+IK_TOLERANCE = 0.02
+
+
+@dataclass(frozen=True)
+class Reach:
+    """An inverse-kinematics solution: the joint targets for ``target`` and ``error``, the
+    distance (m) from ``target`` at which those joints put the end effector."""
+
+    target: tuple[float, float, float]
+    joints: list[float]
+    error: float
+
+    @property
+    def within(self) -> bool:
+        """Whether the solution reaches the target (``error`` within ``IK_TOLERANCE``)."""
+        return self.error <= IK_TOLERANCE
 
 
 @contextmanager
@@ -87,6 +121,15 @@ class Robot:
         for j, q in zip(self.arm_joints, ARM_HOME):
             p.resetJointState(self.arm, j, q, physicsClientId=client)
         self.set_arm(list(ARM_HOME))
+        # the arm's kinematic chain, for forward(): each joint's frame in its parent's centre
+        # of mass frame (pybullet reports the rotation inverted), its axis, each link's
+        # centre of mass in its own frame
+        self._chain = []
+        for j in self.arm_joints:
+            info = p.getJointInfo(self.arm, j, physicsClientId=client)
+            inertial = p.getDynamicsInfo(self.arm, j, physicsClientId=client)[3:5]
+            orn = p.invertTransform((0, 0, 0), info[15])[1]
+            self._chain.append((info[14], orn, info[13], inertial))
         self.held: int | None = None
         self.held_name: str | None = None
         self._grip: int | None = None
@@ -119,14 +162,32 @@ class Robot:
                                     force=300, physicsClientId=self.client)
 
     def arm_ik(self, target: tuple[float, float, float],
-               orientation: tuple[float, float, float, float] | None = None) -> list[float]:
-        """Joint positions that put the end effector at ``target`` (world frame)."""
+               orientation: tuple[float, float, float, float] | None = None) -> Reach:
+        """The joint positions that put the end effector at ``target`` (world frame), pointing
+        down unless ``orientation`` says otherwise, within the joint limits and near the rest
+        posture; the :class:`Reach` says how close they come."""
         if orientation is None:
-            orientation = p.getQuaternionFromEuler((0, -math.pi, 0))  # pointing down
-        sol = p.calculateInverseKinematics(self.arm, EE_LINK, target, orientation,
-                                           maxNumIterations=100, residualThreshold=1e-4,
-                                           physicsClientId=self.client)
-        return list(sol[:len(self.arm_joints)])
+            orientation = DOWN
+        sol = p.calculateInverseKinematics(
+            self.arm, EE_LINK, target, orientation, lowerLimits=IK_LOWER, upperLimits=IK_UPPER,
+            jointRanges=IK_RANGE, restPoses=IK_REST, maxNumIterations=IK_ITERATIONS,
+            residualThreshold=IK_RESIDUAL, physicsClientId=self.client)
+        joints = list(sol[:len(self.arm_joints)])
+        target = tuple(target)
+        return Reach(target, joints, math.dist(self.forward(joints), target))
+
+    def forward(self, joints: list[float]) -> tuple[float, float, float]:
+        """Where the end effector (its link frame) would be with the arm at ``joints``, the
+        arm's base where it is now (forward kinematics; the simulation is not touched)."""
+        c = self.client
+        pos, orn = p.getBasePositionAndOrientation(self.arm, physicsClientId=c)
+        frame = pos
+        for (jpos, jorn, axis, inertial), q in zip(self._chain, joints):
+            jp, jo = p.multiplyTransforms(pos, orn, jpos, jorn)
+            frame, fo = p.multiplyTransforms(jp, jo, (0, 0, 0),
+                                             p.getQuaternionFromAxisAngle(axis, q))
+            pos, orn = p.multiplyTransforms(frame, fo, inertial[0], inertial[1])
+        return tuple(frame)
 
     def end_effector(self) -> tuple[float, float, float]:
         state = p.getLinkState(self.arm, EE_LINK, computeForwardKinematics=True,

@@ -349,7 +349,7 @@ class TaskMapActivity(Activity):
         for i in range(1, n + 1):
             f = i / n
             self.command.drive(0.0, 0.0, self.label)
-            self.command.extra["reach"] = tuple(a + (b - a) * f for a, b in zip(start, target))
+            self.command.arm_target = tuple(a + (b - a) * f for a, b in zip(start, target))
             yield
         corr = [0.0, 0.0, 0.0]
         for _ in range(ARM_TICKS):  # settle, integrating away what the IK leaves (sag, limits)
@@ -358,7 +358,7 @@ class TaskMapActivity(Activity):
                 break
             corr = [max(-0.06, min(0.06, c + 0.3 * (t - e))) for c, t, e in zip(corr, target, ee)]
             self.command.drive(0.0, 0.0, self.label)
-            self.command.extra["reach"] = tuple(t + c for t, c in zip(target, corr))
+            self.command.arm_target = tuple(t + c for t, c in zip(target, corr))
             yield
 
     def _arm_home(self):

@@ -111,6 +111,8 @@ class World:
         for pr in scenario.props:  # loose bodies: the arena's box and stand, a box to push
             self.add_object(pr.name, pr.at, shape=pr.shape, size=pr.size, color=pr.color,
                             mass=pr.mass)
+        #: the last arm target's inverse kinematics (a sim.robot.Reach), None before any
+        self.reach = None
         self.speaking_until = -1.0
         self.heard: list[tuple[str, str]] = []
         self.said: list[tuple[float, str, str | None]] = []
@@ -311,13 +313,16 @@ class World:
                           end_effector=self.robot.end_effector())
         if self.doors:  # door name -> open?, for conditions such as "the door is open"
             sensors.extra["doors"] = doors
+        if self.reach is not None:  # how close the last arm target's IK solution came
+            sensors.extra["reach"] = self.reach
         return sensors
 
     # ------------------------------------------------------------------ acting
     def act(self, command: Command) -> None:
         self.robot.drive(command.v, command.w)
-        if command.arm_target is not None:
-            self.robot.set_arm(self.robot.arm_ik(command.arm_target))
+        if command.arm_target is not None:  # the one inverse kinematics (sim.robot)
+            self.reach = self.robot.arm_ik(command.arm_target)
+            self.robot.set_arm(self.reach.joints)
         elif command.arm_joints is not None:
             self.robot.set_arm(command.arm_joints)
         if command.release:
