@@ -333,12 +333,3 @@ def watch_demonstration(world, label: str, changes, settle: float = 0.5):
     session.command("Completed")
     return session.result(), session
 
-
-# --------------------------------------------------------------------------- pictures
-
-
-def snapshot_png(world, path, zone: str | None = None, width: int = 480, height: int = 360,
-                 title: str | None = None) -> None:
-    """Render the scene (around ``zone`` when given) and write it to ``path`` (PNG or SVG)."""
-    from sim.pictures.scene import scene_picture, zone_image
-    scene_picture(zone_image(world, zone, width, height), path, title)

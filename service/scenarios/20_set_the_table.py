@@ -58,8 +58,9 @@ def _with_furniture(result):
 
 def run(kb, say, output: Path) -> None:
     from reasoning.execution_map import plan
-    from sim.manipulation import snapshot_png, watch_demonstration
+    from sim.manipulation import watch_demonstration
     from sim.pictures.path import path_picture
+    from sim.pictures.scene import zone_picture
     from sim.pictures.task_map import plan_picture
     from sim.runner import run as run_activity
     from sim.scenario import scenario_from
@@ -112,7 +113,7 @@ def run(kb, say, output: Path) -> None:
             final = scenario_from({"world": "kitchen", "zones": end[0]["final"],
                                    "robot": {"at": "table"}})
             with World(final) as w:
-                snapshot_png(w, picture, "table", title=f"the table after run {n}")
+                zone_picture(w, picture, "table", title=f"the table after run {n}")
             say(f"![the table after run {n}]({picture.name})")
         route = path_picture(_with_furniture(result), output / f"set_the_table_{n}_path.png",
                              f"set the table, run {n}")

@@ -17,14 +17,18 @@ Pictures made with matplotlib use the object-oriented API (:class:`matplotlib.fi
 no pyplot, no global figure), so the service may draw in several threads at once. Structures
 (graphs) are laid out by Graphviz's ``dot`` (Debian's ``graphviz``, through the ``graphviz``
 package): its layered layout keeps edge labels apart and routes edges round the boxes. Every
-picture is written as PNG or SVG, by the file's suffix; the font is DejaVu Sans, which
-matplotlib ships (Graphviz finds it through fontconfig).
+picture is written as PNG or SVG, by the file's suffix, by the one writer
+:func:`write_picture`; the font is DejaVu Sans, which matplotlib ships (Graphviz finds it
+through fontconfig). A matplotlib figure becomes bytes in :func:`encode`, a Graphviz graph in
+:func:`render_dot`; a view of the pybullet scene comes from the one camera,
+:func:`sim.pictures.scene.camera_image`.
 """
 
 from __future__ import annotations
 
 import base64
 import io
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -68,24 +72,23 @@ def encode(fig: Figure, fmt: str = "png") -> bytes:
     return buf.getvalue()
 
 
+def write_picture(path: str | Path, draw: Callable[[str], bytes]) -> Path:
+    """The one picture writer: ``draw(fmt)`` makes the picture's bytes in the format the
+    suffix of ``path`` names (``png`` or ``svg``), written to ``path``; returns the path."""
+    path = Path(path)
+    path.write_bytes(draw(format_of(path)))
+    return path
+
+
 def save(fig: Figure, path: str | Path) -> Path:
     """Write ``fig`` to ``path`` in the format its suffix names; returns the path."""
-    path = Path(path)
-    path.write_bytes(encode(fig, format_of(path)))
-    return path
+    return write_picture(path, lambda fmt: encode(fig, fmt))
 
 
 def data_url(data: bytes, fmt: str = "png") -> str:
     """A ``data:`` URL of a picture's bytes, for an ``<img src>``."""
     kind = "image/svg+xml" if fmt == "svg" else "image/png"
     return f"data:{kind};base64," + base64.b64encode(data).decode()
-
-
-def write(data: bytes | str, path: str | Path) -> Path:
-    """Write picture bytes (or SVG text) made elsewhere (Graphviz) to ``path``."""
-    path = Path(path)
-    path.write_bytes(data.encode() if isinstance(data, str) else data)
-    return path
 
 
 def digraph(name: str, rankdir: str = "LR", **graph_attr):

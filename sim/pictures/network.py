@@ -21,7 +21,7 @@ from pathlib import Path
 import networkx as nx
 
 from kb.structures import BehaviorNetwork
-from sim.pictures import digraph, format_of, render_dot, text
+from sim.pictures import digraph, render_dot, text, write_picture
 
 LINKS = {  # type -> (colour, style, what it means)
     "permanent": ("#c92a2a", "bold", "must hold while the behavior runs"),
@@ -90,6 +90,4 @@ def network_bytes(network: BehaviorNetwork, fmt: str = "svg") -> bytes:
 
 def network_picture(network: BehaviorNetwork, path: str | Path) -> Path:
     """Write the picture of ``network`` to ``path`` (``.svg`` or ``.png``); returns the path."""
-    path = Path(path)
-    path.write_bytes(network_bytes(network, format_of(path)))
-    return path
+    return write_picture(path, lambda fmt: network_bytes(network, fmt))

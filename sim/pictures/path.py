@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.collections import LineCollection
 
-from sim.pictures import encode, figure, format_of
+from sim.pictures import encode, figure, write_picture
 
 PEOPLE = ["#d9480f", "#1c7ed6", "#2b8a3e", "#e8a317"]
 WALL = "#7a6e64"
@@ -123,6 +123,4 @@ def path_bytes(result, fmt: str = "png", title: str | None = None) -> bytes:
 
 def path_picture(result, path: str | Path, title: str | None = None) -> Path:
     """Draw ``result`` from above into ``path`` (``.png`` or ``.svg``); returns the path."""
-    path = Path(path)
-    path.write_bytes(path_bytes(result, format_of(path), title))
-    return path
+    return write_picture(path, lambda fmt: path_bytes(result, fmt, title))

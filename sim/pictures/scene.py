@@ -1,8 +1,9 @@
 """Rendered scenes: what pybullet's camera sees, shown with matplotlib.
 
-:func:`scene_image` renders a :class:`sim.world.World` from above one corner, and
-:func:`zone_image` a close view of one zone (a table, a sink: seed 001 fig. 7), with pybullet's
-TinyRenderer, which works headless. :func:`scene_figure` frames such an image with a title.
+:func:`camera_image` is the one camera: every view of the pybullet scene is its
+``getCameraImage`` with pybullet's TinyRenderer, which works headless. :func:`scene_image`
+renders a :class:`sim.world.World` from above one corner, and :func:`zone_image` a close view
+of one zone (a table, a sink: seed 001 fig. 7); :func:`zone_picture` writes the latter. :func:`scene_figure` frames such an image with a title.
 :func:`top_view` renders the scene from straight above and draws trajectories over it with
 axes in metres (the arena pictures of seed 002 fig. 5): the camera looks down from far away
 with a narrow field of view, so the image is close to a map and the picture's extent in
@@ -19,12 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.pictures import encode, figure, format_of
+from sim.pictures import encode, figure, write_picture
 
 TRAILS = ["#1c3fd6", "#d6338a", "#222222", "#0b8a8a"]
 
 
-def _render(client, view, proj, width, height) -> np.ndarray:
+def camera_image(client: int, view, proj, width: int, height: int) -> np.ndarray:
+    """What pybullet's camera sees in ``client`` with the ``view`` and ``proj`` matrices, as
+    an (h, w, 3) array."""
     import pybullet as p
     _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj,
                                         renderer=p.ER_TINY_RENDERER, physicsClientId=client)
@@ -42,7 +45,7 @@ def scene_image(world, width: int = 480, height: int = 360) -> np.ndarray:
                                physicsClientId=world.client)
     proj = p.computeProjectionMatrixFOV(60, width / height, 0.1, 100,
                                         physicsClientId=world.client)
-    return _render(world.client, view, proj, width, height)
+    return camera_image(world.client, view, proj, width, height)
 
 
 def zone_image(world, zone: str | None = None, width: int = 480, height: int = 360
@@ -62,7 +65,7 @@ def zone_image(world, zone: str | None = None, width: int = 480, height: int = 3
                                                physicsClientId=world.client)
     proj = p.computeProjectionMatrixFOV(55, width / height, 0.05, 30,
                                         physicsClientId=world.client)
-    return _render(world.client, view, proj, width, height)
+    return camera_image(world.client, view, proj, width, height)
 
 
 def scene_figure(rgb: np.ndarray, title: str | None = None):
@@ -84,9 +87,14 @@ def scene_bytes(rgb: np.ndarray, fmt: str = "png", title: str | None = None) -> 
 
 def scene_picture(rgb: np.ndarray, path: str | Path, title: str | None = None) -> Path:
     """Write a rendered image to ``path`` (``.png`` or ``.svg``); returns the path."""
-    path = Path(path)
-    path.write_bytes(scene_bytes(rgb, format_of(path), title))
-    return path
+    return write_picture(path, lambda fmt: scene_bytes(rgb, fmt, title))
+
+
+def zone_picture(world, path: str | Path, zone: str | None = None, width: int = 480,
+                 height: int = 360, title: str | None = None) -> Path:
+    """Render the manipulation scene (around ``zone`` when given: :func:`zone_image`) and
+    write it to ``path`` (``.png`` or ``.svg``); returns the path."""
+    return scene_picture(zone_image(world, zone, width, height), path, title)
 
 
 def top_view(world, path: str | Path, trails=(), size: tuple[float, float] = (5.4, 6.6),
@@ -95,8 +103,12 @@ def top_view(world, path: str | Path, trails=(), size: tuple[float, float] = (5.
     """Render ``world`` from straight above over the rectangle (0, 0)-``size`` (metres) and
     draw each trail (a list of (x, y)) over it in its own colour; write ``path``.
 
-    ``names`` label the trails in a legend (default: robot 1, robot 2, ...)."""
+    ``trails`` is a list of them, or a dict by name ("teacher", "learner"), whose names then
+    label the legend; else ``names`` do (default: robot 1, robot 2, ...)."""
     import pybullet as p
+    if isinstance(trails, dict):
+        names, trails = list(trails), list(trails.values())
+    trails = list(trails)
     width, height = pixels
     cx, cy = size[0] / 2, size[1] / 2
     above = 25.0
@@ -106,7 +118,7 @@ def top_view(world, path: str | Path, trails=(), size: tuple[float, float] = (5.
                                physicsClientId=world.client)
     proj = p.computeProjectionMatrixFOV(fov, width / height, 1.0, above + 5.0,
                                         physicsClientId=world.client)
-    rgb = _render(world.client, view, proj, width, height)
+    rgb = camera_image(world.client, view, proj, width, height)
     half_w = half_h * width / height
     fig = figure(6.0, 6.0 * height / width + 0.3)
     ax = fig.add_subplot()
@@ -126,6 +138,4 @@ def top_view(world, path: str | Path, trails=(), size: tuple[float, float] = (5.
         ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
     if title:
         ax.set_title(title)
-    path = Path(path)
-    path.write_bytes(encode(fig, format_of(path)))
-    return path
+    return write_picture(path, lambda fmt: encode(fig, fmt))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim.pictures import format_of
+from sim.pictures import write_picture
 
 
 def structure_bytes(structure, fmt: str = "svg", highlight: list[str] | None = None) -> bytes:
@@ -26,6 +26,4 @@ def structure_bytes(structure, fmt: str = "svg", highlight: list[str] | None = N
 
 def structure_picture(structure, path: str | Path, highlight: list[str] | None = None) -> Path:
     """Write the picture of ``structure`` to ``path`` (``.svg`` or ``.png``)."""
-    path = Path(path)
-    path.write_bytes(structure_bytes(structure, format_of(path), highlight))
-    return path
+    return write_picture(path, lambda fmt: structure_bytes(structure, fmt, highlight))

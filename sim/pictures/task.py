@@ -15,7 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from kb.structures import Task, TaskMap, Todolist
-from sim.pictures import digraph, format_of, render_dot, text
+from sim.pictures import digraph, render_dot, text, write_picture
 
 FAILURE, MEANWHILE = "#c92a2a", "#9c36b5"
 END = dict(shape="ellipse", fillcolor="#eef1f4")
@@ -120,6 +120,4 @@ def flow_bytes(structure, fmt: str = "svg") -> bytes:
 
 def flow_picture(structure, path: str | Path) -> Path:
     """Write the picture of a task, todolist or task map to ``path``; returns the path."""
-    path = Path(path)
-    path.write_bytes(flow_bytes(structure, format_of(path)))
-    return path
+    return write_picture(path, lambda fmt: flow_bytes(structure, fmt))

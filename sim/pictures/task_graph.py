@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from kb.structures import TaskGraph
-from sim.pictures import digraph, format_of, render_dot, text
+from sim.pictures import digraph, render_dot, text, write_picture
 
 HOT = "#d62828"
 
@@ -53,6 +53,4 @@ def task_graph_bytes(graph: TaskGraph, fmt: str = "svg",
 def task_graph_picture(graph: TaskGraph, path: str | Path,
                        highlight: list[str] | None = None) -> Path:
     """Write the picture of ``graph`` to ``path`` (``.svg`` or ``.png``); returns the path."""
-    path = Path(path)
-    path.write_bytes(task_graph_bytes(graph, format_of(path), highlight))
-    return path
+    return write_picture(path, lambda fmt: task_graph_bytes(graph, fmt, highlight))

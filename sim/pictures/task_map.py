@@ -16,7 +16,7 @@ from textwrap import fill
 
 from matplotlib.patches import FancyBboxPatch
 
-from sim.pictures import encode, figure, format_of
+from sim.pictures import figure, save
 
 KEPT, PRUNED, ADDED = "#e8f0f8", "#d9d9d9", "#c3eac3"
 BOX_W, BOX_H, GAP = 1.6, 0.62, 0.25
@@ -81,6 +81,4 @@ def plan_figure(task_map, execution_map, title: str | None = None):
 
 def plan_picture(task_map, execution_map, path: str | Path, title: str | None = None) -> Path:
     """Write :func:`plan_figure` to ``path`` (``.png`` or ``.svg``); returns the path."""
-    path = Path(path)
-    path.write_bytes(encode(plan_figure(task_map, execution_map, title), format_of(path)))
-    return path
+    return save(plan_figure(task_map, execution_map, title), path)

@@ -9,7 +9,8 @@ import pytest
 
 from kb import examples
 from kb.structures import ObjectState, Step, TaskMap, ZoneState
-from sim.manipulation import snapshot_png, watch_demonstration
+from sim.manipulation import watch_demonstration
+from sim.pictures.scene import zone_picture
 from sim.runner import run
 from sim.scenario import scenario_from
 from sim.world import World
@@ -181,7 +182,7 @@ def test_a_task_map_on_a_zone_the_world_lacks(kb):
 def test_picture_of_the_table_is_a_png(tmp_path):
     with World(kitchen(table=[obj("bowl", "bowl", *BOWL_T)])) as w:
         path = tmp_path / "table.png"
-        snapshot_png(w, path, "table", width=64, height=48)
+        zone_picture(w, path, "table", width=64, height=48)
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 200
 
