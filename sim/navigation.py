@@ -97,7 +97,7 @@ class _Boxes:
         return True
 
 
-def _corners(seg: Segment, r: float) -> list[Point]:
+def inflated_corners(seg: Segment, r: float) -> list[Point]:
     (ax, ay), (bx, by) = seg
     length = math.hypot(bx - ax, by - ay)
     if length < 1e-9:  # a point (a post): the four corners of a square around it
@@ -125,7 +125,7 @@ def plan(start: Point, goal: Point, obstacles: list[Segment], clearance: float =
     margin = clearance * 1.25
     nodes: list[Point] = [start, goal]
     for o in obstacles:
-        for c in _corners(o, margin):
+        for c in inflated_corners(o, margin):
             if boxes.point_clear(c, clearance):
                 nodes.append(c)
     if relax_near_only:  # the obstacles the start and the goal are already close to

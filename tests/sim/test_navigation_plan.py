@@ -9,7 +9,13 @@ import random
 
 import pytest
 
-from sim.navigation import _corners, clear, plan, point_segment_distance, segment_distance
+from sim.navigation import (
+    clear,
+    inflated_corners,
+    plan,
+    point_segment_distance,
+    segment_distance,
+)
 
 
 def reference_plan(start, goal, obstacles, clearance=0.55, relax_near_only=False):
@@ -19,7 +25,7 @@ def reference_plan(start, goal, obstacles, clearance=0.55, relax_near_only=False
     margin = clearance * 1.25
     nodes = [start, goal]
     for o in obstacles:
-        for c in _corners(o, margin):
+        for c in inflated_corners(o, margin):
             if all(point_segment_distance(c, q) >= clearance for q in obstacles):
                 nodes.append(c)
 
