@@ -12,8 +12,11 @@ Measures, headless (pybullet DIRECT, 240 Hz physics, 10 Hz control):
   achieves stepping the same scene (the scenario's world built the same way, the robot
   standing, stepped just before and just after the run; their mean). Issue 14's target: the
   run keeps at least 80% of it, so control, perception and planning cost little on top of
-  physics. The run's own share of wall time spent in ``stepSimulation`` is shown beside it (it
-  does not depend on how busy the machine is between the two measurements).
+  physics. Each is measured in wall seconds (the target's own terms) and in CPU seconds of the
+  thread that runs pybullet (``time.thread_time``): on a shared machine the wall clock also
+  counts the other processes' turns, which differ from one measurement to the next, while the
+  CPU time is the work done. The run's own share of CPU time spent in ``stepSimulation`` is
+  shown beside them (it compares within one run).
 
 Run: ``python benchmarks/bench_sim.py`` (every scenario; ``--quick``: the patrol, the table
 setting with faults and the fig. 5 delivery; ``--only NAME``, repeatable; ``--repeat N``: the
@@ -105,17 +108,18 @@ def perception_costs(n: int = 200) -> tuple[float, float]:
     return sense, camera
 
 
-def scene_alone(world, seed: int, steps: int) -> float:
-    """Physics steps per wall second of pybullet alone stepping ``world``'s scene."""
+def scene_alone(world, seed: int, steps: int) -> tuple[float, float]:
+    """Physics steps per wall second and per CPU second of pybullet alone stepping
+    ``world``'s scene."""
     import pybullet as p
 
     from sim.scenario import scenario_from
     from sim.world import World
     with World(scenario_from(world), seed=seed) as w:
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.thread_time()
         for _ in range(steps):
             p.stepSimulation(physicsClientId=w.client)
-        return steps / (time.perf_counter() - t)
+        return steps / (time.perf_counter() - t), steps / (time.thread_time() - cpu)
 
 
 def kb_with_tasks():
@@ -142,9 +146,11 @@ def visiting_network(kb) -> None:
 def measure(names, repeat: int = 1, alone_steps: int = 2400) -> list[dict]:
     """Each scenario's run and pybullet alone on its scene (before and after the run)."""
     from sim import runner
+    from sim.executors import Resolver
     table = scenarios()
     rows = []
     with kb_with_tasks() as kb:
+        Resolver(kb)  # imports every executor once, before anything is timed
         if "visiting" in names:
             visiting_network(kb)
         for name in names:
@@ -152,17 +158,26 @@ def measure(names, repeat: int = 1, alone_steps: int = 2400) -> list[dict]:
             before = scene_alone(world, seed, alone_steps)
             best = None
             for _ in range(repeat):
+                cpu = time.thread_time()
                 r = runner.run(kb, label, world, max_time=400, seed=seed)
-                best = r if best is None or r.wall_time < best.wall_time else best
+                cpu = time.thread_time() - cpu
+                if best is None or cpu < best[1]:
+                    best = r, cpu
+            r, cpu = best
             after = scene_alone(world, seed, alone_steps)
-            steps = round(best.sim_time * 240)
-            alone = (before + after) / 2
-            physics = getattr(best, "physics_time", 0.0) or None
-            rows.append({"name": name, "status": best.status, "sim_s": best.sim_time,
-                         "wall_s": best.wall_time, "run_steps_per_s": steps / best.wall_time,
-                         "alone_steps_per_s": alone, "alone_before": before,
-                         "alone_after": after, "ratio": steps / best.wall_time / alone,
-                         "physics_share": physics / best.wall_time if physics else None,
+            steps = round(r.sim_time * 240)
+            alone = (before[0] + after[0]) / 2
+            alone_cpu = (before[1] + after[1]) / 2
+            physics_cpu = getattr(r, "physics_cpu", 0.0) or None  # an earlier checkout: none
+            rows.append({"name": name, "status": r.status, "sim_s": r.sim_time,
+                         "wall_s": r.wall_time, "cpu_s": cpu,
+                         "run_steps_per_s": steps / r.wall_time, "alone_steps_per_s": alone,
+                         "alone_before": before[0], "alone_after": after[0],
+                         "ratio": steps / r.wall_time / alone,
+                         "run_steps_per_cpu_s": steps / cpu, "alone_steps_per_cpu_s": alone_cpu,
+                         "alone_cpu_before": before[1], "alone_cpu_after": after[1],
+                         "cpu_ratio": steps / cpu / alone_cpu,
+                         "physics_share": physics_cpu / cpu if physics_cpu else None,
                          "load": os.getloadavg()[0]})
     return rows
 
@@ -170,14 +185,15 @@ def measure(names, repeat: int = 1, alone_steps: int = 2400) -> list[dict]:
 def row_text(r: dict, tag: str = "") -> str:
     share = f"{r['physics_share']:.0%}" if r.get("physics_share") else "-"
     return (f"| {DESCRIPTION[r['name']]}{tag} | {r['status']} | {r['sim_s']:.1f} s | "
-            f"{r['sim_s'] / r['wall_s']:.1f}x | {r['run_steps_per_s']:,.0f} | "
-            f"{r['alone_steps_per_s']:,.0f} | **{r['ratio']:.0%}** | {share} | "
-            f"{r['load']:.1f} |")
+            f"{r['sim_s'] / r['wall_s']:.1f}x | {r['run_steps_per_s']:,.0f} / "
+            f"{r['alone_steps_per_s']:,.0f} = {r['ratio']:.0%} | "
+            f"{r['run_steps_per_cpu_s']:,.0f} / {r['alone_steps_per_cpu_s']:,.0f} = "
+            f"**{r['cpu_ratio']:.0%}** | {share} | {r['load']:.1f} |")
 
 
-HEADER = ("| scenario | status | sim time | real time | run steps/s | pybullet alone steps/s | "
-          "run / alone | run's physics share | load (1 min) |\n"
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+HEADER = ("| scenario | status | sim time | real time | steps per wall s: run / pybullet alone | "
+          "steps per CPU s: run / pybullet alone | physics share of the run's CPU | "
+          "load (1 min) |\n| --- | --- | --- | --- | --- | --- | --- | --- |")
 
 
 def child(code: Path, name: str, repeat: int, alone_steps: int) -> dict:

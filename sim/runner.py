@@ -50,6 +50,7 @@ class RunResult:
     stopped: bool = False  # ended by the caller's ``stop``
     reason: str | None = None  # why it did not succeed (None on success)
     physics_time: float = 0.0  # wall seconds of the run spent stepping the physics
+    physics_cpu: float = 0.0  # CPU seconds of them
 
     def to_dict(self) -> dict:
         out = {"activity": self.activity, "status": self.status,
@@ -146,14 +147,14 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
                 next_progress += 1.0
         sim_time = w.t
         path, said = list(w.path), list(w.said)
-        physics = w.physics_seconds
+        physics = w.physics_seconds, w.physics_cpu
         image = None
         if snapshot:
             from sim.pictures.scene import scene_image
             image = scene_image(w)
     reason = None if status == "success" else end_reason(status, transcript, label, limit)
     return RunResult(status, sim_time, transcript, label, path, scenario,
-                     time.perf_counter() - wall, said, image, limit, stopped, reason, physics)
+                     time.perf_counter() - wall, said, image, limit, stopped, reason, *physics)
 
 
 

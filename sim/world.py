@@ -94,8 +94,9 @@ class World:
         p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=c)
         self.plane = p.loadURDF("plane.urdf", physicsClientId=c)
         self.steps = 0
-        #: wall seconds spent in ``stepSimulation`` (what a benchmark compares the run with)
-        self.physics_seconds = 0.0
+        #: wall and CPU seconds spent in ``stepSimulation`` (what a benchmark compares the
+        #: run with; the CPU time hardly depends on how busy the machine is)
+        self.physics_seconds = self.physics_cpu = 0.0
         self.locations = dict(scenario.locations)
         self.obstacles = list(scenario.obstacles)
         self.walls = [self._wall(a, b) for a, b in self.obstacles]
@@ -229,10 +230,11 @@ class World:
     def step(self, seconds: float = TICK) -> None:
         """Advance the physics by ``seconds`` of simulated time."""
         n, c = max(1, round(seconds * PHYSICS_HZ)), self.client
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.thread_time()
         for _ in range(n):
             p.stepSimulation(physicsClientId=c)
         self.physics_seconds += time.perf_counter() - t0
+        self.physics_cpu += time.thread_time() - cpu0
         self.steps += n
         self._update_people()
         x, y, _ = self.robot.pose()
