@@ -8,15 +8,24 @@ Measures, headless (pybullet DIRECT, 240 Hz physics, 10 Hz control):
   image, to show why perception reads the simulation state;
 * for every scenario (the lab's patrol and tour, the kitchen's table setting plain and with
   faults, the arena's delivery and visiting networks), run through ``sim.runner.run`` exactly
-  as ``POST /run`` does: the run's physics steps per wall second against what pybullet alone
-  achieves stepping the same scene (the scenario's world built the same way, the robot
-  standing, stepped just before and just after the run; their mean). Issue 14's target: the
-  run keeps at least 80% of it, so control, perception and planning cost little on top of
-  physics. Each is measured in wall seconds (the target's own terms) and in CPU seconds of the
-  thread that runs pybullet (``time.thread_time``): on a shared machine the wall clock also
-  counts the other processes' turns, which differ from one measurement to the next, while the
-  CPU time is the work done. The run's own share of CPU time spent in ``stepSimulation`` is
-  shown beside them (it compares within one run).
+  as ``POST /run`` does: the run's physics steps per second against what pybullet alone
+  achieves stepping the same scene. Issue 14's target: the run keeps at least 80% of it, so
+  control, perception and planning cost little on top of physics. "The same scene" two ways:
+
+  - *the run's own states* (:class:`SameStates`, in the same run): every 10 sim seconds the
+    simulation state is saved, pybullet alone steps it 2 s with no control (the motors keep
+    their last targets), and the state is restored, so the run goes on as it would have (a
+    seeded run ends the same, to the last digit of its path); that time is left out of the
+    run's;
+  - *the start scene, standing*: the scenario's world built as the run builds it, stepped just
+    before and just after the run (their mean). A standing robot far from the furniture is a
+    lighter scene than a driving, reaching one, so this ratio is lower for reasons that are
+    not control.
+
+  Each is measured in CPU seconds of the thread that runs pybullet (``time.thread_time``) and
+  in wall seconds (the target's own terms): on a shared machine the wall clock also counts the
+  other processes' turns, which differ from one measurement to the next, while the CPU time is
+  the work done.
 
 Run: ``python benchmarks/bench_sim.py`` (every scenario; ``--quick``: the patrol, the table
 setting with faults and the fig. 5 delivery; ``--only NAME``, repeatable; ``--repeat N``: the
@@ -122,6 +131,38 @@ def scene_alone(world, seed: int, steps: int) -> tuple[float, float]:
         return steps / (time.perf_counter() - t), steps / (time.thread_time() - cpu)
 
 
+class SameStates:
+    """A ``world_hook`` for :func:`sim.runner.run`: pybullet alone stepping the run's own
+    states. Every ``every`` physics steps it saves the state, steps ``steps`` times, timing
+    that (wall and CPU), and restores the state; ``cost_wall`` and ``cost_cpu`` are all it
+    took, to leave out of the run's time."""
+
+    def __init__(self, every: int = 2400, steps: int = 480) -> None:
+        self.every, self.steps, self.next = every, steps, every
+        self.n = 0
+        self.wall = self.cpu = self.cost_wall = self.cost_cpu = 0.0
+
+    def __call__(self, world) -> None:
+        if world.steps < self.next:
+            return
+        import pybullet as p
+        self.next += self.every
+        c = world.client
+        t0, c0 = time.perf_counter(), time.thread_time()
+        state = p.saveState(physicsClientId=c)
+        t1, c1 = time.perf_counter(), time.thread_time()
+        for _ in range(self.steps):
+            p.stepSimulation(physicsClientId=c)
+        t2, c2 = time.perf_counter(), time.thread_time()
+        p.restoreState(state, physicsClientId=c)
+        p.removeState(state, physicsClientId=c)
+        self.n += self.steps
+        self.wall += t2 - t1
+        self.cpu += c2 - c1
+        self.cost_wall += time.perf_counter() - t0
+        self.cost_cpu += time.thread_time() - c0
+
+
 def kb_with_tasks():
     """A fresh in-memory KB with every scenario's activity (the visiting network is taught
     once, by the simulated human, as the demo does)."""
@@ -158,22 +199,27 @@ def measure(names, repeat: int = 1, alone_steps: int = 2400) -> list[dict]:
             before = scene_alone(world, seed, alone_steps)
             best = None
             for _ in range(repeat):
+                same = SameStates()
                 cpu = time.thread_time()
-                r = runner.run(kb, label, world, max_time=400, seed=seed)
-                cpu = time.thread_time() - cpu
+                r = runner.run(kb, label, world, max_time=400, seed=seed, world_hook=same)
+                cpu = time.thread_time() - cpu - same.cost_cpu
                 if best is None or cpu < best[1]:
-                    best = r, cpu
-            r, cpu = best
+                    best = r, cpu, r.wall_time - same.cost_wall, same
+            r, cpu, wall, same = best
             after = scene_alone(world, seed, alone_steps)
             steps = round(r.sim_time * 240)
             alone = (before[0] + after[0]) / 2
             alone_cpu = (before[1] + after[1]) / 2
             physics_cpu = getattr(r, "physics_cpu", 0.0) or None  # an earlier checkout: none
             rows.append({"name": name, "status": r.status, "sim_s": r.sim_time,
-                         "wall_s": r.wall_time, "cpu_s": cpu,
-                         "run_steps_per_s": steps / r.wall_time, "alone_steps_per_s": alone,
+                         "wall_s": wall, "cpu_s": cpu, "end": list(r.path[-1]),
+                         "same_steps_per_cpu_s": same.n / same.cpu,
+                         "same_steps_per_s": same.n / same.wall,
+                         "same_cpu_ratio": steps / cpu / (same.n / same.cpu),
+                         "same_ratio": steps / wall / (same.n / same.wall),
+                         "run_steps_per_s": steps / wall, "alone_steps_per_s": alone,
                          "alone_before": before[0], "alone_after": after[0],
-                         "ratio": steps / r.wall_time / alone,
+                         "ratio": steps / wall / alone,
                          "run_steps_per_cpu_s": steps / cpu, "alone_steps_per_cpu_s": alone_cpu,
                          "alone_cpu_before": before[1], "alone_cpu_after": after[1],
                          "cpu_ratio": steps / cpu / alone_cpu,
@@ -185,15 +231,18 @@ def measure(names, repeat: int = 1, alone_steps: int = 2400) -> list[dict]:
 def row_text(r: dict, tag: str = "") -> str:
     share = f"{r['physics_share']:.0%}" if r.get("physics_share") else "-"
     return (f"| {DESCRIPTION[r['name']]}{tag} | {r['status']} | {r['sim_s']:.1f} s | "
-            f"{r['sim_s'] / r['wall_s']:.1f}x | {r['run_steps_per_s']:,.0f} / "
-            f"{r['alone_steps_per_s']:,.0f} = {r['ratio']:.0%} | "
-            f"{r['run_steps_per_cpu_s']:,.0f} / {r['alone_steps_per_cpu_s']:,.0f} = "
-            f"**{r['cpu_ratio']:.0%}** | {share} | {r['load']:.1f} |")
+            f"{r['sim_s'] / r['wall_s']:.1f}x | {r['run_steps_per_cpu_s']:,.0f} / "
+            f"{r['same_steps_per_cpu_s']:,.0f} = **{r['same_cpu_ratio']:.0%}** | "
+            f"{r['run_steps_per_s']:,.0f} / {r['same_steps_per_s']:,.0f} = "
+            f"{r['same_ratio']:.0%} | {r['run_steps_per_cpu_s']:,.0f} / "
+            f"{r['alone_steps_per_cpu_s']:,.0f} = {r['cpu_ratio']:.0%} | {share} | "
+            f"{r['load']:.1f} |")
 
 
-HEADER = ("| scenario | status | sim time | real time | steps per wall s: run / pybullet alone | "
-          "steps per CPU s: run / pybullet alone | physics share of the run's CPU | "
-          "load (1 min) |\n| --- | --- | --- | --- | --- | --- | --- | --- |")
+HEADER = ("| scenario | status | sim time | real time | steps per CPU s: run / pybullet alone on "
+          "the run's states | the same per wall s | steps per CPU s: run / pybullet alone on "
+          "the start scene, standing | physics share of the run's CPU | load (1 min) |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 
 
 def child(code: Path, name: str, repeat: int, alone_steps: int) -> dict:

@@ -84,14 +84,17 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
         progress: Callable[[float, float], None] | None = None,
         snapshot: bool = False, on_event: Callable[[dict], None] | None = None,
         on_pose: Callable[[float, float, float], None] | None = None,
-        stop: Callable[[], bool] | None = None) -> RunResult:
+        stop: Callable[[], bool] | None = None,
+        world_hook: Callable[[World], None] | None = None) -> RunResult:
     """Run ``activity`` (a label, or a structure at hand) in ``world`` (a built-in world's
     name, a SCENARIO dict or a :class:`Scenario`) for at most ``max_time`` sim seconds.
 
     Raises :class:`NotFoundError` for an unknown label and :class:`ValidationError` for a
     bad world or time limit, before anything runs. ``progress(sim_time, max_time)`` is called
     about once per simulated second. ``snapshot`` renders the final scene (TinyRenderer).
-    ``on_event``, ``on_pose`` and ``stop`` watch and end a run as it goes (module docstring).
+    ``on_event``, ``on_pose`` and ``stop`` watch and end a run as it goes (module docstring);
+    ``world_hook(world)`` is called after every tick's physics (a benchmark measures the
+    world's physics with it).
     """
     limit = check_max_time(max_time)
     scenario = world if isinstance(world, Scenario) else scenario_from(world)
@@ -142,6 +145,8 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
                 status, stopped = "fail", True
                 break
             w.step(TICK)
+            if world_hook is not None:
+                world_hook(w)
             if progress is not None and w.t >= next_progress:
                 progress(w.t, limit)
                 next_progress += 1.0
