@@ -12,8 +12,8 @@ Measures, headless (pybullet DIRECT, 240 Hz physics, 10 Hz control):
   achieves stepping the same scene. Issue 14's target: the run keeps at least 80% of it, so
   control, perception and planning cost little on top of physics. "The same scene" two ways:
 
-  - *the run's own states* (:class:`SameStates`, in the same run): every 10 sim seconds the
-    simulation state is saved, pybullet alone steps it 2 s with no control (the motors keep
+  - *the run's own states* (:class:`SameStates`, in the same run): every 2 sim seconds the
+    simulation state is saved, pybullet alone steps it 0.5 s with no control (the motors keep
     their last targets), and the state is restored, so the run goes on as it would have (a
     seeded run ends the same, to the last digit of its path); that time is left out of the
     run's;
@@ -137,7 +137,7 @@ class SameStates:
     that (wall and CPU), and restores the state; ``cost_wall`` and ``cost_cpu`` are all it
     took, to leave out of the run's time."""
 
-    def __init__(self, every: int = 2400, steps: int = 480) -> None:
+    def __init__(self, every: int = 480, steps: int = 120) -> None:
         self.every, self.steps, self.next = every, steps, every
         self.n = 0
         self.wall = self.cpu = self.cost_wall = self.cost_cpu = 0.0
