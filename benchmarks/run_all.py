@@ -32,7 +32,7 @@ BENCHMARKS = {
     "bench_execution_map.py": ([], ["--quick"]),
     "bench_limits.py": ([], ["--repeat", "1"]),
     "bench_networks.py": ([], ["--quick"]),
-    "bench_sim.py": ([], ["--repeat", "1"]),
+    "bench_sim.py": ([], ["--quick"]),
     "bench_http.py": ([], ["--quick"]),
     "bench_validation.py": ([], ["--quick"]),
     "bench_pictures.py": ([], ["--quick"]),

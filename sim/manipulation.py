@@ -70,14 +70,6 @@ NUDGE = 0.05  # m the fingers push an object whose grasp failed
 
 DEFAULT_FAULTS = {"crowded_grasp": 0.0, "drop": 0.0, "slip": 0.0}
 
-#: null-space inverse kinematics for the Kuka iiwa: joint limits and a rest posture reaching
-#: forward and down, so a target on a table top gets one consistent elbow-up solution
-#: (``Robot.arm_ik`` without them drifts into folded solutions far from the target)
-IK_LOWER = [-2.96, -2.09, -2.96, -2.09, -2.96, -2.09, -3.05]
-IK_UPPER = [-v for v in IK_LOWER]
-IK_RANGE = [5.8, 4.0, 5.8, 4.0, 5.8, 4.0, 6.0]
-IK_REST = [0.0, 0.9, 0.0, -1.2, 0.0, 1.0, 0.0]
-
 
 def shape_of(type_: str) -> tuple[float, float, float, tuple]:
     return SHAPES.get(type_.casefold(), DEFAULT_SHAPE)
@@ -154,6 +146,8 @@ class ZoneLayer:
             self.furniture.append(self._furniture(geo))
             for obj in state.objects:
                 self.add(zone, obj)
+        #: the furniture's edges on the robot's map (the zones do not move during a run)
+        self.outlines = [seg for zone in self.geometry for seg in self.outline(zone)]
         self._sense, self._act = world.sense, world.act
         world.sense, world.act = self.sense, self.act
         world.zone_layer = self
@@ -206,13 +200,19 @@ class ZoneLayer:
         p.resetBaseVelocity(self.body(oid), (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
     # ------------------------------------------------------------------ perception (eq. 2)
-    def perceive(self, holding: str | None = None) -> dict[str, ZoneState]:
-        """The ZONE STATE of every zone, from the simulation state, in each zone's frame."""
+    def perceive(self, holding: str | None = None, positions: dict | None = None
+                 ) -> dict[str, ZoneState]:
+        """The ZONE STATE of every zone, from the simulation state, in each zone's frame
+        (``positions``: the objects' centres already read this tick, by id)."""
         out = {z: ZoneState([], (g.x, g.y, g.yaw)) for z, g in self.geometry.items()}
+        held = self.world.robot.held_name
         for oid, otype in self.types.items():
-            if oid == holding or oid == self.world.robot.held_name:
+            if oid == holding or oid == held:
                 continue
-            pos, _ = p.getBasePositionAndOrientation(self.body(oid), physicsClientId=self.client)
+            pos = positions.get(oid) if positions is not None else None
+            if pos is None:
+                pos, _ = p.getBasePositionAndOrientation(self.body(oid),
+                                                         physicsClientId=self.client)
             bottom = (pos[0], pos[1], pos[2] - shape_of(otype)[1] / 2)
             for zone, geo in self.geometry.items():
                 local = geo.to_zone(bottom)
@@ -237,30 +237,16 @@ class ZoneLayer:
     def sense(self):
         sensors = self._sense()
         # the furniture is on the robot's map, so Goto plans around it (it is not a wall)
-        sensors.obstacles = list(sensors.obstacles) + [
-            seg for zone in self.geometry for seg in self.outline(zone)]
-        sensors.extra["zones"] = self.perceive(sensors.holding)
+        sensors.obstacles = list(sensors.obstacles) + self.outlines
+        sensors.extra["zones"] = self.perceive(sensors.holding, sensors.objects)
         sensors.extra["zone_geometry"] = dict(self.geometry)
         sensors.extra["object_types"] = dict(self.types)
         sensors.extra["faults"], self.injected = self.injected, []
         return sensors
 
-    def reach_ik(self, target) -> list[float]:
-        """Joint positions putting the gripper at ``target`` (world), pointing down."""
-        robot = self.world.robot
-        down = p.getQuaternionFromEuler((0, -math.pi, 0))
-        sol = p.calculateInverseKinematics(
-            robot.arm, 6, target, down, lowerLimits=IK_LOWER, upperLimits=IK_UPPER,
-            jointRanges=IK_RANGE, restPoses=IK_REST, maxNumIterations=200,
-            residualThreshold=1e-4, physicsClientId=self.client)
-        return list(sol[:len(robot.arm_joints)])
-
     def act(self, command) -> None:
         robot = self.world.robot
-        reach = command.extra.pop("reach", None)
-        if reach is not None:  # the manipulation executor's arm target (null-space IK)
-            command.arm_target = None
-            command.arm_joints = self.reach_ik(reach)
+        reach = command.arm_target  # the world's act solves it (Robot.arm_ik)
         if command.grasp is not None and robot.held is None and command.grasp in self.types:
             self._carry_from = self.zone_of(command.grasp)
             self._lift_checked = False
@@ -347,12 +333,3 @@ def watch_demonstration(world, label: str, changes, settle: float = 0.5):
     session.command("Completed")
     return session.result(), session
 
-
-# --------------------------------------------------------------------------- pictures
-
-
-def snapshot_png(world, path, zone: str | None = None, width: int = 480, height: int = 360,
-                 title: str | None = None) -> None:
-    """Render the scene (around ``zone`` when given) and write it to ``path`` (PNG or SVG)."""
-    from sim.pictures.scene import scene_picture, zone_image
-    scene_picture(zone_image(world, zone, width, height), path, title)

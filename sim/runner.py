@@ -49,6 +49,8 @@ class RunResult:
     max_time: float = DEFAULT_MAX_TIME
     stopped: bool = False  # ended by the caller's ``stop``
     reason: str | None = None  # why it did not succeed (None on success)
+    physics_time: float = 0.0  # wall seconds of the run spent stepping the physics
+    physics_cpu: float = 0.0  # CPU seconds of them
 
     def to_dict(self) -> dict:
         out = {"activity": self.activity, "status": self.status,
@@ -82,14 +84,17 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
         progress: Callable[[float, float], None] | None = None,
         snapshot: bool = False, on_event: Callable[[dict], None] | None = None,
         on_pose: Callable[[float, float, float], None] | None = None,
-        stop: Callable[[], bool] | None = None) -> RunResult:
+        stop: Callable[[], bool] | None = None,
+        world_hook: Callable[[World], None] | None = None) -> RunResult:
     """Run ``activity`` (a label, or a structure at hand) in ``world`` (a built-in world's
     name, a SCENARIO dict or a :class:`Scenario`) for at most ``max_time`` sim seconds.
 
     Raises :class:`NotFoundError` for an unknown label and :class:`ValidationError` for a
     bad world or time limit, before anything runs. ``progress(sim_time, max_time)`` is called
     about once per simulated second. ``snapshot`` renders the final scene (TinyRenderer).
-    ``on_event``, ``on_pose`` and ``stop`` watch and end a run as it goes (module docstring).
+    ``on_event``, ``on_pose`` and ``stop`` watch and end a run as it goes (module docstring);
+    ``world_hook(world)`` is called after every tick's physics (a benchmark measures the
+    world's physics with it).
     """
     limit = check_max_time(max_time)
     scenario = world if isinstance(world, Scenario) else scenario_from(world)
@@ -140,11 +145,14 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
                 status, stopped = "fail", True
                 break
             w.step(TICK)
+            if world_hook is not None:
+                world_hook(w)
             if progress is not None and w.t >= next_progress:
                 progress(w.t, limit)
                 next_progress += 1.0
         sim_time = w.t
         path, said = list(w.path), list(w.said)
+        physics = w.physics_seconds, w.physics_cpu
         image = None
         if snapshot:
             from sim.pictures.scene import scene_image
@@ -155,7 +163,7 @@ def run(kb, activity: str | Any, world: Any = "lab", max_time: float | None = No
             if on_event is not None:
                 on_event(ev)
     return RunResult(status, sim_time, transcript, label, path, scenario,
-                     time.perf_counter() - wall, said, image, limit, stopped, reason)
+                     time.perf_counter() - wall, said, image, limit, stopped, reason, *physics)
 
 
 
