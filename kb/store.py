@@ -82,6 +82,7 @@ class ActivityInfo:
     iri: str
 
 
+@functools.lru_cache(maxsize=1 << 16)  # called for every triple of every save: IRIs repeat
 def graph_of(iri: str) -> str:
     """The named graph a KB subject lives in: its structure's root for a structure part (the
     root IRI itself), else the first two segments below the KB namespace."""
