@@ -224,7 +224,7 @@ class EmbeddedBackend(Backend):
         this process (and no other process can open the directory while it is held), and the
         number of connections opened so far, which any other opening changes."""
         entry = self._entry
-        return entry[2] if entry[1] == 1 and not self._closed else None
+        return entry[2] if entry is not None and entry[1] == 1 else None
 
     # ------------------------------------------------------------------ queries
     def _query(self, query: str, union: bool = True, default_graphs=None, named_graphs=None):
@@ -357,7 +357,8 @@ class EmbeddedBackend(Backend):
         if self._closed:
             return
         self._closed = True
-        self.store = None  # RocksDB lets go of its lock when the last reference goes
+        # RocksDB lets go of its lock when the last reference goes (the entry holds one too)
+        self.store = self._entry = None
         with _registry_lock:
             entry = _registry.get(self._key)
             if entry is None:
