@@ -312,18 +312,24 @@ def test_graph_store_auth_endpoint_wants_digest_as_dba(v):
 # ---------------------------------------------------------------------- a crash
 def test_a_request_cut_by_a_crash_leaves_nothing_and_the_earlier_writes_stay(tmp_path):
     """SIGKILL of the server mid-request, restart on the same database: the acknowledged
-    write is there, nothing of the cut request is (its first operation included), and a
-    reader in the middle saw none of it. (Own server: ~2 starts, 20-50 s on a busy machine.)"""
+    writes are there, nothing of the cut request is (its first operation included), and a
+    reader in the middle saw none of it. (Own server: ~2 starts, 20-50 s on a busy machine.)
+
+    The cut request is small and slow: a first INSERT DATA, then a cross product of an
+    acknowledged 1,500-triple graph (2.25 million triples to write). A request of many INSERT
+    DATA operations cannot be made slow enough on a quiet machine: Virtuoso refuses a request
+    over 10 MB at once (``SR0??: The requested string session is longer than 10Mb``)."""
     if virtuoso_binaries() is None:
         pytest.skip("Virtuoso is not installed (virtuoso-t, isql-vt)")
     server = VirtuosoServer(directory=tmp_path / "db").start()
     try:
         assert update(server, f'INSERT DATA {{ GRAPH <{EX}acked> {{ <{EX}a> <{EX}p> "kept" }} }}'
                       ).status_code == 200
-        ops = " ;\n".join(f"INSERT DATA {{ GRAPH <{EX}big> {{\n{triples(1000, k)}\n}} }}"
-                          for k in range(0, 120_000, 1000))
-        body = (BIG_DATA + f'INSERT DATA {{ GRAPH <{EX}first> {{ <{EX}a> <{EX}p> "cut" }} }} ;\n'
-                + ops)
+        assert update(server, BIG_DATA + f"INSERT DATA {{ GRAPH <{EX}seed> {{\n"
+                      f"{triples(1500)}\n}} }}").status_code == 200
+        body = (f'INSERT DATA {{ GRAPH <{EX}first> {{ <{EX}a> <{EX}p> "cut" }} }} ;\n'
+                f"INSERT {{ GRAPH <{EX}big> {{ ?a <{EX}to> ?d }} }} WHERE {{ GRAPH <{EX}seed> "
+                f"{{ ?a ?p ?b . ?c ?q ?d }} }}")
         answer: list = []
 
         def send():
@@ -334,7 +340,8 @@ def test_a_request_cut_by_a_crash_leaves_nothing_and_the_earlier_writes_stay(tmp
         writer = threading.Thread(target=send)
         writer.start()
         time.sleep(1.0)
-        assert not answer, "the 120,000-triple request finished within 1 s: make it bigger"
+        assert not answer, ("the request finished within 1 s: make it bigger",
+                            [getattr(a, "text", str(a))[:300] for a in answer])
         assert not ask(server, f"ASK {{ GRAPH <{EX}first> {{ ?s ?p ?o }} }}")  # isolated
         server.proc.kill()
         server.proc.wait(10)
@@ -343,6 +350,7 @@ def test_a_request_cut_by_a_crash_leaves_nothing_and_the_earlier_writes_stay(tmp
         assert isinstance(answer[0], httpx.HTTPError)
         server.start()  # the same directory: the database recovers from its log
         assert ask(server, f'ASK {{ GRAPH <{EX}acked> {{ <{EX}a> <{EX}p> "kept" }} }}')
+        assert ask(server, f"ASK {{ GRAPH <{EX}seed> {{ <{EX}n0> ?p ?o }} }}")
         assert not ask(server, f"ASK {{ GRAPH <{EX}first> {{ ?s ?p ?o }} }}")
         assert not ask(server, f"ASK {{ GRAPH <{EX}big> {{ ?s ?p ?o }} }}")
     finally:
