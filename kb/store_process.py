@@ -79,7 +79,8 @@ class OxigraphServer:
         self.proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                      preexec_fn=_die_with_parent)
         deadline = time.monotonic() + 30
-        with httpx.Client(timeout=1) as http:
+        # plain HTTP on loopback: no CA bundle to load (0.05-0.15 s of CPU per client)
+        with httpx.Client(timeout=1, verify=False) as http:
             while time.monotonic() < deadline:
                 if self.proc.poll() is not None:
                     err = self.proc.stderr.read().decode(errors="replace")
@@ -108,7 +109,8 @@ class OxigraphServer:
     def clear(self) -> None:
         """Drop every graph (a fresh KB for the next test)."""
         httpx.post(self.url + "/update", content=b"DROP ALL",
-                   headers={"Content-Type": "application/sparql-update"}, timeout=10)
+                   headers={"Content-Type": "application/sparql-update"}, timeout=10,
+                   verify=False)
 
     def __enter__(self) -> OxigraphServer:
         return self.start()

@@ -23,14 +23,53 @@ FIXTURES = Path(__file__).parent / "fixtures"
 TOKEN = "test-token"
 
 
+@pytest.fixture(scope="session")
+def kb_template(tmp_path_factory) -> Path:
+    """A KB directory made once per session from the shipped TBox, closed, never opened again:
+    the tests' KBs are copies of it (:func:`new_kb`)."""
+    from kb import embedded
+    path = tmp_path_factory.mktemp("template") / "kb"
+    with KnowledgeBase.open(path):
+        pass
+    # closed for good: RocksDB has let go of it (its lock, its last write flushed), so a copy
+    # of the directory is a whole store
+    assert not embedded.held_here(path) and embedded.read_holder(path) is None
+    return path
+
+
+@pytest.fixture(scope="session")
+def served_template(tmp_path_factory) -> Path:
+    """The same, made as the app makes a new KB (:meth:`KnowledgeBase.serve`, a store
+    process): its opening write also leaves the change marks a shared store keeps, so an app
+    over a copy sees exactly the triples it would have written itself."""
+    from kb import embedded
+    path = tmp_path_factory.mktemp("served-template") / "kb"
+    with KnowledgeBase.serve(path):
+        pass
+    assert not embedded.held_here(path) and embedded.read_holder(path) is None
+    return path
+
+
+def new_kb(template: Path, path: Path) -> Path:
+    """Make ``path`` a KB of its own: a copy of the closed template directory, which is what
+    ``KnowledgeBase.open(path)`` of a new path would have built (the TBox, its hash, the
+    format mark), in milliseconds instead of a load and a parse of the TBox. RocksDB's files
+    are copied, not linked, so the copy and the template share nothing on disk."""
+    shutil.copytree(template, path)
+    return path
+
+
 @pytest.fixture
 def kb_path(tmp_path: Path) -> Path:
+    """Where a test's KB goes; nothing is there yet (the ``kb`` and ``client`` fixtures put a
+    copy of the template there; a test of its own may create a KB there itself)."""
     return tmp_path / "kb.sqlite3"
 
 
 @pytest.fixture
-def kb(kb_path: Path):
-    with KnowledgeBase.open(kb_path) as store:
+def kb(kb_path: Path, kb_template: Path):
+    """A real on-disk KB of this test's own, open (a copy of the session's template)."""
+    with KnowledgeBase.open(new_kb(kb_template, kb_path)) as store:
         yield store
 
 
@@ -70,7 +109,8 @@ def virtuoso_url(virtuoso_server) -> str:
     return virtuoso_server.url
 
 
-@pytest.fixture(params=["embedded", "remote", pytest.param("virtuoso", marks=pytest.mark.remote)])
+@pytest.fixture(params=["embedded", "remote",
+                        pytest.param("virtuoso", marks=[pytest.mark.remote, pytest.mark.slow])])
 def location(request, kb_path: Path):
     """Where a KB lives, once per backend: a directory, or the URL of an emptied SPARQL server
     (Oxigraph; Virtuoso, whose URL ends in ``/sparql``). ``KnowledgeBase.open(location)`` opens
@@ -83,8 +123,11 @@ def location(request, kb_path: Path):
 
 
 @pytest.fixture
-def store(location):
-    """An open KB on each backend in turn."""
+def store(location, kb_template: Path):
+    """An open KB on each backend in turn (embedded: a copy of the session's template; a
+    server: built there from the TBox)."""
+    if isinstance(location, Path):
+        new_kb(kb_template, location)
     with KnowledgeBase.open(location) as kb:
         yield kb
 
@@ -96,11 +139,13 @@ def seed_case(request):
 
 
 @pytest.fixture
-def client(kb_path: Path):
+def client(kb_path: Path, served_template: Path):
+    """The real app over a KB of this test's own (a copy of the served template, in the app's
+    own store process, as ``taskkb serve`` keeps it)."""
     from fastapi.testclient import TestClient
 
     from service.app import create_app
-    with TestClient(create_app(kb_path, token=TOKEN)) as c:
+    with TestClient(create_app(new_kb(served_template, kb_path), token=TOKEN)) as c:
         yield c
 
 
@@ -150,6 +195,9 @@ MODULE_MARKS = {
     "sim/test_network_run.py": ("slow",),
     "sim/test_manipulation.py": ("slow",),
     "sim/test_inferred.py": ("slow",),
+    "ontology/test_owl_dl_profile.py": ("slow",),  # the OWL API in Java, 15-20 s a test
+    "kb/test_virtuoso_protocol.py": ("slow", "remote"),  # a Virtuoso server of its own
+    "w3c/test_w3c_sparql.py": ("slow",),  # 1,600 tests on six surfaces (test_harness.py stays)
     "reliability/test_soak.py": ("slow", "sim"),
     "reliability/test_concurrency.py": ("slow",),
     "reliability/test_crash.py": ("slow",),
@@ -166,9 +214,11 @@ MODULE_MARKS = {
     "reasoning/test_dialog_transcripts.py": ("sim",),
 }
 
-#: tests that use one of these fixtures get its marker (``location`` only for its remote case)
-FIXTURE_MARKS = {"oxigraph_server": "remote", "remote_url": "remote", "virtuoso": "remote",
-                 "virtuoso_server": "remote", "browser": "browser"}
+#: tests that use one of these fixtures get its markers (``location`` only for its remote
+#: cases): Virtuoso takes 5-40 s to start and seconds per test after, so it is ``slow`` too
+FIXTURE_MARKS = {"oxigraph_server": ("remote",), "remote_url": ("remote",),
+                 "virtuoso_server": ("remote", "slow"), "virtuoso_url": ("remote", "slow"),
+                 "browser": ("browser",)}
 
 #: single tests that take seconds in otherwise quick modules (module::name, parameters aside)
 TEST_MARKS = {
@@ -199,7 +249,7 @@ TEST_MARKS = {
     "service/test_cli.py::test_teach_from_a_pipe_prints_the_dialog_only": ("sim",),
 }
 
-MARKERS = ("slow", "sim", "browser", "remote")
+MARKERS = ("slow", "sim", "browser", "remote", "w3c")
 
 
 def _where(path: Path) -> str:
@@ -222,12 +272,14 @@ def pytest_collection_modifyitems(config, items):
         where = _where(Path(str(item.path)))
         marks = _module_marks(where)
         marks.update(TEST_MARKS.get(f"{where}::{item.originalname}", ()))
-        for fixture, mark in FIXTURE_MARKS.items():
+        for fixture, names in FIXTURE_MARKS.items():
             if fixture in item.fixturenames:
-                marks.add(mark)
+                marks.update(names)
         callspec = getattr(item, "callspec", None)
         if callspec is not None and callspec.params.get("location") == "remote":
             marks.add("remote")
+        if callspec is not None and callspec.params.get("location") == "virtuoso":
+            marks.update(("remote", "slow"))
         for mark in sorted(marks):
             item.add_marker(mark)
 

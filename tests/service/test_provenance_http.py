@@ -10,13 +10,14 @@ from fastapi.testclient import TestClient
 from service.app import create_app
 from service.identity import read_tokens_file, token_table
 from ontology.errors import ValidationError
+from tests.conftest import new_kb
 
 TOKENS = {"alice": "alice-secret", "bob": "bob-secret"}
 
 
 @pytest.fixture
-def client(kb_path):
-    with TestClient(create_app(kb_path, token=TOKENS)) as c:
+def client(kb_path, served_template):
+    with TestClient(create_app(new_kb(served_template, kb_path), token=TOKENS)) as c:
         yield c
 
 

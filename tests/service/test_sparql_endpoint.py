@@ -55,12 +55,15 @@ COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }"
 
 
 @pytest.fixture(params=["embedded", "remote"])
-def client(request, kb_path):
-    """The app over each backend in turn (the remote one on an emptied Oxigraph server)."""
+def client(request, kb_path, served_template):
+    """The app over each backend in turn (the embedded one on a copy of the session's served
+    template, the remote one on an emptied Oxigraph server)."""
     from fastapi.testclient import TestClient
 
     from service.app import create_app
-    location = kb_path if request.param == "embedded" else request.getfixturevalue("remote_url")
+    from tests.conftest import new_kb
+    location = (new_kb(served_template, kb_path) if request.param == "embedded"
+                else request.getfixturevalue("remote_url"))
     with TestClient(create_app(location, token=TOKEN)) as c:
         yield c
 
