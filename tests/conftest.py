@@ -149,6 +149,47 @@ def client(kb_path: Path, served_template: Path):
         yield c
 
 
+def quads_digest(kb) -> bytes:
+    """What a KB holds, every graph and the bookkeeping included, as a digest of its sorted
+    quads (to show a request changed nothing)."""
+    import hashlib
+    return hashlib.sha256(b"\n".join(sorted(kb.backend.dump().splitlines()))).digest()
+
+
+@pytest.fixture(scope="module",
+                params=["embedded", pytest.param("remote", marks=pytest.mark.remote)])
+def _reading_app(request, tmp_path_factory, served_template):
+    """One app per module and backend for tests that only read (a copy of the served
+    template in its store process, or a KB on an Oxigraph server of the module's own)."""
+    from contextlib import ExitStack
+
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from service.oxigraph_server import OxigraphServer
+    with ExitStack() as stack:
+        if request.param == "embedded":
+            location = new_kb(served_template, tmp_path_factory.mktemp("reader") / "kb")
+        else:
+            location = stack.enter_context(OxigraphServer()).url
+        client = stack.enter_context(TestClient(create_app(location, token=TOKEN)))
+        yield client
+
+
+@pytest.fixture
+def reader(_reading_app):
+    """The real app, on each backend in turn, shared by the tests of a module that only read
+    or are refused: it is started once per module, and after each test the KB must hold
+    exactly what it held before (every quad, the bookkeeping too), or the test fails -- so a
+    test on it also shows that nothing it sent changed the KB."""
+    kb = _reading_app.app.state.kb
+    limit = _reading_app.app.state.sparql_timeout
+    before = quads_digest(kb)
+    yield _reading_app
+    _reading_app.app.state.sparql_timeout = limit
+    assert quads_digest(kb) == before, "a test on the shared read-only app changed its KB"
+
+
 @pytest.fixture
 def auth() -> dict:
     return {"Authorization": f"Bearer {TOKEN}"}
@@ -220,33 +261,183 @@ FIXTURE_MARKS = {"oxigraph_server": ("remote",), "remote_url": ("remote",),
                  "virtuoso_server": ("remote", "slow"), "virtuoso_url": ("remote", "slow"),
                  "browser": ("browser",)}
 
-#: single tests that take seconds in otherwise quick modules (module::name, parameters aside)
+#: single tests that take over ~0.5 s of CPU in otherwise quick modules (module::name, every
+#: parameter): whole robot runs, CLI subprocesses (a Python start each), servers of their own,
+#: HermiT, schema and fuzz loops. Measured per test (CPU of the test and the processes it
+#: waited for) in a `-m "not slow"` run on the shared 2-core machine at a load average of ~9,
+#: 2026-12-17; the figure after each is that CPU time (a parametrized test: its mean)
 TEST_MARKS = {
-    "service/test_console.py::test_console_in_headless_chromium": ("slow", "sim"),
-    # measured over 3 s each in a `-m "not slow"` run (on a loaded 2-core machine): whole runs
-    # of the lab experiments, HermiT classification, whole-KB exports, processes killed
+    "kb/test_backends.py::test_export_import_round_trip": ("slow",),
+    "kb/test_backends.py::test_extension_ontology_is_kept": ("slow",),
+    "kb/test_holder.py::test_a_directory_held_by_a_store_process_is_reached_through_it":
+        ("slow",),  # 0.8 s
+    "kb/test_holder.py::test_a_directory_held_in_another_process_names_it": ("slow",),  # 0.5 s
+    "kb/test_holder.py::test_the_cli_on_a_directory_that_taskkb_serve_holds": ("slow",),  # 1.7 s
+    "kb/test_migrate.py::test_the_command_converts_and_opening_the_old_file_names_it":
+        ("slow",),  # 1.3 s
+    "kb/test_roundtrip.py::test_acknowledged_write_survives_kill_9": ("slow",),
+    "kb/test_roundtrip.py::test_round_trip_with_extension_terms": ("slow",),
+    "kb/test_roundtrip.py::test_survives_the_process": ("slow",),
+    "kb/test_sparql.py::test_update_is_applied_and_persisted": ("slow",),
+    "kb/test_transfer.py::test_export_import_round_trip": ("slow",),
+    "kb/test_validation.py::test_every_seed_structure_stored_conforms": ("slow",),  # 0.6 s x2
+    "ontology/test_hermit.py::test_an_unsatisfiable_class_without_members_is_still_refused":
+        ("slow",),  # 2.6 s
+    "ontology/test_hermit.py::test_inconsistent_extension_is_refused_and_kb_untouched": ("slow",),
+    "ontology/test_hermit.py::test_tbox_classifies_under_hermit": ("slow",),
+    "reasoning/test_backtracking.py::test_objects_tree_and_fixture_taxonomy": ("slow",),
+    "reasoning/test_behavior_network.py::test_learned_network_round_trips_through_the_store":
+        ("slow",),
+    "reasoning/test_describe.py::test_random_builder_scripts_always_read_back": ("slow",),
+    "reasoning/test_dialog.py::test_a_task_calls_a_todolist_and_a_contingency_taught_on_the_fly":
+        ("slow",),  # 0.6 s
+    "reasoning/test_dialog.py::test_arbitrary_text_never_crashes": ("slow",),  # 18.7 s
+    "reasoning/test_dialog.py::test_if_inside_while_inside_if": ("slow",),  # 1.3 s
+    "reasoning/test_dialog.py::test_paper_section_va_sentences_with_several_commands":
+        ("slow",),  # 0.5 s
+    "reasoning/test_dialog_phrases.py::test_a_helper_named_with_a_behavior_verb_is_trained_on_the_fly":
+        ("slow",),  # 3.9 s
+    "reasoning/test_dialog_phrases.py::test_one_utterance_with_first_next_finally_and_before_with_a_gerund":
+        ("slow",),  # 4.2 s
+    "reasoning/test_dialog_transcripts.py::test_describe_reads_the_taught_tasks_back":
+        ("slow",),  # 0.5 s
+    "reasoning/test_dialog_transcripts.py::test_fig13_give_the_lab_tour_calls_a_todolist":
+        ("slow",),  # 0.5 s
     "reasoning/test_dialog_transcripts.py::test_taught_lab_tour_runs_like_the_handwritten_one_fig15":
         ("slow",),
     "reasoning/test_dialog_transcripts.py::test_taught_patrol_runs_like_the_handwritten_one_fig9":
         ("slow",),
     "reasoning/test_dialog_transcripts.py::test_unseen_task_taught_by_dialog_runs_on_the_robot":
         ("slow",),
-    "reasoning/test_backtracking.py::test_objects_tree_and_fixture_taxonomy": ("slow",),
-    "kb/test_transfer.py::test_export_import_round_trip": ("slow",),
-    "ontology/test_hermit.py::test_inconsistent_extension_is_refused_and_kb_untouched": ("slow",),
-    "ontology/test_hermit.py::test_tbox_classifies_under_hermit": ("slow",),
-    "kb/test_roundtrip.py::test_round_trip_with_extension_terms": ("slow",),
-    "kb/test_roundtrip.py::test_acknowledged_write_survives_kill_9": ("slow",),
-    "kb/test_roundtrip.py::test_survives_the_process": ("slow",),
-    "kb/test_backends.py::test_extension_ontology_is_kept": ("slow",),
-    "kb/test_backends.py::test_export_import_round_trip": ("slow",),
-    "reasoning/test_behavior_network.py::test_learned_network_round_trips_through_the_store":
-        ("slow",),
-    "reasoning/test_describe.py::test_random_builder_scripts_always_read_back": ("slow",),
-    "kb/test_sparql.py::test_update_is_applied_and_persisted": ("slow",),
+    "reasoning/test_grammar.py::test_every_help_phrase_is_understood": ("slow",),  # 1.0 s
+    "reasoning/test_grammar.py::test_the_fixed_phrase_fast_path_agrees_with_the_parser":
+        ("slow",),  # 1.1 s
+    "reasoning/test_seed003_experiments.py::test_teaching_effort_with_and_without_inference":
+        ("slow",),  # 0.5 s
+    "reliability/test_corrupt_files.py::test_broken_ontology_files_are_refused_and_nothing_is_touched":
+        ("slow",),  # 10.1 s
+    "reliability/test_corrupt_files.py::test_corrupt_kb_files_are_refused_and_left_untouched":
+        ("slow",),  # 9.1 s
+    "reliability/test_found_bugs.py::test_a_graph_name_follows_the_label_rule_and_a_refused_one_stores_nothing":
+        ("slow",),  # 0.5 s x3
+    "service/test_app.py::test_hand_read_query_parameters_are_in_the_document": ("slow",),  # 0.6 s
+    "service/test_cli.py::test_an_unreachable_server_is_one_line": ("slow",),  # 1.0 s
+    "service/test_cli.py::test_bad_option_values": ("slow",),  # 1.3 s
+    "service/test_cli.py::test_corrupt_kb_is_one_line": ("slow",),  # 0.8 s
+    "service/test_cli.py::test_demo_names_its_scenarios_when_one_is_unknown": ("slow",),  # 0.8 s
+    "service/test_cli.py::test_demo_writes_a_report": ("slow",),  # 1.2 s
+    "service/test_cli.py::test_every_kb_command_takes_a_sparql_server_url": ("slow",),  # 3.8 s
+    "service/test_cli.py::test_export_then_import": ("slow",),  # 3.4 s
+    "service/test_cli.py::test_export_to_xml_stdout": ("slow",),  # 0.8 s
+    "service/test_cli.py::test_import_of_malformed_file_is_one_line": ("slow",),  # 0.8 s
+    "service/test_cli.py::test_malformed_query_is_one_line": ("slow",),  # 0.9 s
+    "service/test_cli.py::test_sparql_ask_update_and_default_kb_from_env": ("slow",),  # 1.8 s
+    "service/test_cli.py::test_sparql_select_on_a_fresh_kb": ("slow",),  # 0.8 s
+    "service/test_cli.py::test_teach_from_a_pipe_prints_the_dialog_only": ("slow", "sim"),  # 3.0 s
     "service/test_cli.py::test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner":
-        ("sim",),
-    "service/test_cli.py::test_teach_from_a_pipe_prints_the_dialog_only": ("sim",),
+        ("slow", "sim"),  # 3.8 s
+    "service/test_console.py::test_console_in_headless_chromium": ("slow", "sim"),
+    "service/test_console.py::test_world_endpoint_needs_no_token_and_changes_nothing":
+        ("slow",),  # 0.6 s
+    "service/test_console_broken.py::test_browse_shows_a_broken_structure": ("slow",),  # 6.7 s
+    "service/test_dialog.py::test_every_transcript_over_http_then_describe": ("slow",),  # 1.1 s
+    "service/test_dialog.py::test_figs_6_and_7_over_http": ("slow",),  # 0.5 s
+    "service/test_dialog.py::test_random_utterances_over_http_never_5xx": ("slow",),  # 2.7 s
+    "service/test_dialog.py::test_saying_a_taught_task_runs_it_when_asked": ("slow",),  # 3.6 s
+    "service/test_dialog.py::test_taskkb_teach_in_the_terminal": ("slow",),  # 6.5 s
+    "service/test_dialog_world.py::test_a_zone_condition_picks_the_branch_from_both_start_states":
+        ("slow",),  # 8.6 s
+    "service/test_dialog_world.py::test_the_lab_door_has_a_state_a_scenario_can_change":
+        ("slow",),  # 1.1 s
+    "service/test_graphs.py::test_picture_of_an_activity_and_of_an_earlier_version":
+        ("slow",),  # 0.6 s
+    "service/test_networks.py::test_post_network_learns_stores_and_answers_the_contract_shape":
+        ("slow",),  # 0.7 s
+    "service/test_networks.py::test_post_run_executes_a_learned_network": ("slow",),  # 1.6 s
+    "service/test_provenance_http.py::test_serve_with_a_tokens_file": ("slow",),  # 7.3 s
+    "service/test_run.py::test_a_task_taught_over_http_runs_on_the_robot": ("slow",),  # 0.7 s
+    "service/test_run.py::test_bad_behavior_params_are_a_422_not_a_crash": ("slow",),  # 0.5 s
+    "service/test_run.py::test_max_time_has_a_default_and_a_cap": ("slow",),  # 0.6 s
+    "service/test_run.py::test_run_a_primitive_behavior_and_time_out": ("slow",),  # 1.4 s
+    "service/test_run.py::test_run_a_stored_task_in_a_scenario": ("slow",),  # 4.2 s
+    "service/test_run.py::test_run_can_return_a_path_picture": ("slow",),  # 2.4 s
+    "service/test_run.py::test_run_fails_when_the_expert_is_absent_and_does_not_change_the_kb":
+        ("slow",),  # 2.5 s
+    "service/test_run.py::test_run_needs_no_token_but_is_listed_in_openapi": ("slow",),  # 0.6 s
+    "service/test_run_stream.py::test_closing_the_stream_ends_the_run": ("slow",),  # 5.4 s
+    "service/test_run_stream.py::test_delete_stops_a_streaming_run": ("slow",),  # 5.3 s
+    "service/test_run_stream.py::test_stream_gives_events_as_they_happen_and_the_result_last":
+        ("slow",),  # 7.5 s
+    "service/test_sparql_endpoint.py::test_openapi_document_is_valid": ("slow",),  # 3.0 s x2
+    "service/test_sparql_endpoint.py::test_openapi_documents_sparql_formats_and_errors":
+        ("slow",),  # 0.5 s x2
+    "service/test_sparql_endpoint.py::test_openapi_errors_have_the_string_detail_shape":
+        ("slow",),  # 0.8 s x2
+    "service/test_sparql_endpoint.py::test_openapi_lists_every_contract_operation":
+        ("slow",),  # 0.5 s x2
+    "service/test_sparql_endpoint.py::test_runaway_query_is_cut_off_while_the_server_keeps_answering":
+        ("slow",),  # 0.6 s x2
+    "service/test_sparql_endpoint.py::test_sparqlwrapper_select_needs_no_prefix_declarations":
+        ("slow",),  # 5.4 s x2
+    "service/test_sparql_endpoint.py::test_timeout_parameter_lowers_the_limit_but_never_raises_it":
+        ("slow",),  # 0.9 s x2
+    "service/test_sparql_endpoint.py::test_update_needs_the_token_and_a_refused_one_changes_nothing":
+        ("slow",),  # 0.5 s x2
+    "service/test_taskmaps.py::test_cli_demonstrate_rejects_bad_input_in_one_line_and_stores_nothing":
+        ("slow",),  # 0.6 s x4
+    "service/test_taskmaps.py::test_cli_demonstrate_stores_the_task_map": ("slow",),  # 0.7 s
+    "service/test_taskmaps.py::test_fuzzed_bodies_never_get_a_5xx": ("slow",),  # 1.4 s
+    "service/test_taskmaps.py::test_run_a_learned_task_map_in_the_kitchen": ("slow",),  # 6.1 s
+    "service/test_validation_http.py::test_a_torn_structure_answers_422_naming_the_shape":
+        ("slow",),  # 0.7 s x3
+    "service/test_validation_http.py::test_an_update_that_would_break_a_structure_is_refused":
+        ("slow",),  # 0.7 s
+    "service/test_validation_http.py::test_validate_command": ("slow",),  # 2.9 s
+    "sim/test_clear_ends.py::test_fail_and_timeout_carry_a_reason": ("slow",),  # 0.9 s
+    "sim/test_cli_robot.py::test_learn_from_a_robot_teacher": ("slow",),  # 6.4 s
+    "sim/test_cli_robot.py::test_run_with_faults_and_a_seed_is_reproducible": ("slow",),  # 11.2 s
+    "sim/test_console_run.py::test_run_tab_sends_faults_and_seed": ("slow",),  # 10.2 s
+    "sim/test_executor.py::test_contingency_ends_when_its_event_is_over": ("slow",),  # 1.0 s
+    "sim/test_executor.py::test_contingency_is_edge_triggered_and_resumes": ("slow",),  # 0.8 s
+    "sim/test_executor.py::test_enabling_precondition_checked_once_before_the_activity":
+        ("slow",),  # 1.0 s
+    "sim/test_executor.py::test_max_time_gives_timeout": ("slow",),  # 1.3 s
+    "sim/test_executor.py::test_permanent_precondition_stops_a_while_loop_mid_activity":
+        ("slow",),  # 0.5 s
+    "sim/test_executor.py::test_someone_contingency_fires_again_for_a_newcomer":
+        ("slow",),  # 1.0 s
+    "sim/test_network_executor.py::test_noisy_perception_does_not_depend_on_string_hashing":
+        ("slow",),  # 1.7 s
+    "sim/test_picture_and_navigation.py::test_follow_a_walking_person": ("slow",),  # 3.6 s
+    "sim/test_picture_and_navigation.py::test_follow_keeps_about_a_metre": ("slow",),  # 1.5 s
+    "sim/test_picture_and_navigation.py::test_goto_drives_around_a_wall": ("slow",),  # 1.6 s
+    "sim/test_picture_and_navigation.py::test_reactive_avoidance_passes_an_unmapped_pillar":
+        ("slow",),  # 1.0 s x3
+    "sim/test_picture_and_navigation.py::test_runs_are_deterministic": ("slow",),  # 6.0 s
+    "sim/test_pictures.py::test_interrupts_are_marked_where_they_fired": ("slow",),  # 3.1 s
+    "sim/test_pictures.py::test_path_picture_has_metres_time_scale_places_and_people":
+        ("slow",),  # 2.2 s
+    "sim/test_pictures.py::test_task_map_beside_its_execution_map": ("slow",),  # 0.6 s
+    "sim/test_robot_teaching_http.py::test_a_robot_teacher_passes_the_visiting_task_on":
+        ("slow",),  # 6.7 s
+    "sim/test_scenario_http.py::test_a_closed_door_blocks_the_way_and_an_open_one_does_not":
+        ("slow",),  # 5.4 s
+    "sim/test_scenario_http.py::test_a_zone_without_a_pose_keeps_the_worlds_and_the_others_stay":
+        ("slow",),  # 9.2 s
+    "sim/test_scenario_http.py::test_faults_and_seed_from_http_give_the_same_run_twice":
+        ("slow",),  # 15.8 s
+    "sim/test_scenario_http.py::test_slips_on_the_way_are_replanned_and_reported":
+        ("slow",),  # 10.1 s
+    "sim/test_storeroom.py::test_clear_the_way_opens_the_door_and_pushes_the_crate":
+        ("slow",),  # 2.6 s
+    "sim/test_storeroom.py::test_the_closed_storeroom_door_opens_under_a_push_and_reads_open":
+        ("slow",),  # 0.9 s
+    "sim/test_track_search.py::test_fig5_network_from_a_far_corner_facing_away_finds_the_source":
+        ("slow",),  # 7.2 s
+    "sim/test_track_search.py::test_visiting_network_from_beyond_the_gate_goes_round_and_through_it":
+        ("slow",),  # 8.5 s
+    "test_docs.py::test_every_sparql_example_in_the_docs_gives_the_output_shown":
+        ("slow",),  # 4.9 s
 }
 
 MARKERS = ("slow", "sim", "browser", "remote", "w3c")

@@ -6,32 +6,32 @@ from kb import KnowledgeBase, examples
 from tests.conftest import TOKEN
 
 
-def test_health(client):
-    assert client.get("/health").json() == {"status": "ok"}
+def test_health(reader):
+    assert reader.get("/health").json() == {"status": "ok"}
 
 
-def test_class_endpoint(client):
-    body = client.get("/ontology/classes/Wipe").json()
+def test_class_endpoint(reader):
+    body = reader.get("/ontology/classes/Wipe").json()
     assert body["name"] == "Wipe" and body["iri"] == "http://taskkb.org/ontology#Wipe"
     assert body["parents"] == ["Clean"] and body["children"] == []
     assert body["siblings"] == ["Sweep"] and body["depth"] == 3
-    assert client.get("/ontology/classes/tk:Clean").json()["children"] == ["Sweep", "Wipe"]
+    assert reader.get("/ontology/classes/tk:Clean").json()["children"] == ["Sweep", "Wipe"]
 
 
-def test_unknown_class_is_404_naming_it(client):
-    r = client.get("/ontology/classes/Wipee")
+def test_unknown_class_is_404_naming_it(reader):
+    r = reader.get("/ontology/classes/Wipee")
     assert r.status_code == 404
     assert "Wipee" in r.json()["detail"] and "Wipe" in r.json()["detail"]
 
 
-def test_similarity_endpoint(client):
-    body = client.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json()
+def test_similarity_endpoint(reader):
+    body = reader.get("/similarity", params={"a": "Sweep", "b": "Wipe"}).json()
     assert body["a"] == "Sweep" and body["b"] == "Wipe" and body["common"] == "Clean"
     assert round(body["similarity"], 2) == 0.67
 
 
-def test_missing_parameter_is_422_with_string_detail(client):
-    r = client.get("/similarity", params={"a": "Sweep"})
+def test_missing_parameter_is_422_with_string_detail(reader):
+    r = reader.get("/similarity", params={"a": "Sweep"})
     assert r.status_code == 422
     assert isinstance(r.json()["detail"], str) and "b" in r.json()["detail"]
 
@@ -82,11 +82,11 @@ def test_bad_kb_file_fails_at_creation(tmp_path):
         create_app(bad)
 
 
-def test_oversized_body_is_413_before_it_is_read(client, auth):
-    r = client.post("/networks", content=b"x" * (5 * 1024 * 1024),
+def test_oversized_body_is_413_before_it_is_read(reader, auth):
+    r = reader.post("/networks", content=b"x" * (5 * 1024 * 1024),
                     headers={**auth, "Content-Type": "application/json"})
     assert r.status_code == 413 and "limit" in r.json()["detail"]
-    assert client.get("/health").json() == {"status": "ok"}
+    assert reader.get("/health").json() == {"status": "ok"}
 
 
 def test_labels_with_a_slash_are_addressable(kb_path):
@@ -105,25 +105,25 @@ def test_labels_with_a_slash_are_addressable(kb_path):
         assert r.status_code == 204
 
 
-def test_a_streamed_body_past_the_limit_is_413(client, auth):
+def test_a_streamed_body_past_the_limit_is_413(reader, auth):
     from service.limits import MAX_BODY
 
     def chunks():
         piece = b" " * 65536
         for _ in range(MAX_BODY // len(piece) + 2):
             yield piece
-    r = client.post("/networks", content=chunks(),
+    r = reader.post("/networks", content=chunks(),
                     headers={**auth, "Content-Type": "application/json"})
     assert r.status_code == 413 and "limit" in r.json()["detail"]
-    assert client.get("/health").json() == {"status": "ok"}
+    assert reader.get("/health").json() == {"status": "ok"}
 
 
-def test_no_middleware_is_a_base_http_middleware(client):
+def test_no_middleware_is_a_base_http_middleware(reader):
     """Pure ASGI only: a BaseHTTPMiddleware layer costs cheap endpoints half their throughput
     (docs/performance.md)."""
     from starlette.middleware.base import BaseHTTPMiddleware
-    assert client.app.user_middleware
-    assert not [m for m in client.app.user_middleware
+    assert reader.app.user_middleware
+    assert not [m for m in reader.app.user_middleware
                 if isinstance(m.cls, type) and issubclass(m.cls, BaseHTTPMiddleware)]
 
 
@@ -152,15 +152,15 @@ def test_the_cached_answers_equal_the_computed_ones(client, auth):
     ("/repertoire", {"q": "say", "limit": "0"}, "limit: must be from 1 to 50, got 0"),
     ("/repertoire", {"q": "say", "limit": "many"}, "limit: expected a whole number"),
 ])
-def test_hand_read_query_parameters_are_422_naming_them(client, path, params, words):
-    r = client.get(path, params=params)
+def test_hand_read_query_parameters_are_422_naming_them(reader, path, params, words):
+    r = reader.get(path, params=params)
     assert r.status_code == 422 and words in r.json()["detail"]
 
 
-def test_hand_read_query_parameters_are_in_the_document(client):
-    paths = client.get("/openapi.json").json()["paths"]
+def test_hand_read_query_parameters_are_in_the_document(reader):
+    paths = reader.get("/openapi.json").json()["paths"]
     sim = {p["name"]: p for p in paths["/similarity"]["get"]["parameters"]}
     assert sim["a"]["required"] and sim["b"]["required"] and sim["a"]["in"] == "query"
     rep = {p["name"]: p for p in paths["/repertoire"]["get"]["parameters"]}
     assert rep["q"]["required"] and rep["limit"]["schema"]["maximum"] == 50
-    assert len(client.get("/repertoire", params={"q": "go", "limit": 2}).json()) <= 2
+    assert len(reader.get("/repertoire", params={"q": "go", "limit": 2}).json()) <= 2

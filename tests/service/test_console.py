@@ -38,16 +38,16 @@ CONSOLE = Path(__file__).resolve().parents[2] / "service" / "console"
     ("/console/app.js", "text/javascript", "async function api("),
     ("/console/style.css", "text/css", "section.tab"),
 ])
-def test_page_and_static_files_are_served(client, path, ctype, marker):
-    r = client.get(path)
+def test_page_and_static_files_are_served(reader, path, ctype, marker):
+    r = reader.get(path)
     assert r.status_code == 200
     assert r.headers["content-type"].startswith(ctype)
     assert marker in r.text
 
 
-def test_page_fetches_nothing_from_elsewhere(client):
+def test_page_fetches_nothing_from_elsewhere(reader):
     for name in ("index.html", "app.js", "style.css"):
-        text = client.get(f"/console/{name}").text
+        text = reader.get(f"/console/{name}").text
         # namespace IRIs are names, not fetched
         for name_only in ("http://www.w3.org/2000/svg", "http://taskkb.org/ontology#",
                           "http://taskkb.org/kb/"):
@@ -61,31 +61,31 @@ def test_page_fetches_nothing_from_elsewhere(client):
     "/console/..%2F..%2Fpyproject.toml", "/console/routes/console.py", "/console/nope.js",
     "/console/%2Fetc%2Fpasswd", "/console/__init__.py", "/console/.", "/console/%2e%2e",
 ])
-def test_path_traversal_is_refused(client, path):
-    r = client.get(path)
+def test_path_traversal_is_refused(reader, path):
+    r = reader.get(path)
     assert r.status_code == 404, (path, r.status_code)
     assert "root:" not in r.text and "import" not in r.text
     assert r.json()["detail"]
 
 
-def test_world_endpoint(client):
-    assert set(client.get("/console/api/worlds").json()) >= {"lab", "kitchen", "arena",
+def test_world_endpoint(reader):
+    assert set(reader.get("/console/api/worlds").json()) >= {"lab", "kitchen", "arena",
                                                               "sorting"}
-    lab = client.get("/console/api/worlds/lab").json()
+    lab = reader.get("/console/api/worlds/lab").json()
     assert lab["world"] == "lab"
     assert {"door", "QRIOs", "AIBOs", "lab center"} <= set(lab["locations"])
     assert all(len(xy) == 2 for xy in lab["locations"].values())
     assert lab["obstacles"] and {"from", "to"} == set(lab["obstacles"][0])
-    arena = client.get("/console/api/worlds/arena").json()
+    arena = reader.get("/console/api/worlds/arena").json()
     assert arena["targets"] and {"name", "color", "at"} <= set(arena["targets"][0])
-    r = client.get("/console/api/worlds/atlantis")
+    r = reader.get("/console/api/worlds/atlantis")
     assert r.status_code == 404 and "atlantis" in r.json()["detail"]
 
 
-def test_world_endpoint_needs_no_token_and_changes_nothing(client):
-    before = client.get("/activities").json()
-    assert client.get("/console/api/worlds/kitchen").status_code == 200
-    assert client.get("/activities").json() == before
+def test_world_endpoint_needs_no_token_and_changes_nothing(reader):
+    before = reader.get("/activities").json()
+    assert reader.get("/console/api/worlds/kitchen").status_code == 200
+    assert reader.get("/activities").json() == before
 
 
 # ------------------------------------------------------------------ the browser

@@ -138,13 +138,13 @@ def test_picture_of_an_activity_and_of_an_earlier_version(kb_path):
         assert r.status_code == 404
 
 
-def test_picture_format_and_unknowns(client):
-    r = client.get("/pictures/activities/nothing stored")
+def test_picture_format_and_unknowns(reader):
+    r = reader.get("/pictures/activities/nothing stored")
     assert r.status_code == 404 and "nothing stored" in r.json()["detail"]
-    assert client.get("/pictures/graphs/nope?format=png").status_code == 404
-    r = client.get("/pictures/graphs/nope?format=gif")
+    assert reader.get("/pictures/graphs/nope?format=png").status_code == 404
+    r = reader.get("/pictures/graphs/nope?format=gif")
     assert r.status_code == 422 and "format" in str(r.json()["detail"])
-    r = client.get("/pictures/activities/x?version=0")
+    r = reader.get("/pictures/activities/x?version=0")
     assert r.status_code == 422
 
 

@@ -35,10 +35,10 @@ def test_options_and_defaults(client, auth):
     assert [n["id"] for n in r.json()["nodes"]] == ["Init", "Track(a)"]
 
 
-def test_needs_the_token(client):
-    r = client.post("/networks", json={"label": "x", "trace": delivery_trace()})
+def test_needs_the_token(reader):
+    r = reader.post("/networks", json={"label": "x", "trace": delivery_trace()})
     assert r.status_code == 401
-    assert client.get("/activities/x").status_code == 404
+    assert reader.get("/activities/x").status_code == 404
 
 
 OK = {"t": 0, "effects": {"Track(a)": True}}
@@ -61,22 +61,22 @@ OK = {"t": 0, "effects": {"Track(a)": True}}
     ({"label": "x", "trace": {"dt": 0.1, "frames": [OK]}, "max_distance": -2}, "max_distance"),
     ([1, 2], "body"),
 ])
-def test_bad_input_is_4xx_naming_the_field_and_stores_nothing(client, auth, body, field):
-    r = client.post("/networks", json=body, headers=auth)
+def test_bad_input_is_4xx_naming_the_field_and_stores_nothing(reader, auth, body, field):
+    r = reader.post("/networks", json=body, headers=auth)
     assert 400 <= r.status_code < 500, r.text
     assert field in r.json()["detail"]
-    assert client.get("/activities/x").status_code == 404
+    assert reader.get("/activities/x").status_code == 404
 
 
-def test_non_finite_numbers_are_rejected(client, auth):
+def test_non_finite_numbers_are_rejected(reader, auth):
     raw = ('{"label": "x", "trace": {"dt": 0.1, "frames": [{"t": 0, "effects": {}, '
            '"params": {"Track(a)": {"angle": NaN}}}]}}')
-    r = client.post("/networks", content=raw, headers={**auth, "Content-Type": "application/json"})
+    r = reader.post("/networks", content=raw, headers={**auth, "Content-Type": "application/json"})
     assert 400 <= r.status_code < 500
     if r.status_code != 400 or "JSON" not in r.json()["detail"]:
         assert "angle" in r.json()["detail"]
-    assert client.get("/activities/x").status_code == 404
-    r = client.post("/networks", content="{not json", headers={**auth,
+    assert reader.get("/activities/x").status_code == 404
+    r = reader.post("/networks", content="{not json", headers={**auth,
                                                                "Content-Type": "application/json"})
     assert r.status_code == 422 and "JSON" in r.json()["detail"]
 

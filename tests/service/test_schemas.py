@@ -93,8 +93,8 @@ def test_scenario_has_every_field_of_the_contract(document):
     ({"activity": "say", "max_time": "5"}, "max_time: expected a number, got a string"),
     ({"activity": "say", "picture": "true"}, "picture: expected true or false"),
 ])
-def test_a_bad_run_body_names_the_path(client, body, words):
-    r = client.post("/run", json=body)
+def test_a_bad_run_body_names_the_path(reader, body, words):
+    r = reader.post("/run", json=body)
     assert r.status_code == 422, r.text
     assert words in r.json()["detail"]
 

@@ -54,7 +54,7 @@ RUNAWAY_UPDATE = ("INSERT { ?a tk:seen ?i } USING <http://taskkb.org/ontology> "
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }"
 
 
-@pytest.fixture(params=["embedded", "remote"])
+@pytest.fixture(params=["embedded", pytest.param("remote", marks=pytest.mark.remote)])
 def client(request, kb_path, served_template):
     """The app over each backend in turn (the embedded one on a copy of the session's served
     template, the remote one on an emptied Oxigraph server)."""
@@ -268,8 +268,8 @@ def count(client) -> int:
     ("text/html,application/xhtml+xml,application/xml;q=0.9,*/*;q=0.8",
      "application/sparql-results+xml"),
 ])
-def test_select_content_negotiation(client, accept, media):
-    r = select(client, accept=accept)
+def test_select_content_negotiation(reader, accept, media):
+    r = select(reader, accept=accept)
     assert r.status_code == 200 and r.headers["content-type"].split(";")[0] == media
     if media.endswith("json"):
         values = [b["c"]["value"] for b in r.json()["results"]["bindings"]]
@@ -314,15 +314,15 @@ def test_literals_keep_their_datatype_and_language(client, auth):
         b["o"] for b in body["results"]["bindings"]]
 
 
-def test_ask_in_every_result_format(client):
+def test_ask_in_every_result_format(reader):
     ask = "ASK { tk:Wipe rdfs:subClassOf tk:Clean }"
-    assert select(client, ask).json() == {"head": {}, "boolean": True}
-    xml = Result.parse(io.BytesIO(select(client, ask, "application/sparql-results+xml").content),
+    assert select(reader, ask).json() == {"head": {}, "boolean": True}
+    xml = Result.parse(io.BytesIO(select(reader, ask, "application/sparql-results+xml").content),
                        format="xml")
     assert xml.askAnswer is True
     # the specs define no CSV/TSV for ASK: the engine writes the bare word
-    assert select(client, ask, "text/csv").text.split() == ["true"]
-    assert select(client, "ASK { tk:Wipe a tk:Nothing }", "text/tab-separated-values"
+    assert select(reader, ask, "text/csv").text.split() == ["true"]
+    assert select(reader, "ASK { tk:Wipe a tk:Nothing }", "text/tab-separated-values"
                   ).text.split() == ["false"]
 
 
@@ -333,25 +333,25 @@ def test_ask_in_every_result_format(client):
     ("application/ld+json", "application/ld+json", "json-ld"),
     ("application/sparql-results+json, text/turtle;q=0.2", "text/turtle", "turtle"),
 ])
-def test_construct_and_describe_formats(client, accept, media, fmt):
+def test_construct_and_describe_formats(reader, accept, media, fmt):
     headers = {"Content-Type": "application/sparql-query", **({"Accept": accept} if accept else {})}
-    r = client.post("/sparql", headers=headers, content="CONSTRUCT { ?c rdfs:subClassOf "
+    r = reader.post("/sparql", headers=headers, content="CONSTRUCT { ?c rdfs:subClassOf "
                     "tk:Clean } WHERE { ?c rdfs:subClassOf tk:Clean }")
     assert r.status_code == 200 and r.headers["content-type"].split(";")[0] == media
     g = Graph().parse(data=r.text, format=fmt)
     assert set(g) == {(TK.Sweep, RDFS.subClassOf, TK.Clean), (TK.Wipe, RDFS.subClassOf, TK.Clean)}
-    r = client.get("/sparql", params={"query": "DESCRIBE tk:Wipe"}, headers=headers)
+    r = reader.get("/sparql", params={"query": "DESCRIBE tk:Wipe"}, headers=headers)
     assert r.status_code == 200
     assert (TK.Wipe, RDFS.subClassOf, TK.Clean) in Graph().parse(data=r.text, format=fmt)
 
 
-def test_query_by_form_post_and_direct_post(client):
-    r = client.post("/sparql", data={"query": 'SELECT ?from WHERE { ?from rdfs:label '
+def test_query_by_form_post_and_direct_post(reader):
+    r = reader.post("/sparql", data={"query": 'SELECT ?from WHERE { ?from rdfs:label '
                                               '"FROM the SERVICE, LOAD" }'})
     assert r.status_code == 200  # keywords inside strings and variable names are no keywords
-    r = client.post("/sparql", data={"query": SUBCLASSES})
+    r = reader.post("/sparql", data={"query": SUBCLASSES})
     assert r.status_code == 200 and len(r.json()["results"]["bindings"]) == 2
-    r = client.post("/sparql", content=SUBCLASSES,
+    r = reader.post("/sparql", content=SUBCLASSES,
                     headers={"Content-Type": "application/sparql-query; charset=utf-8"})
     assert r.status_code == 200 and len(r.json()["results"]["bindings"]) == 2
 
@@ -362,8 +362,8 @@ def test_query_by_form_post_and_direct_post(client):
     ("application/sparql-results+json;q=0", SUBCLASSES),
     ("text/csv", "CONSTRUCT { ?s ?p ?o } WHERE { tk:Wipe ?p ?o }"),
 ])
-def test_unsupported_accept_is_406(client, accept, query):
-    r = select(client, query, accept)
+def test_unsupported_accept_is_406(reader, accept, query):
+    r = select(reader, query, accept)
     assert r.status_code == 406
     assert accept in r.json()["detail"] and "offered" in r.json()["detail"]
 
@@ -376,14 +376,14 @@ def test_unsupported_accept_is_406(client, accept, query):
     lambda c: c.post("/sparql", data={"update": "INSERT DATA { kb:a kb:b }"},
                      headers={"Authorization": f"Bearer {TOKEN}"}),
 ])
-def test_malformed_query_is_400_with_line_and_column(client, send):
-    r = send(client)
+def test_malformed_query_is_400_with_line_and_column(reader, send):
+    r = send(reader)
     assert r.status_code == 400
     assert "line 1, column" in r.json()["detail"]
 
 
-def test_from_names_a_graph_of_the_kb_and_never_reads_a_file(client):
-    r = client.get("/sparql", params={"query": "SELECT * FROM <file:///etc/passwd> "
+def test_from_names_a_graph_of_the_kb_and_never_reads_a_file(reader):
+    r = reader.get("/sparql", params={"query": "SELECT * FROM <file:///etc/passwd> "
                                                "WHERE { ?s ?p ?o }"})
     assert r.status_code == 200 and r.json()["results"]["bindings"] == []
 
@@ -463,19 +463,19 @@ def test_the_graph_store_protocol(client, auth):
     (lambda c: c.post("/sparql", content=b"ASK {\xff}",
                       headers={"Content-Type": "application/sparql-query"}), "UTF-8"),
 ])
-def test_protocol_mistakes_are_400_naming_the_problem(client, send, words):
-    r = send(client)
+def test_protocol_mistakes_are_400_naming_the_problem(reader, send, words):
+    r = send(reader)
     assert r.status_code == 400, r.text
     assert words.lower() in r.json()["detail"].lower()
 
 
-def test_other_bodies_are_415_and_huge_ones_413(client):
-    r = client.post("/sparql", json={"query": "ASK {}"})
+def test_other_bodies_are_415_and_huge_ones_413(reader):
+    r = reader.post("/sparql", json={"query": "ASK {}"})
     assert r.status_code == 415 and "application/json" in r.json()["detail"]
-    r = client.post("/sparql", content="ASK {}")  # no Content-Type at all
+    r = reader.post("/sparql", content="ASK {}")  # no Content-Type at all
     assert r.status_code == 415
     big = "ASK { kb:a kb:b \"" + "x" * 1_100_000 + "\" }"
-    r = client.post("/sparql", content=big, headers={"Content-Type": "application/sparql-query"})
+    r = reader.post("/sparql", content=big, headers={"Content-Type": "application/sparql-query"})
     assert r.status_code == 413 and "1000000" in r.json()["detail"]
 
 
@@ -506,14 +506,14 @@ def test_updates_are_open_when_the_app_has_no_token(kb_path):
 
 
 @pytest.mark.parametrize("query", [RUNAWAY, RUNAWAY_RDFLIB, RUNAWAY_CONSTRUCT])
-def test_time_limit_stops_a_runaway_query(client, query):
-    client.app.state.sparql_timeout = 0.3
+def test_time_limit_stops_a_runaway_query(reader, query):
+    reader.app.state.sparql_timeout = 0.3
     started = time.monotonic()
-    r = select(client, query)
+    r = select(reader, query)
     took = time.monotonic() - started
     assert r.status_code == 503 and "time limit of 0.3 s" in r.json()["detail"]
     assert took < 5
-    assert select(client).status_code == 200  # the KB answers the next query at once
+    assert select(reader).status_code == 200  # the KB answers the next query at once
 
 
 def test_time_limit_rolls_back_a_runaway_update(client, auth):
@@ -525,19 +525,19 @@ def test_time_limit_rolls_back_a_runaway_update(client, auth):
     assert select(client, "ASK { ?a tk:seen ?b }").json()["boolean"] is False
 
 
-def test_timeout_parameter_lowers_the_limit_but_never_raises_it(client):
+def test_timeout_parameter_lowers_the_limit_but_never_raises_it(reader):
     started = time.monotonic()
-    r = select(client, RUNAWAY, timeout="0.2")  # the app's limit is the default 10 s
+    r = select(reader, RUNAWAY, timeout="0.2")  # the app's limit is the default 10 s
     assert r.status_code == 503 and "0.2 s" in r.json()["detail"]
     assert time.monotonic() - started < 5
-    client.app.state.sparql_timeout = 0.3
-    r = client.post("/sparql", data={"query": RUNAWAY, "timeout": "100"})
+    reader.app.state.sparql_timeout = 0.3
+    r = reader.post("/sparql", data={"query": RUNAWAY, "timeout": "100"})
     assert r.status_code == 503 and "0.3 s" in r.json()["detail"]
 
 
 @pytest.mark.parametrize("accept, fmt", [(None, "turtle"), ("application/rdf+xml", "xml")])
-def test_service_description(client, accept, fmt):
-    r = client.get("/sparql", headers={"Accept": accept} if accept else {})
+def test_service_description(reader, accept, fmt):
+    r = reader.get("/sparql", headers={"Accept": accept} if accept else {})
     assert r.status_code == 200
     g = Graph().parse(data=r.text, format=fmt)
     endpoint = URIRef("http://testserver/sparql")
@@ -579,10 +579,10 @@ def _routes(routes):
             yield r.path, r.methods
 
 
-def test_openapi_lists_every_contract_operation(client):
-    doc = client.get("/openapi.json").json()
+def test_openapi_lists_every_contract_operation(reader):
+    doc = reader.get("/openapi.json").json()
     listed = {(m, _shape(p)): op for p, ops in doc["paths"].items() for m, op in ops.items()}
-    routed = {(m.lower(), _shape(path)) for path, methods in _routes(client.app.routes)
+    routed = {(m.lower(), _shape(path)) for path, methods in _routes(reader.app.routes)
               for m in methods}
     missing = [op for op in CONTRACT if op in routed and op not in listed]
     assert not missing
@@ -591,8 +591,8 @@ def test_openapi_lists_every_contract_operation(client):
         assert listed[op].get("summary"), op
 
 
-def test_openapi_documents_sparql_formats_and_errors(client):
-    doc = client.get("/openapi.json").json()
+def test_openapi_documents_sparql_formats_and_errors(reader):
+    doc = reader.get("/openapi.json").json()
     post = doc["paths"]["/sparql"]["post"]
     assert set(post["requestBody"]["content"]) == {"application/x-www-form-urlencoded",
                                                    "application/sparql-query",
@@ -605,9 +605,9 @@ def test_openapi_documents_sparql_formats_and_errors(client):
     assert "422" not in get["responses"]  # protocol mistakes are 400, as the protocol says
 
 
-def test_openapi_errors_have_the_string_detail_shape(client):
+def test_openapi_errors_have_the_string_detail_shape(reader):
     """Where a route documents its errors, the schema is the one the service sends."""
-    doc = client.get("/openapi.json").json()
+    doc = reader.get("/openapi.json").json()
     assert doc["components"]["schemas"]["ErrorDetail"]["properties"]["detail"]["type"] == \
         "string"
     for path in ("/health", "/ontology/classes/{name}", "/similarity", "/repertoire",
@@ -656,10 +656,10 @@ def test_docs_curl_examples_work(live):
     assert any("sd:Service" in out for out in outputs)
 
 
-def test_openapi_document_is_valid(client):
+def test_openapi_document_is_valid(reader):
     """One coherent document: valid OpenAPI, one operation id per operation."""
     validator = pytest.importorskip("openapi_spec_validator")
-    doc = client.get("/openapi.json").json()
+    doc = reader.get("/openapi.json").json()
     validator.validate(doc)
     ids = [op["operationId"] for ops in doc["paths"].values() for op in ops.values()]
     assert len(ids) == len(set(ids))

@@ -45,10 +45,10 @@ def test_learn_returns_and_stores_the_map(client, auth):
         {"label": h["label"], "kind": h["kind"]} for h in hits]
 
 
-def test_learning_needs_the_token(client):
-    r = client.post("/taskmaps", json={"label": "x", "snapshots": SNAPSHOTS})
+def test_learning_needs_the_token(reader):
+    r = reader.post("/taskmaps", json={"label": "x", "snapshots": SNAPSHOTS})
     assert r.status_code == 401
-    assert client.get("/activities/x").status_code == 404
+    assert reader.get("/activities/x").status_code == 404
 
 
 @pytest.mark.parametrize("initial, expected", [
@@ -100,22 +100,22 @@ BAD_LEARN = [
 
 
 @pytest.mark.parametrize("body, code, needle", BAD_LEARN)
-def test_bad_demonstrations_are_rejected_and_store_nothing(client, auth, body, code, needle):
-    before = client.get("/activities").json()
-    r = client.post("/taskmaps", json=body, headers=auth)
+def test_bad_demonstrations_are_rejected_and_store_nothing(reader, auth, body, code, needle):
+    before = reader.get("/activities").json()
+    r = reader.post("/taskmaps", json=body, headers=auth)
     assert r.status_code == code, r.text
     import re
     assert re.search(needle, r.json()["detail"]), r.json()["detail"]
-    assert client.get("/activities").json() == before
+    assert reader.get("/activities").json() == before
 
 
-def test_non_finite_position_is_rejected(client, auth):
+def test_non_finite_position_is_rejected(reader, auth):
     raw = ('{"label": "x", "snapshots": [{"table": {"objects": []}}, {"table": {"objects": '
            '[{"id": "b", "type": "bowl", "pos": [0, NaN, 0]}]}}]}')
-    r = client.post("/taskmaps", content=raw, headers=dict(auth, **{"content-type":
+    r = reader.post("/taskmaps", content=raw, headers=dict(auth, **{"content-type":
                                                                     "application/json"}))
     assert r.status_code == 422 and "finite" in r.json()["detail"]
-    assert client.get("/activities/x").status_code == 404
+    assert reader.get("/activities/x").status_code == 404
 
 
 def test_a_rejected_relearn_keeps_the_old_map(client, auth):
