@@ -259,7 +259,10 @@ MODULE_MARKS = {
 #: cases): Virtuoso takes 5-40 s to start and seconds per test after, so it is ``slow`` too
 FIXTURE_MARKS = {"oxigraph_server": ("remote",), "remote_url": ("remote",),
                  "virtuoso_server": ("remote", "slow"), "virtuoso_url": ("remote", "slow"),
-                 "browser": ("browser",)}
+                 "browser": ("browser",),
+                 # a real `taskkb serve` process per backend, for SPARQLWrapper and rdflib
+                 # (tests/service/test_sparql_endpoint.py; tests/reliability/test_limits.py)
+                 "live": ("slow",)}
 
 #: single tests that take over ~0.5 s of CPU in otherwise quick modules (module::name, every
 #: parameter): whole robot runs, CLI subprocesses (a Python start each), servers of their own,
@@ -289,10 +292,14 @@ TEST_MARKS = {
     "reasoning/test_behavior_network.py::test_learned_network_round_trips_through_the_store":
         ("slow",),
     "reasoning/test_describe.py::test_random_builder_scripts_always_read_back": ("slow",),
+    "reasoning/test_describe.py::test_seed_examples_read_back": ("slow",),  # 0.6 s
     "reasoning/test_dialog.py::test_a_task_calls_a_todolist_and_a_contingency_taught_on_the_fly":
         ("slow",),  # 0.6 s
     "reasoning/test_dialog.py::test_arbitrary_text_never_crashes": ("slow",),  # 18.7 s
     "reasoning/test_dialog.py::test_if_inside_while_inside_if": ("slow",),  # 1.3 s
+    "reasoning/test_dialog.py::test_nested_whiles_stack_their_permanent_preconditions":
+        ("slow",),  # 1.2 s
+    "reasoning/test_dialog.py::test_overlong_names_are_refused": ("slow",),  # 0.6 s
     "reasoning/test_dialog.py::test_paper_section_va_sentences_with_several_commands":
         ("slow",),  # 0.5 s
     "reasoning/test_dialog_phrases.py::test_a_helper_named_with_a_behavior_verb_is_trained_on_the_fly":
@@ -340,6 +347,8 @@ TEST_MARKS = {
     "service/test_console.py::test_world_endpoint_needs_no_token_and_changes_nothing":
         ("slow",),  # 0.6 s
     "service/test_console_broken.py::test_browse_shows_a_broken_structure": ("slow",),  # 6.7 s
+    "service/test_dialog.py::test_bad_bodies_are_422_naming_the_field_and_change_nothing":
+        ("slow",),  # 0.3 s x10
     "service/test_dialog.py::test_every_transcript_over_http_then_describe": ("slow",),  # 1.1 s
     "service/test_dialog.py::test_figs_6_and_7_over_http": ("slow",),  # 0.5 s
     "service/test_dialog.py::test_random_utterances_over_http_never_5xx": ("slow",),  # 2.7 s
@@ -379,6 +388,8 @@ TEST_MARKS = {
         ("slow",),  # 0.6 s x2
     "service/test_sparql_endpoint.py::test_sparqlwrapper_select_needs_no_prefix_declarations":
         ("slow",),  # 5.4 s x2
+    "service/test_sparql_endpoint.py::test_time_limit_rolls_back_a_runaway_update":
+        ("slow",),  # 0.7 s x2
     "service/test_sparql_endpoint.py::test_timeout_parameter_lowers_the_limit_but_never_raises_it":
         ("slow",),  # 0.9 s x2
     "service/test_sparql_endpoint.py::test_update_needs_the_token_and_a_refused_one_changes_nothing":
@@ -388,6 +399,8 @@ TEST_MARKS = {
     "service/test_taskmaps.py::test_cli_demonstrate_stores_the_task_map": ("slow",),  # 0.7 s
     "service/test_taskmaps.py::test_fuzzed_bodies_never_get_a_5xx": ("slow",),  # 1.4 s
     "service/test_taskmaps.py::test_run_a_learned_task_map_in_the_kitchen": ("slow",),  # 6.1 s
+    "service/test_taskmaps.py::test_run_with_an_object_missing_fails_naming_it":
+        ("slow",),  # 0.7 s
     "service/test_validation_http.py::test_a_torn_structure_answers_422_naming_the_shape":
         ("slow",),  # 0.7 s x3
     "service/test_validation_http.py::test_an_update_that_would_break_a_structure_is_refused":
