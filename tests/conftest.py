@@ -1,5 +1,9 @@
 """Shared fixtures: a real on-disk KB, the seed cases, the real FastAPI app; and the markers.
 
+Each test's KB is its own real Oxigraph directory, a copy of one template made per session
+(:func:`kb_template`, :func:`served_template`, :func:`new_kb`); tests that only read or are
+refused may share one app per module (:func:`reader`), which fails them if the KB changed.
+
 Markers (registered in pyproject.toml, documented in the README): ``sim`` -- runs the pybullet
 simulator; ``browser`` -- drives headless Chromium; ``remote`` -- needs a SPARQL server
 (Oxigraph, Virtuoso); ``slow`` -- left out of the fast loop (``pytest -m "not slow"``). They are
