@@ -140,20 +140,43 @@ class DirectoryServer(OxigraphServer):
             embedded.remove_holder(self.path, pid)
 
 
+#: how long a store process waits for a ``taskkb`` command that has the directory open (not
+#: a service: those keep it) to let go of it, before naming it as the holder (s)
+LOCK_WAIT = 15.0
+
+
 def serve_directory(path: Path, timeout_s: float = 10.0) -> DirectoryServer:
     """Start a store process on the KB directory ``path`` (made a KB first if it is new);
-    KBFileError with the holder's name when another process holds it."""
+    KBFileError with the holder's name when another process holds it. A command that has
+    the directory open for a moment (``taskkb sparql``, an import) is waited for, up to
+    :data:`LOCK_WAIT` seconds; a service holding it is named at once."""
     from kb import embedded
     embedded.check_location(path)
-    holder = embedded.read_holder(path) if path.exists() else None
-    if holder and embedded.pid_alive(holder.get("pid")):
-        parent = holder.get("parent")
-        if holder.get("url") and parent not in (None, holder.get("pid")) \
-                and not embedded.pid_alive(parent):
-            _end_orphan(holder["pid"])  # the service it served was killed: it is ending too
-        if embedded.pid_alive(holder.get("pid")):
-            raise KBFileError(embedded.held_message(path, holder))
-    return DirectoryServer(path, timeout_s).start()
+    deadline = time.monotonic() + LOCK_WAIT
+    while True:
+        holder = embedded.read_holder(path) if path.exists() else None
+        if holder and embedded.pid_alive(holder.get("pid")):
+            parent = holder.get("parent")
+            if holder.get("url") and parent not in (None, holder.get("pid")) \
+                    and not embedded.pid_alive(parent):
+                _end_orphan(holder["pid"])  # the service it served was killed: ending too
+            if embedded.pid_alive(holder.get("pid")):
+                if holder.get("url") or time.monotonic() > deadline:
+                    raise KBFileError(embedded.held_message(path, holder))
+                time.sleep(0.1)
+                continue
+        try:
+            return DirectoryServer(path, timeout_s).start()
+        except KBFileError as exc:
+            # taken between the look and the start (its holder file may not be written yet)
+            if "lock" not in str(exc).lower():
+                raise
+            if time.monotonic() > deadline:
+                holder = embedded.read_holder(path)
+                if holder and embedded.pid_alive(holder.get("pid")):
+                    raise KBFileError(embedded.held_message(path, holder)) from None
+                raise
+            time.sleep(0.1)
 
 
 def _end_orphan(pid: int, wait: float = 15.0) -> None:
