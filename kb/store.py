@@ -127,6 +127,15 @@ def _insert_ops(triples: Iterable[Triple], graph_for: Callable[[str], str] = gra
             for g, lines in by_graph.items() for i in range(0, len(lines), INSERT_CHUNK)]
 
 
+def _by_pair(triples: Iterable[Triple]) -> dict[tuple[str, str], set]:
+    """``triples`` as (subject, predicate) -> the set of their objects, each with its type
+    (True == 1, yet they are not the same term)."""
+    out: dict[tuple[str, str], set] = collections.defaultdict(set)
+    for s, p, o in triples:
+        out[(s, p)].add((type(o), o))
+    return out
+
+
 class KnowledgeBase:
     """Everything the robot learns, in one RDF dataset. Open with :meth:`open`; use as a
     context manager.
@@ -552,7 +561,7 @@ class KnowledgeBase:
             with self._write():
                 root, triples = encode(structure,
                                        functools.lru_cache(maxsize=None)(self.class_iri))
-                old = self._stored_triples(root)
+                old, old_pairs = self._stored_triples(root)
                 types = {o for s, p, o in old if s == root and p == RDF_TYPE}
                 existing = next((k for t, k in CLASS_KIND.items() if t in types), None)
                 if existing is not None and existing != structure.kind:
@@ -565,7 +574,7 @@ class KnowledgeBase:
                     self._pending_labels.append(("remove", label, existing))
                     if archive:
                         self._archive(root, "replaced", old)  # the old version stays retrievable
-                self._rewrite(root, old, triples)
+                pairs = self._rewrite(root, old, triples, old_pairs)
                 self._pending_labels.append(("add", structure.label, structure.kind))
                 self._written = None
             if not nested:
@@ -573,25 +582,27 @@ class KnowledgeBase:
                 # saves its draft after every utterance): valid while nothing else is written
                 self._written = (root, self._data_version, self._seen[0],
                                  self._backend.sole_writer(),
-                                 [t for t in triples if graph_of(t[0]) == root])
+                                 [t for t in triples if graph_of(t[0]) == root], pairs)
             return root
 
-    def _stored_triples(self, root: str) -> list[Triple]:
+    def _stored_triples(self, root: str) -> tuple[list[Triple], dict | None]:
         """The triples of the graph ``root``: read from the store, or, when this KB wrote
-        them last and nothing has been written since, the ones it wrote. Nothing since: not
-        by this KB (its data version), not by another connection to an embedded store (the
-        backend's :meth:`~kb.backend.Backend.sole_writer` token), not by anyone on a shared
-        server (one look at its change marks)."""
+        them last and nothing has been written since, the ones it wrote (and their
+        :func:`_by_pair` index, else None). Nothing since: not by this KB (its data
+        version), not by another connection to an embedded store (the backend's
+        :meth:`~kb.backend.Backend.sole_writer` token), not by anyone on a shared server (one
+        look at its change marks)."""
         w = self._written
         if w is None or w[0] != root or w[1] != self._data_version:
-            return self._triples_of(root)
+            return self._triples_of(root), None
         if self._backend.shared:
             trusted = self._read_meta().get("change") == w[2]
         else:
             trusted = w[3] is not None and self._backend.sole_writer() == w[3]
-        return list(w[4]) if trusted else self._triples_of(root)
+        return (list(w[4]), w[5]) if trusted else (self._triples_of(root), None)
 
-    def _rewrite(self, root: str, old: list[Triple], new: list[Triple]) -> None:
+    def _rewrite(self, root: str, old: list[Triple], new: list[Triple],
+                 before: dict | None = None) -> dict:
         """Make the graph ``root`` hold the ``new`` triples where it held ``old`` (inside a
         write), rewriting only the (subject, predicate) pairs whose objects changed.
 
@@ -601,26 +612,24 @@ class KnowledgeBase:
         by pattern, not by their old values, so what the store holds is replaced whatever
         form its values come back in (a value that reads back in another type or form only
         makes its pair rewritten). When most pairs changed, the graph is written whole.
+        ``before`` is ``old`` indexed by :func:`_by_pair` when known; returns ``new``'s index
+        in the graph (the next save's ``before``).
         """
-        def by_pair(triples) -> dict[tuple[str, str], set]:
-            out: dict[tuple[str, str], set] = collections.defaultdict(set)
-            for s, p, o in triples:
-                out[(s, p)].add((type(o), o))  # typed: True == 1, yet not the same term
-            return out
-
-        before = by_pair(old)
-        after = by_pair(t for t in new if graph_of(t[0]) == root)
+        if before is None:
+            before = _by_pair(old)
+        after = _by_pair(t for t in new if graph_of(t[0]) == root)
         changed = {sp for sp in before.keys() | after.keys() if before.get(sp) != after.get(sp)}
         if not before or 2 * len(changed) > len(after):
             self._drop(root)
             self._insert(new)
-            return
+            return after
         gone = sorted(changed & before.keys())
         if gone:  # one operation: each DELETE WHERE is a query of its own (~0.5 ms on Oxigraph)
             pairs = " ".join(f"(<{s}> <{p}>)" for s, p in gone)
             self._ops.append(f"DELETE {{ GRAPH <{root}> {{ ?s ?p ?o }} }} WHERE {{ GRAPH "
                              f"<{root}> {{ VALUES (?s ?p) {{ {pairs} }} ?s ?p ?o }} }}")
         self._insert(t for t in new if graph_of(t[0]) != root or (t[0], t[1]) in changed)
+        return after
 
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:
         """Store a task graph incrementally: rewrite only the named vertices and transition

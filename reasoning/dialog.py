@@ -197,7 +197,7 @@ class Session:
         self.teacher_at: str | None = None
         self.last_said: list[str] = []
         self.known: dict[str, tuple[str, str]] = {}  # drafts: normalised label -> (label, kind)
-        self.emitted: dict[str, dict] = {}
+        self.emitted: dict[str, Structure] = {}
         self._saves: list[Structure] = []
         self._drafts: set[str] = set()  # see Turn.drafts
         self._deletes: list[str] = []
@@ -262,8 +262,8 @@ class Session:
 
         Pickled, not deep-copied: the bytes are made in C (about four times faster than
         ``copy.deepcopy`` of the same state) and only read back when an utterance is refused,
-        which most are not. ``emitted`` (the stored drafts as dicts: never changed in place,
-        only replaced) and ``known`` are copied shallowly."""
+        which most are not. ``emitted`` (the stored drafts, built afresh each time: never
+        changed in place, only replaced) and ``known`` are copied shallowly."""
         deep = {k: getattr(self, k) for k in ("stack", "offer", "last_said")}
         return (pickle.dumps(deep, pickle.HIGHEST_PROTOCOL), self.teacher_at,
                 dict(self.known), dict(self.emitted))
@@ -301,12 +301,11 @@ class Session:
 
     def _emit(self, structure: Structure, frame: _Frame) -> None:
         k = normalize_label(structure.label)
-        d = structure.to_dict()
-        if self.emitted.get(k) != d:
+        if self.emitted.get(k) != structure:  # dataclass equality: field by field
             self._saves.append(structure)
             if frame.saved:  # what is stored under the label is this training's own draft
                 self._drafts.add(k)
-            self.emitted[k] = d
+            self.emitted[k] = structure
         self.known[k] = (structure.label, structure.kind)
         frame.saved = True
 
@@ -760,7 +759,7 @@ class Session:
             if frame.prior is not None:
                 self._saves.append(frame.prior)
                 self._drafts.add(k)  # the draft goes; the prior is kept as it was
-                self.emitted[k] = frame.prior.to_dict()
+                self.emitted[k] = frame.prior
             else:
                 self._deletes.append(frame.label)
                 self._drafts.add(k)  # a draft of a new label: nothing earlier to keep

@@ -41,7 +41,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from lark import Lark, Token, Tree
+from lark.grammar import NonTerminal, Rule, Symbol, Terminal
 from lark.exceptions import LarkError
+from lark.parsers.earley_forest import SymbolNode
 
 GRAMMAR_FILE = Path(__file__).with_name("grammar.lark")
 #: most readings kept per node while expanding the parse forest (a bound on pathological input)
@@ -221,7 +223,60 @@ def parser(start: str = "start", lenient: bool = False) -> Lark:
         return term.name == token.type or (term.name == "WORD" and token.type in kw_types)
 
     lark.parser.parser.term_matcher = match
+    _intern_symbols(lark.parser.parser, lark.rules)
     return lark
+
+
+class _Sym:
+    """Mixed into lark's symbol classes for the symbols of our compiled grammar, one object
+    per symbol: equality is identity and the hash the object's own, both C slots. lark's
+    Earley compares and hashes symbols at every item (the completer's column scan, every set
+    and dict of items); its ``Symbol.__eq__`` and ``__hash__`` are Python methods over names
+    that are lark ``Token`` objects with a Python ``__eq__`` of their own, ~40 % of a parse."""
+
+    __slots__ = ()
+    __eq__ = object.__eq__
+    __ne__ = object.__ne__
+    __hash__ = object.__hash__
+
+
+class _NonTerminal(_Sym, NonTerminal):
+    __slots__ = ()
+
+
+class _Rule(_Sym, Rule):
+    """A rule of our compiled grammar: one object per rule, so identity is equality."""
+
+    __slots__ = ()
+
+
+class _Terminal(_Sym, Terminal):
+    __slots__ = ()
+
+
+def _intern_symbols(earley, rules) -> None:
+    """Replace every symbol of ``rules`` and of ``earley``'s tables by one :class:`_Sym` per
+    name, in place. A symbol made elsewhere (``NonTerminal(start)`` in ``earley.parse``) no
+    longer hashes like ours: :class:`_Predictions` looks it up by name."""
+    canon: dict[tuple[bool, str], Symbol] = {}
+
+    def one(sym: Symbol) -> Symbol:
+        key = (sym.is_term, str(sym.name))
+        got = canon.get(key)
+        if got is None:
+            got = (_Terminal(key[1], sym.filter_out) if sym.is_term else _NonTerminal(key[1]))
+            canon[key] = got
+        return got
+
+    for rule in {id(r): r for r in [*rules, *(r for rs in earley.predictions.values()
+                                              for r in rs)]}.values():
+        rule.origin = one(rule.origin)
+        rule.expansion = [one(s) for s in rule.expansion]
+        rule.__class__ = _Rule
+    earley.predictions = _Predictions({one(k): v for k, v in earley.predictions.items()},
+                                      None, canon)
+    for name in ("TERMINALS", "NON_TERMINALS", "NULLABLE"):
+        setattr(earley, name, {one(s) for s in getattr(earley, name)})
 
 
 _NUMBER = re.compile(r"-?\d+(\.\d+)?$")
@@ -292,25 +347,36 @@ class Pruner:
             return "COORD"
         return "NUMBER" if _NUMBER.match(word) else "WORD"
 
-    def parse(self, normal: str, start: str):
-        """``lark.parse(normal, start)`` with the rules ``normal`` cannot use left out."""
-        present = frozenset(self.token_type(w) for w in normal.split(" "))
+    def forest(self, normal: str, start: str, prune: bool = True):
+        """The root of the shared packed parse forest of ``normal`` (lark's SPPF: no trees are
+        built, :class:`_Interp` reads the forest itself), parsed with the rules ``normal`` can
+        use only, or with the whole grammar when not ``prune``."""
         earley = copy.copy(self.earley)
-        earley.predictions = _Predictions(self.earley.predictions, self.viable(present))
+        earley.Tree = None  # lark's Earley then returns the forest's root
+        if prune:
+            present = frozenset(self.token_type(w) for w in normal.split(" "))
+            full = self.earley.predictions
+            earley.predictions = _Predictions(full.full, self.viable(present), full.canon)
         frontend = copy.copy(self.lark.parser)
         frontend.parser = earley
         return frontend.parse(normal, start)
 
 
 class _Predictions(dict):
-    """The predictor's table (nonterminal -> rules to predict) filtered lazily to ``ok``."""
+    """The predictor's table (nonterminal -> rules to predict), filled lazily from ``full``:
+    the rules in ``ok`` only (all when ``ok`` is None); a symbol not of the grammar's own
+    (:func:`_intern_symbols`) is looked up by name in ``canon``."""
 
-    def __init__(self, full: dict, ok: set) -> None:
+    def __init__(self, full: dict, ok: set | None, canon: dict) -> None:
         super().__init__()
-        self.full, self.ok = full, ok
+        self.full, self.ok, self.canon = full, ok, canon
 
     def __missing__(self, symbol):
-        rules = [r for r in self.full[symbol] if r in self.ok]
+        rules = self.full.get(symbol)
+        if rules is None:
+            rules = self.full[self.canon[(symbol.is_term, str(symbol.name))]]
+        if self.ok is not None:
+            rules = [r for r in rules if r in self.ok]
         self[symbol] = rules
         return rules
 
@@ -328,23 +394,46 @@ class ParseFailure(ValueError):
 # --------------------------------------------------------------------------- readings
 
 
+class _Node(Tree):
+    """One derivation of a rule as :class:`_Interp` hands it to a handler (and the value of a
+    rule without one): a lark ``Tree`` of the values below it, with the tokens it spans,
+    ``start`` (inclusive) to ``end`` (exclusive), read off the forest."""
+
+    def __init__(self, data, children, start: int, end: int) -> None:
+        super().__init__(data, children)
+        self.start, self.end = start, end
+
+
+def _ordered(sym) -> list:
+    """The derivations of a forest node in lark's order (by rule), ties -- one rule split at
+    different tokens -- by where the split falls, so the readings come in the same order in
+    every process (lark keeps them in a set)."""
+    return sorted(sym.children, key=lambda p: (p.sort_key, p.start))
+
+
 class _Interp:
-    """Turns the parse forest into distinct readings (values), bottom up, deduplicated."""
+    """Turns the parse forest into distinct readings (values), bottom up, deduplicated.
+
+    It reads lark's shared packed parse forest itself rather than the trees lark would build
+    from it (``ambiguity="explicit"``): a node of the forest -- one symbol over one span of
+    tokens -- is read once however many derivations share it, where the trees repeat it in
+    every one (the trees and their reading were ~60 % of a parse). A rule's handler
+    (``r_<rule>``) gets each derivation's node and its children's values; inlined rules
+    (``_name``, and lark's ``__name_plus_N`` of ``x+``) are spliced into their parent, as
+    lark's tree builder does."""
 
     def __init__(self, text: str, toks: list[Tok], where: dict[int, int]) -> None:
         self.text, self.toks, self.where = text, toks, where
+        self._memo: dict[int, list] = {}  # id(forest node) -> its values / child sequences
+        self._seqs: dict[int, list] = {}
 
     # spans -------------------------------------------------------------
     def span(self, node) -> tuple[int, int]:
-        first = last = None
-        for tok in (node.scan_values(lambda v: isinstance(v, Token))
-                    if isinstance(node, Tree) else [node]):
-            i = self.where.get(tok.start_pos)
-            if i is None:
-                continue
-            first = i if first is None else min(first, i)
-            last = i if last is None else max(last, i)
-        return (first, last) if first is not None else (0, -1)
+        """First and last token index of ``node`` (``(0, -1)`` when it spans none)."""
+        if isinstance(node, _Node):
+            return (node.start, node.end - 1) if node.end > node.start else (0, -1)
+        i = self.where.get(node.start_pos)  # a Token
+        return (i, i) if i is not None else (0, -1)
 
     def said(self, node) -> str:
         a, b = self.span(node)
@@ -357,36 +446,54 @@ class _Interp:
         return " ".join(self.toks[i].norm for i in range(a, b + 1))
 
     # forest --------------------------------------------------------------
-    def values(self, node) -> list:
-        if isinstance(node, Token):
-            return [node]
-        if node.data == "_ambig":
-            out, seen = [], set()
-            for child in node.children:
-                for v in self.values(child):
-                    k = repr(v)
-                    if k not in seen:
-                        seen.add(k)
-                        out.append(v)
-                        if len(out) >= MAX_READINGS:
-                            return out
-            return out
-        handler = getattr(self, "r_" + str(node.data), None)
-        if handler is None:
-            return [node]
-        # rules whose children carry meaning are expanded as a product
-        combos: list[list] = [[]]
-        for child in node.children:
-            vs = self.values(child) if isinstance(child, Tree) else [child]
-            combos = [c + [v] for c in combos for v in vs][:MAX_READINGS]
-        out, seen = [], set()
-        for kids in combos:
-            for v in handler(node, kids):
-                k = repr(v)
-                if k not in seen:
-                    seen.add(k)
-                    out.append(v)
-        return out[:MAX_READINGS]
+    def values(self, sym) -> list:
+        """The distinct values of a complete forest node, at most :data:`MAX_READINGS`."""
+        got = self._memo.get(id(sym))
+        if got is not None:
+            return got
+        out: list = []
+        seen: set = set()
+        for packed in _ordered(sym):
+            name = packed.rule.alias or packed.rule.origin.name
+            handler = getattr(self, "r_" + name, None)
+            for seq in self._sequences(packed):
+                combos: list[list] = [[]]
+                for child in seq:
+                    vs = self.values(child) if isinstance(child, SymbolNode) else [child.token]
+                    combos = [c + [v] for c in combos for v in vs][:MAX_READINGS]
+                for kids in combos:
+                    node = _Node(name, kids, sym.start, sym.end)
+                    for v in (handler(node, kids) if handler is not None else (node,)):
+                        if v not in seen:
+                            seen.add(v)
+                            out.append(v)
+                if len(out) >= MAX_READINGS:
+                    break
+        out = out[:MAX_READINGS]
+        self._memo[id(sym)] = out
+        return out
+
+    def _sequences(self, packed) -> list[list]:
+        """The children of the rule ``packed`` derives, as lists of forest nodes (one list per
+        way the binarised forest and the inlined rules below it can be read)."""
+        lefts, rights = self._unfold(packed.left), self._unfold(packed.right)
+        return [a + b for a in lefts for b in rights][:MAX_READINGS]
+
+    def _unfold(self, node) -> list[list]:
+        """``node`` as the children it stands for: an intermediate node (a rule's first
+        symbols) or an inlined rule unfolds into its sequences, anything else is itself."""
+        if node is None:
+            return [[]]
+        if isinstance(node, SymbolNode) and (node.is_intermediate or node.s.name[0] == "_"):
+            got = self._seqs.get(id(node))
+            if got is None:
+                got = []
+                for p in _ordered(node):
+                    got.extend(self._sequences(p))
+                got = got[:MAX_READINGS]
+                self._seqs[id(node)] = got
+            return got
+        return [[node]]
 
     # helpers -------------------------------------------------------------
     @staticmethod
@@ -824,12 +931,11 @@ def parse_sentence(sentence: str, start: str = "start", lenient: bool = False,
             return ((Clause(kind, text=s.strip(" ,.;:!?")),),)
     normal, where = _normal_form(toks)
     try:
-        tree = (pruner(start, lenient).parse(normal, start) if prune
-                else parser(start, lenient).parse(normal))
+        root = pruner(start, lenient).forest(normal, start, prune=prune)
     except LarkError as exc:
         raise ParseFailure(str(exc).splitlines()[0]) from None
     try:
-        out = _Interp(s, toks, where).values(tree)
+        out = _Interp(s, toks, where).values(root)
     except (StopIteration, RuntimeError, IndexError, ValueError) as exc:  # a shape not foreseen
         raise ParseFailure(f"no reading of {sentence!r}: {exc}") from None
     return tuple(v for v in out if isinstance(v, (tuple, CondSpec)))
