@@ -351,15 +351,29 @@ class Pruner:
         """The root of the shared packed parse forest of ``normal`` (lark's SPPF: no trees are
         built, :class:`_Interp` reads the forest itself), parsed with the rules ``normal`` can
         use only, or with the whole grammar when not ``prune``."""
+        # the tokens as lark's basic lexer would make them, without it: it matches every word
+        # against one alternation of all the keywords (~40 us a word), where a dict will do
+        tokens, at = [], 0
+        for word in normal.split(" "):
+            tokens.append(Token(self.token_type(word), word, at, 1, at + 1))
+            at += len(word) + 1
         earley = copy.copy(self.earley)
         earley.Tree = None  # lark's Earley then returns the forest's root
         if prune:
-            present = frozenset(self.token_type(w) for w in normal.split(" "))
             full = self.earley.predictions
-            earley.predictions = _Predictions(full.full, self.viable(present), full.canon)
-        frontend = copy.copy(self.lark.parser)
-        frontend.parser = earley
-        return frontend.parse(normal, start)
+            earley.predictions = _Predictions(
+                full.full, self.viable(frozenset(t.type for t in tokens)), full.canon)
+        return earley.parse(_Stream(tokens), start)
+
+
+class _Stream:
+    """Tokens made beforehand, as lark's Earley asks a lexer for them."""
+
+    def __init__(self, tokens: list[Token]) -> None:
+        self.tokens = tokens
+
+    def lex(self, expects):
+        return iter(self.tokens)
 
 
 class _Predictions(dict):
