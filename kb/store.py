@@ -453,7 +453,12 @@ class KnowledgeBase:
         update changed the KB wholesale): the caller rebuilds then."""
         if since == self._label_version:
             return []
-        entries = [e for e in self._label_log if e[0] > since]
+        entries = []
+        for e in reversed(self._label_log):  # newest first: the log holds up to 10,000
+            if e[0] <= since:
+                break
+            entries.append(e)
+        entries.reverse()
         if not entries or entries[0][0] != since + 1 or any(e[1] == "reset" for e in entries):
             return None
         return [(op, label, kind) for _v, op, label, kind in entries]

@@ -204,6 +204,7 @@ class Session:
         self._run: dict | None = None
         self._rep = None
         self._rep_tbox = None
+        self._rep_labels = 0  # the KB's label version the repertoire was built at
         if kb is not None:
             self._repertoire()
 
@@ -320,8 +321,21 @@ class Session:
         """
         if self._rep is None or self._rep_tbox != self.kb.tbox_version:
             from reasoning.repertoire import repertoire
+            self._rep_labels = self.kb.label_version
             self._rep, self._rep_tbox = repertoire(self.kb), self.kb.tbox_version
         return self._rep
+
+    def _added_since(self, text: str) -> bool:
+        """Whether a label ``text`` may have been stored since the repertoire was built: no
+        when the KB's label log since then is whole and adds no such label (a query of the
+        store saved, ~0.2 ms a word), yes when the log is not whole."""
+        from reasoning.repertoire import normalize
+        self.kb.label_version  # noqa: B018 -- brings the KB's label log up to date
+        changes = self.kb.label_changes(self._rep_labels)
+        if changes is None:
+            return True
+        want = normalize(text)
+        return any(op == "add" and normalize(label) == want for op, label, _kind in changes)
 
     def exact(self, text: str):
         from reasoning.repertoire import Match, normalize
@@ -331,7 +345,8 @@ class Session:
         for label, kind in self.known.values():
             if normalize(label) == normalize(text):
                 return Match(label, kind, 1.0)
-        if self.kb is not None and normalize(text) and self.kb.exists(text):
+        if (self.kb is not None and normalize(text) and self._added_since(text)
+                and self.kb.exists(text)):
             stored = self.kb.load(text)
             if stored.kind != "graph":
                 return Match(stored.label, stored.kind, 1.0)
