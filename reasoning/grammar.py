@@ -401,6 +401,15 @@ def pruner(start: str = "start", lenient: bool = False) -> Pruner:
     return Pruner(parser(start, lenient))
 
 
+def warm() -> None:
+    """Build the parsers (strict, lenient, condition-only), their pruners and the fixed
+    phrases now rather than at the first utterance that needs each (~0.2 s apiece): the
+    service calls it in a thread as it starts."""
+    for start, lenient in (("start", False), ("start", True), ("cond", False)):
+        pruner(start, lenient)
+    fixed_phrases()
+
+
 class ParseFailure(ValueError):
     """The utterance is not a sentence of the teaching language."""
 

@@ -7,6 +7,7 @@ by name); errors become HTTP answers in ``service/errors.py``.
 
 from __future__ import annotations
 
+import threading
 from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Mapping
@@ -51,6 +52,9 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
+        # the first utterance over /dialog should not wait ~1 s for the grammar's parsers
+        from reasoning import grammar
+        threading.Thread(target=grammar.warm, name="grammar-warm", daemon=True).start()
         yield
         kb.close()
 
