@@ -447,8 +447,8 @@ class _Interp:
 
     def __init__(self, text: str, toks: list[Tok], where: dict[int, int]) -> None:
         self.text, self.toks, self.where = text, toks, where
-        self._memo: dict[int, list] = {}  # id(forest node) -> its values / child sequences
-        self._seqs: dict[int, list] = {}
+        self._memo: dict[int, list] = {}  # id(complete forest node) -> its values
+        self._seqs: dict[int, list] = {}  # id(unfolded forest node) -> its child sequences
 
     # spans -------------------------------------------------------------
     def span(self, node) -> tuple[int, int]:
@@ -474,6 +474,7 @@ class _Interp:
         got = self._memo.get(id(sym))
         if got is not None:
             return got
+        self._memo[id(sym)] = []  # a cycle in the forest (A =>+ A) adds nothing
         out: list = []
         seen: set = set()
         for packed in _ordered(sym):
@@ -510,7 +511,7 @@ class _Interp:
         if isinstance(node, SymbolNode) and (node.is_intermediate or node.s.name[0] == "_"):
             got = self._seqs.get(id(node))
             if got is None:
-                got = []
+                self._seqs[id(node)] = got = []  # (a cycle reads as nothing)
                 for p in _ordered(node):
                     got.extend(self._sequences(p))
                 got = got[:MAX_READINGS]
