@@ -254,10 +254,11 @@ class _Terminal(_Sym, Terminal):
     __slots__ = ()
 
 
-def _intern_symbols(earley, rules) -> None:
-    """Replace every symbol of ``rules`` and of ``earley``'s tables by one :class:`_Sym` per
-    name, in place. A symbol made elsewhere (``NonTerminal(start)`` in ``earley.parse``) no
-    longer hashes like ours: :class:`_Predictions` looks it up by name."""
+def _intern_symbols(engine, rules) -> None:
+    """Replace every symbol of ``rules`` and of the Earley ``engine``'s tables by one
+    :class:`_Sym` per name, in place. A symbol made elsewhere (``NonTerminal(start)`` in
+    lark's ``earley.Parser.parse``) no longer hashes like ours: :class:`_Predictions` looks
+    it up by name."""
     canon: dict[tuple[bool, str], Symbol] = {}
 
     def one(sym: Symbol) -> Symbol:
@@ -268,15 +269,15 @@ def _intern_symbols(earley, rules) -> None:
             canon[key] = got
         return got
 
-    for rule in {id(r): r for r in [*rules, *(r for rs in earley.predictions.values()
+    for rule in {id(r): r for r in [*rules, *(r for rs in engine.predictions.values()
                                               for r in rs)]}.values():
         rule.origin = one(rule.origin)
         rule.expansion = [one(s) for s in rule.expansion]
         rule.__class__ = _Rule
-    earley.predictions = _Predictions({one(k): v for k, v in earley.predictions.items()},
+    engine.predictions = _Predictions({one(k): v for k, v in engine.predictions.items()},
                                       None, canon)
     for name in ("TERMINALS", "NON_TERMINALS", "NULLABLE"):
-        setattr(earley, name, {one(s) for s in getattr(earley, name)})
+        setattr(engine, name, {one(s) for s in getattr(engine, name)})
 
 
 _NUMBER = re.compile(r"-?\d+(\.\d+)?$")
