@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import math
 import pickle
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -77,6 +78,10 @@ NOT_TRAINING = "We are not training anything right now."
 WHERE_ARE_YOU = ("I do not know where you are standing yet. Show me where you are (click the "
                  "map in the console, or type @ and the place in the terminal), or say go to "
                  "and the place.")
+
+
+#: a "yes" that thanks ("ok, thanks"): when nothing was asked, it ends the training
+_THANKS = re.compile(r"\b(?:thanks|thank you)\b", re.I)
 
 
 def _times(n: int) -> str:
@@ -404,7 +409,7 @@ class Session:
         if u.kind == "special":
             if u.command in ("teach", "teach_observe", "todolist"):
                 return self._open(u)
-            if u.command == "thanks":
+            if u.command == "thanks" or u.command == "yes" and _THANKS.search(u.text):
                 return ["You are welcome."]
             if u.command in ("where", "understood"):
                 return [NOT_TRAINING]
@@ -516,6 +521,8 @@ class Session:
                 raise _Refuse(f"You have not taught me anything for {frame.label} yet.")
             frame.state = "confirm"
             return [f"Yes. {self._readback(frame)} Is this correct?"]
+        if c == "yes" and _THANKS.search(u.text):
+            return self._finish(frame)  # "ok, thanks" when nothing was asked: a closer
         if c in ("yes", "no"):
             raise _Refuse("I have not asked you anything.")
         if c == "come_here":

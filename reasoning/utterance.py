@@ -293,9 +293,17 @@ def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | N
     return Utterance("unrecognised", options[0] if options else words, count=clause.count)
 
 
+#: answers and closers said twice in a row are said once ("Thanks, that's all"; "That's all.
+#: Thank you."): two "thank you"s would end the helper being trained and the training it
+#: interrupted, two "yes"es answer the next question too
+_ONCE = {"thanks", "yes", "no"}
+
+
 def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
     out = []
     for c in reading:
+        if c.kind in _ONCE and out and out[-1].kind == "special" and out[-1].command == c.kind:
+            continue
         if c.kind == "action":
             out.append(_resolve_action(c, lexicon, locations))
         elif c.kind in ("teach", "teach_observe", "todolist", "describe"):

@@ -1,0 +1,109 @@
+"""Teaching in a teacher's own words, as an outside program would (issue 13: "Programs outside
+this repository will keep teaching it dialogs in their own words; build for that").
+
+None of these utterances is in the phrase corpus (``test_phrase_corpus.py``; the first test
+checks), and none is the paper's: they are what people say when nobody gave them the keyphrases
+of seed 000's Tables I and II. Each entry is (utterance, shape) in the corpus's notation
+(``test_phrase_corpus.py``'s docstring). Then whole dialogs, through
+:class:`reasoning.dialog.Session` over a real KB and through ``POST /dialog`` of the real app,
+each checked by the structure it stores and by what the robot says.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from kb import examples
+from reasoning.dialog import Session, apply_turn
+from tests.reasoning.test_phrase_corpus import CORPUS, LAB, lexicon, shape  # noqa: F401
+
+OWN_WORDS = [
+    # ---------------------------------------------------------------- answers and closers
+    ("Yes, that's right", ["yes"]),
+    ("yes that is correct", ["yes"]),
+    ("Sure, go ahead", ["yes"]),
+    ("yes please do", ["yes"]),
+    ("No, that's wrong", ["no"]),
+    ("nope, not quite", ["no"]),
+    ("Thanks, that's all", ["thanks"]),
+    ("That's all. Thank you.", ["thanks"]),
+    ("That will be all", ["thanks"]),
+    ("that's all for now", ["thanks"]),
+    ("I'm finished", ["thanks"]),
+    ("we are finished", ["thanks"]),
+]
+
+
+def test_none_of_these_is_in_the_corpus():
+    corpus = {text.casefold() for text, _ in CORPUS}
+    mine = [text.casefold() for text, _ in OWN_WORDS]
+    assert not [t for t in mine if t in corpus]
+    assert len(set(mine)) == len(mine)
+
+
+@pytest.mark.parametrize("text, expected", OWN_WORDS, ids=[t for t, _ in OWN_WORDS])
+def test_own_words(lexicon, text, expected):  # noqa: F811 - the corpus's lexicon fixture
+    assert shape(text, lexicon) == expected
+
+
+# --------------------------------------------------------------------------- dialogs
+
+
+class Teacher:
+    """A session over ``kb`` whose turns are applied to the KB, as the service applies them."""
+
+    def __init__(self, kb, locations=LAB):
+        self.kb, self.session = kb, Session(kb, locations)
+
+    def __call__(self, text, at=None):
+        self.turn = self.session.hear(text, at)
+        apply_turn(self.kb, self.turn)
+        return self.turn.replies[0] if len(self.turn.replies) == 1 else self.turn.replies
+
+
+def steps(task) -> list:
+    """A task's items as (kind, activity or condition text, params, on_success, on_failure)."""
+    return [(i.kind, i.activity or (i.condition.text if i.condition else None), i.params,
+             i.on_success, i.on_failure) for i in task.items]
+
+
+def test_one_closer_in_other_words_ends_one_training(kb):
+    """ "Thanks, that's all" said at the end of a helper trained on the fly ended the helper
+    and the task it interrupted (two closers, two trainings)."""
+    t = Teacher(kb)
+    assert t("When I say guard the lab") == "Ok, let's begin."
+    assert t("Check both corners").endswith("Did you want to teach me Check both corners?")
+    assert t("Sure, go ahead") == "Ok, please begin teaching me Check both corners."
+    assert t("go to the QRIOs then go to the AIBOs") == "Ok."
+    assert t("Thanks, that's all") == "Thank you. Let's continue training guard the lab."
+    assert t.turn.training == "guard the lab"
+    assert t("say all clear") == "Ok."
+    assert t("That's all. Thank you.") == "Task training is complete. Thank you."
+    assert [s[1] for s in steps(kb.load("guard the lab"))] == ["check both corners", "say"]
+    assert [s[2] for s in steps(kb.load("check both corners"))] == [
+        {"location": "QRIOs"}, {"location": "AIBOs"}]
+
+
+def test_answers_in_other_words(kb):
+    t = Teacher(kb)
+    t("When I say check in")
+    t("If you see Kevin, say hi Kevin")
+    assert t("Is that understood?") == ("Yes. You said if you see Kevin, say hi Kevin. Is this "
+                                        "correct?")
+    # one answer, said twice over: the readback is confirmed, the otherwise question asked
+    assert t("Yes, that's right") == "What shall I do if you do not see Kevin?"
+    assert t("say where is Kevin") == "Task training is complete. Thank you."
+    t("When I say check in")
+    assert t("No, that's wrong") == "Ok, I keep the one I know. Please choose another name."
+    assert steps(kb.load("check in"))[2][2] == {"text": "where is Kevin"}
+
+
+def test_ok_thanks_when_nothing_was_asked_ends_the_training(kb):
+    t = Teacher(kb)
+    t("When I say wave")
+    t("say hello")
+    assert t("ok thanks") == "Task training is complete. Thank you."
+    assert t.turn.mode == "execution"
+    assert t("okay, thank you") == "You are welcome."
+    t("When I say wave")
+    assert t("ok thanks") == "Ok, let's begin."  # asked: it is the answer
