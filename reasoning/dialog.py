@@ -53,6 +53,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from kb.provenance import DEFAULT_AGENT
 from kb.structures import Condition, Structure, Todolist, normalize_label
 from ontology.errors import NotFoundError, ValidationError
 from reasoning import describe as desc
@@ -79,6 +80,13 @@ WHERE_ARE_YOU = ("I do not know where you are standing yet. Show me where you ar
                  "map in the console, or type @ and the place in the terminal), or say go to "
                  "and the place.")
 
+
+#: what a teacher may put before a label to say what it is ("describe the task T")
+_KIND_WORDS = re.compile(r"^(?:the |my |your )?(?:task map|behavior network|task|to-?do ?list|"
+                         r"list|activity)\s+(?:called |named )?", re.I)
+#: the kinds of stored activity, as the robot names them
+KIND_NAMES = {"task": "task", "todolist": "to-do list", "taskmap": "task map",
+              "network": "behavior network", "inferred": "inferred task", "graph": "task graph"}
 
 #: a "yes" that thanks ("ok, thanks"): when nothing was asked, it ends the training
 _THANKS = re.compile(r"\b(?:thanks|thank you)\b", re.I)
@@ -462,6 +470,8 @@ class Session:
             who = prov.agent if prov is not None else None
         except Exception:  # noqa: BLE001 - provenance is a courtesy, never a reason to fail
             who = None
+        if who == DEFAULT_AGENT:
+            who = None  # nobody said who taught it: "taught by local" names no one
         by = f", taught by {who}" if who else ""
         return f"I already know {prior.label}{by}. Shall I replace it?"
 
@@ -479,9 +489,10 @@ class Session:
         if self.kb is not None and self.kb.exists(label):
             prior = self.kb.load(label)
             if prior.kind != kind:
-                what = "to-do list" if prior.kind == "todolist" else prior.kind
-                raise _Refuse(f"{prior.label} is already a {what}. Please choose another "
-                              "name.")
+                what = KIND_NAMES.get(prior.kind, prior.kind)
+                article = "an" if what[:1] in "aeiou" else "a"
+                raise _Refuse(f"{prior.label} is already {article} {what}. Please choose "
+                              "another name.")
         for frame in self.stack:
             if normalize_label(frame.label) == normalize_label(label):
                 raise _Refuse(f"We are already training {frame.label}.")
@@ -622,17 +633,22 @@ class Session:
         return desc.describe(s)
 
     def _describe(self, label: str | None) -> str:
-        for frame in self.stack:
-            if normalize_label(frame.label) == normalize_label(label or ""):
-                if frame.builder.empty:
-                    return f"You have not taught me anything for {frame.label} yet."
-                return desc.describe(frame.builder.build())
-        try:
-            return desc.describe_label(self.kb, label)
-        except NotFoundError:
-            close = self._close_matches(label or "")
-            hint = f" Did you mean {close[0].label}?" if close else ""
-            return f"I do not know {label}.{hint}"
+        """"Describe T"; a T not known as said but known without a leading "the task" ("the
+        to-do list", "the activity") is that one ("describe the task patrol the lab")."""
+        bare = _KIND_WORDS.sub("", label or "")
+        for name in dict.fromkeys([label or "", bare]):
+            for frame in self.stack:
+                if normalize_label(frame.label) == normalize_label(name):
+                    if frame.builder.empty:
+                        return f"You have not taught me anything for {frame.label} yet."
+                    return desc.describe(frame.builder.build())
+            try:
+                return desc.describe_label(self.kb, name)
+            except NotFoundError:
+                continue
+        close = self._close_matches(label or "")
+        hint = f" Did you mean {close[0].label}?" if close else ""
+        return f"I do not know {label}.{hint}"
 
     # ------------------------------------------------------------------ questions
     def _answer_offer(self, u: Utterance) -> list[str] | None:

@@ -131,8 +131,9 @@ def test_restart_of_a_retrained_task_puts_the_old_one_back(t, kb):
     kb.save(examples.sound_the_alert())
     t.new_session()
     ask = t.reply("When I say sound the alert")
-    # who taught it is the stored provenance (an embedded KB's own agent is "local")
-    assert ask == "I already know sound the alert, taught by local. Shall I replace it?"
+    # who taught it is the stored provenance; the embedded KB's own agent ("local", nobody
+    # said who) is no one to name
+    assert ask == "I already know sound the alert. Shall I replace it?"
     assert t.turn.saves == [] and t.turn.training is None  # nothing happens before the answer
     assert t.reply("Yes") == "Ok, let's begin."
     t.say("say everybody out")

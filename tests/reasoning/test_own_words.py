@@ -31,6 +31,32 @@ OWN_WORDS = [
     ("that's all for now", ["thanks"]),
     ("I'm finished", ["thanks"]),
     ("we are finished", ["thanks"]),
+    # ---------------------------------------------------------------- openers
+    ("Okay so, let's learn to lock up", ["observe:lock up"]),
+    ("I want to show you how to feed the cat", ["observe:feed the cat"]),
+    ("Let me show you how to guard the lab", ["observe:guard the lab"]),
+    ("Hey robot, when I say time for bed", ["teach:time for bed"]),
+    ("I would like to teach you how to greet a guest", ["observe:greet a guest"]),
+    ("We'll make a to-do list called weekend jobs", ["todolist:weekend jobs"]),
+    # ---------------------------------------------------------------- politeness and fillers
+    ("please, go to the AIBOs", ["go to:AIBOs"]),
+    ("hmm, go to the door", ["go to:door"]),
+    ("er, say hello", ["say:hello"]),
+    ("right, go to the door", ["go to:door"]),
+    ("Oh, and do a dance", ["do a dance"]),
+    ("um, could you go to the door", ["go to:door"]),
+    ("Okay, so, first go to the door and then say hello", ["go to:door", "say:hello"]),
+    ("Can you go to the QRIOs, please?", ["go to:QRIOs"]),
+    # ---------------------------------------------------------------- describe and help
+    ("can you describe sound the alert", ["describe:sound the alert"]),
+    ("could you please describe set the table", ["describe:set the table"]),
+    ("what does sound the alert do", ["describe:sound the alert"]),
+    ("what does patrol the lab mean", ["describe:patrol the lab"]),
+    ("what do you do when I say sound the alert", ["describe:sound the alert"]),
+    ("remind me how to set the table", ["describe:set the table"]),
+    ("help me", ["help"]), ("help please", ["help"]), ("What do I say?", ["help"]),
+    ("what are my options", ["help"]), ("can you help", ["help"]),
+    ("could you come here", ["come_here"]),
 ]
 
 
@@ -107,3 +133,31 @@ def test_ok_thanks_when_nothing_was_asked_ends_the_training(kb):
     assert t("okay, thank you") == "You are welcome."
     t("When I say wave")
     assert t("ok thanks") == "Ok, let's begin."  # asked: it is the answer
+
+
+def test_describe_help_and_a_stored_label_in_other_words(kb):
+    for make in (examples.sound_the_alert, examples.set_the_table,
+                 examples.talk_about_the_robots):
+        kb.save(make())
+    t = Teacher(kb)
+    alert = "You said if you see Kevin, say hi Kevin. Otherwise, say intruder alert."
+    for ask in ("can you describe sound the alert", "what does sound the alert do",
+                "what do you do when I say sound the alert", "describe the task sound the alert",
+                "remind me how to sound the alert"):
+        assert t(ask) == alert, ask
+    assert t("could you describe the task map set the table").startswith(
+        "set the table is a task map learned from a demonstration: pick the bowl from the sink")
+    assert t("describe the task fly to the moon") == "I do not know the task fly to the moon."
+    assert t("help me").startswith("You can ask me to do anything I know")
+    # a label stored by the Python API (nobody named) is asked about without "taught by local"
+    assert t("When I say sound the alert") == ("I already know sound the alert. Shall I "
+                                               "replace it?")
+    assert t("No, that's wrong") == "Ok, I keep the one I know. Please choose another name."
+    assert t("When I say set the table") == ("set the table is already a task map. Please "
+                                             "choose another name.")
+    assert t("I'll teach you how to talk about the robots") == (
+        "talk about the robots is already a to-do list. Please choose another name.")
+    assert t.turn.saves == [] and t.turn.mode == "execution"
+    assert t("Let me show you how to guard the lab") == "Ok, let's begin."
+    assert t("what should I say").startswith("You can say, while teaching:")
+    assert t.turn.training == "guard the lab" and t.turn.saves == []
