@@ -517,6 +517,8 @@ class Session:
             for _ in range(u.count):
                 out = self._accept(frame, u.activity, u.params, u.text)
             return out
+        if frame.state == "build":
+            self._dead_end(frame)  # no helper to teach for a step that would never run
         return self._unrecognised(u.text)
 
     def _training_special(self, frame: _Frame, u: Utterance) -> list[str]:
@@ -566,6 +568,8 @@ class Session:
         if u.error:
             raise _Refuse(u.error)
         b: TaskBuilder = frame.builder
+        if u.command in ("if", "while", "exit", "fail"):
+            self._dead_end(frame)
         try:
             if u.command == "if":
                 b.add_if(u.condition, u.text)
@@ -595,8 +599,35 @@ class Session:
         if frame.state == "otherwise":
             self._fill(frame, lambda b: b.add_activity(activity, params, text))
             return self._next_question(frame)
+        self._dead_end(frame)
         frame.builder.add_activity(activity, params, text)
         return [OK]
+
+    def _dead_end(self, frame: _Frame) -> None:
+        """Refuse an item no run would reach: the branch it would go on ended ("if you see
+        Paul, stop" and then "say goodbye" -- the goodbye would be on the True branch, after
+        the stop). Seed 000 keeps such items (nothing in Table I forbids them); a teacher who
+        says one almost always meant the other branch or after the if, so the robot says how
+        to get there instead of storing a step that never runs."""
+        b = frame.builder
+        if frame.kind != "task" or not b.items or b.pending:
+            return
+        if b.blocks:
+            top = b.blocks[-1]
+            if top.kind == "if" and top.branch == "true":
+                how = (f"Say otherwise to teach what I do if "
+                       f"{desc.condition_phrase(top.condition, negate=True)}, or before to "
+                       "go on after the if.")
+            elif top.kind == "if":
+                how = "Say before to go on after the if."
+            else:
+                how = "Say after that to go on after the loop."
+            ended = "has failed" if b.items[-1].kind == "fail" else "ends"
+            why = f"the task {ended} on this branch before it"
+        else:
+            how = "Say thank you to finish, or no, I meant ... to change the last step."
+            why = "every way through the task ends before it"
+        raise _Refuse(f"I would never get to that: {why}. {how}")
 
     def _unrecognised(self, words: str) -> list[str]:
         close = self._close_matches(words)

@@ -161,6 +161,8 @@ def tokenize(text: str) -> tuple[str, list[Tok]]:
             if kind == "other":
                 continue
             raw = m.group()
+            if raw in (",", ":") and toks and toks[-1].norm == "say":
+                continue  # "Say, 'hello there'", "say: hello there": what follows is said
             norm = {"coord": "\x00coord", "comma": ",", "stop": "."}.get(kind, raw.casefold())
             if kind == "word" and (norm[0].isdigit() or not _LEXABLE.match(norm)):
                 norm = "w" + re.sub(r"[^a-z0-9'\-_]", "", norm)  # still a WORD, never a keyword
@@ -494,6 +496,10 @@ class _Interp:
         items = [k for k in kids if isinstance(k, tuple)]
         yield tuple(items[0]) + (Clause("before", text="before"), replace(acts[0], gerund=True))
 
+    def r_before_that(self, node, kids):
+        first, then = [k for k in kids if isinstance(k, tuple)]
+        yield tuple(then) + tuple(first)
+
     def r_item(self, node, kids):
         k = kids[0]
         yield k if isinstance(k, tuple) else (k,)
@@ -591,6 +597,11 @@ class _Interp:
         act, c = self._of(kids, Clause)[0], self._cond(kids)
         yield (Clause("while", cond=c.flipped(), text="until " + c.text), act,
                Clause("after_that", text=""))
+
+    def r_postfix_keep_until(self, node, kids):
+        # "keep driving around the lab until C": the gerund names the activity by its verb
+        for (loop, act, end) in self.r_postfix_until(node, kids):
+            yield (loop, replace(act, gerund=True), end)
 
     def r_postfix_while(self, node, kids):
         act, c = self._of(kids, Clause)[0], self._cond(kids)

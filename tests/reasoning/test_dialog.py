@@ -103,7 +103,7 @@ def test_paper_section_va_sentences_with_several_commands(t, kb):
 
 def test_exit_task_and_fail_end_their_branch(t, kb):
     teach(t, "check door", "If you see Kevin", "Exit task", "Otherwise", "The task has failed",
-          "before", "say unreachable")
+          "before")
     got = links(kb.load("check door"))
     assert got["2"][0] == "exit" and got["3"][0] == "fail"
     assert got["2"][2:4] == (None, None) and got["3"][2:4] == (None, None)

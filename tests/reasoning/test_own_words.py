@@ -57,6 +57,52 @@ OWN_WORDS = [
     ("help me", ["help"]), ("help please", ["help"]), ("What do I say?", ["help"]),
     ("what are my options", ["help"]), ("can you help", ["help"]),
     ("could you come here", ["come_here"]),
+    # ---------------------------------------------------------------- sequencing in one utterance
+    ("say hello, then go to the door, then say goodbye", ["say:hello", "go to:door",
+                                                          "say:goodbye"]),
+    ("go to the QRIOs and then say these are the QRIOs and then go to the door",
+     ["go to:QRIOs", "say:these are the QRIOs", "go to:door"]),
+    ("go to the door after which say hello", ["go to:door", "say:hello"]),
+    ("First say hi. Next go to the door. Finally say bye.", ["say:hi", "go to:door", "say:bye"]),
+    ("First of all go to the door, secondly say hi, and lastly go to the AIBOs",
+     ["go to:door", "say:hi", "go to:AIBOs"]),
+    ("sing a song and then do a dance and then charge batteries",
+     ["sing a song", "do a dance", "charge batteries"]),
+    ("say hi, and before that go to the door", ["go to:door", "say:hi"]),
+    ("go to the door before you say hello", ["go to:door", "before", "say:hello"]),
+    ("go to the door before doing a dance", ["go to:door", "before", "do a dance"]),
+    ("before singing a song, go to the door", ["go to:door", "before", "sing a song"]),
+    ("before you go to the door, say 'on my way'", ["say:on my way", "before", "go to:door"]),
+    # ---------------------------------------------------------------- counted repetition
+    ("sing a song three times over", ["sing a song x3"]),
+    ("say hello five times please", ["say:hello x5"]),
+    ("do a dance twice in a row", ["do a dance x2"]),
+    ("say 'hip hip hooray' three times", ["say:hip hip hooray x3"]),
+    ("go to the QRIOs, say hello three times and then go to the door",
+     ["go to:QRIOs", "say:hello x3", "go to:door"]),
+    ("twice, say hello", ["say:hello x2"]),
+    # ---------------------------------------------------------------- while / until
+    ("keep saying hello until Kevin is here", ["while:present Kevin not", "say:hello",
+                                               "after_that"]),
+    ("go on driving around the lab until you see Paul",
+     ["while:sees Paul not", "drive around the lab", "after_that"]),
+    ("So long as Kevin is around, do a dance", ["while:present Kevin", "do a dance"]),
+    ("While you don't see Paul, drive around the lab. Afterwards, say found him",
+     ["while:sees Paul not", "drive around the lab", "after_that", "say:found him"]),
+    # ---------------------------------------------------------------- ending a branch
+    ("if you see Paul, stop", ["if:sees Paul", "exit"]),
+    ("if the door is closed then fail", ["if:door_open door not", "fail"]),
+    ("otherwise stop here", ["otherwise", "exit"]),
+    # ---------------------------------------------------------------- quoted speech
+    ('Say, "hello there"', ["say:hello there"]),
+    ("say: good morning", ["say:good morning"]),
+    ('say "Good morning, everyone!"', ["say:Good morning, everyone!"]),
+    ("say 'It's nice to see you'", ["say:It's nice to see you"]),
+    ("say \u201cWelcome to the lab\u201d", ["say:Welcome to the lab"]),
+    ("say \u2018Hi Kevin\u2019 then go to the door", ["say:Hi Kevin", "go to:door"]),
+    ("say 'if you see Kevin'", ["say:if you see Kevin"]),
+    ('say "then"', ["say:then"]),
+    ('ask Kevin to "talk about the AIBOs"', ["ask:Kevin,talk about the AIBOs"]),
 ]
 
 
@@ -161,3 +207,43 @@ def test_describe_help_and_a_stored_label_in_other_words(kb):
     assert t("Let me show you how to guard the lab") == "Ok, let's begin."
     assert t("what should I say").startswith("You can say, while teaching:")
     assert t.turn.training == "guard the lab" and t.turn.saves == []
+
+
+def test_sequences_counts_and_loops_in_one_utterance_each(kb):
+    t = Teacher(kb)
+    assert t("Okay so, let's learn to open the shop") == "Ok, let's begin."
+    assert t("First of all go to the door, secondly say hi, and lastly go to the AIBOs") == "Ok."
+    assert t("say 'welcome', and before that go to the QRIOs") == "Ok."
+    assert t("say hello five times please") == "Ok."
+    assert t("keep saying 'anyone here?' until Kevin is here") == "Ok."
+    assert t("if you see Paul, stop") == "Ok."
+    # the goodbye would follow the stop on the True branch, where no run gets to it
+    assert t("Say, \u201cgoodbye\u201d") == (
+        "I would never get to that: the task ends on this branch before it. Say otherwise to "
+        "teach what I do if you do not see Paul, or before to go on after the if.")
+    assert t.turn.saves == []
+    assert t("Check both corners").startswith("I would never get to that")
+    assert t("otherwise, Say, \u201cgoodbye\u201d") == "Ok."
+    assert t("That will be all") == "Task training is complete. Thank you."
+    got = steps(kb.load("open the shop"))
+    said = [(kind, what, params) for kind, what, params, _, _ in got]
+    assert said == [
+        ("activity", "go to", {"location": "door"}), ("activity", "say", {"text": "hi"}),
+        ("activity", "go to", {"location": "AIBOs"}),
+        ("activity", "go to", {"location": "QRIOs"}), ("activity", "say", {"text": "welcome"}),
+        *[("activity", "say", {"text": "hello"})] * 5,
+        ("while", "Kevin is here", {}), ("activity", "say", {"text": "anyone here?"}),
+        ("if", "you see Paul", {}), ("exit", None, {}), ("activity", "say", {"text": "goodbye"})]
+    loop, body = got[10], got[11]
+    assert body[3] == "11" and loop[4] == "13"  # the say loops back; the loop ends at the if
+    assert kb.load("open the shop").item("11").condition.negated  # until = while not
+    assert got[12][3] == "14" and got[12][4] == "15"  # stop on seeing Paul, else goodbye
+    assert t("When I say wrap up") == "Ok, let's begin."
+    assert t("If you see Kevin, exit the task. Otherwise, the task has failed. Before") == "Ok."
+    assert t("say bye") == ("I would never get to that: every way through the task ends before "
+                            "it. Say thank you to finish, or no, I meant ... to change the last "
+                            "step.")
+    assert t("no, I meant say bye") == "Ok."  # the fail replaced
+    assert [s[0] for s in steps(kb.load("wrap up"))] == ["if", "exit", "activity"]
+    assert t("describe open the shop").startswith(
+        "You said go to the door. Say hi. Go to the AIBOs. Go to the QRIOs. Say welcome.")

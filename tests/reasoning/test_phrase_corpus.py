@@ -242,7 +242,7 @@ CORPUS = [
     ("drive around the lab until you see Kevin",
      ["while:sees Kevin not", "drive around the lab", "after_that"]),
     ("keep driving around the lab until Kevin is here",
-     ["while:present Kevin not", "new:driving around the lab", "after_that"]),
+     ["while:present Kevin not", "drive around the lab", "after_that"]),
     ("do a dance while Kevin is here", ["while:present Kevin", "do a dance", "after_that"]),
     ("While there are dishes in the sink, say wash the dishes",
      ["while:in_zone dishes @sink", "say:wash the dishes"]),
