@@ -628,8 +628,14 @@ class _Interp:
         t = self._trees(kids, "who")
         return self.said(t[0]) if t else "someone"
 
+    def _joins(self, node) -> bool:
+        """Whether a name, object or zone would swallow a word that joins commands ("if you
+        see Kevin then say hi": the person is Kevin, not "Kevin then")."""
+        return any(w in _JOINERS for w in self.norm(node).split())
+
     def r_who(self, node, kids):
-        yield node
+        if not self._joins(node):
+            yield node
 
     def r_sees(self, node, kids):
         yield CondSpec("sees", self._who(kids))
@@ -650,7 +656,7 @@ class _Interp:
         yield CondSpec("present", "someone", True)
 
     def _door(self, node) -> str:
-        words = self.norm(node).split()
+        words = ["door" if w == "door's" else w for w in self.norm(node).split()]
         at = words.index("door")
         name = [w for w in words[:at] if w not in ("the", "a", "an")]
         return " ".join(name + ["door"]) if name else "door"
@@ -665,6 +671,16 @@ class _Interp:
     def r_door_is_not(self, node, kids):
         yield CondSpec("door_open", self._door(node), self._open_word(kids))
 
+    def r_door_contracted(self, node, kids):  # "the door's open", "the door's not shut"
+        negated = "not" in self.norm(node).split()
+        yield CondSpec("door_open", self._door(node), negated == self._open_word(kids))
+
+    def r_door_opens(self, node, kids):
+        yield CondSpec("door_open", self._door(node))
+
+    def r_door_closes(self, node, kids):
+        yield CondSpec("door_open", self._door(node), True)
+
     def r_door_state(self, node, kids):
         yield node
 
@@ -674,7 +690,8 @@ class _Interp:
         t = self._trees(kids, "thing")
         if not t:
             return "anything", False
-        words = [w for w in self.norm(t[0]).split() if w not in ("the", "a", "an", "your")]
+        words = [w for w in self.norm(t[0]).split()
+                 if w not in ("the", "a", "an", "your", "any", "some")]
         if words in (["nothing"], ["no", "thing"]):
             return "anything", True
         if words and words[0] == "no" and len(words) > 1:
@@ -688,16 +705,39 @@ class _Interp:
         return self.norm(z[0]) if z else ""
 
     def r_thing(self, node, kids):
-        yield node
+        if not self._joins(node):
+            yield node
 
     def r_zone(self, node, kids):
+        if not self._joins(node):
+            yield node
+
+    def r_zone_np(self, node, kids):  # so that r_zone is asked about the words inside
         yield node
 
+    def r_zone_pp(self, node, kids):
+        yield node
+
+    def _named(self, kids) -> bool:
+        """Whether the subject of a zone condition is a person's name, said with a capital and
+        no article ("Kevin is in the office"): people are seen, not found in zones, so that
+        is no zone condition (it is "Kevin is in the lab"'s presence, or nothing the robot can
+        check)."""
+        t = self._trees(kids, "thing")
+        said = self.said(t[0]) if t else ""
+        first = said.split()[0] if said else ""
+        return (first[:1].isupper() and not first.isupper()
+                and first.casefold() not in ("the", "a", "an", "your", "any", "some"))
+
     def r_in_zone(self, node, kids):
+        if self._named(kids):
+            return
         thing, denied = self._thing(kids)
         yield CondSpec("in_zone", thing, False != denied, self._zone(kids))
 
     def r_not_in_zone(self, node, kids):
+        if self._named(kids):
+            return
         thing, denied = self._thing(kids)
         yield CondSpec("in_zone", thing, True != denied, self._zone(kids))
 
@@ -729,6 +769,11 @@ class _Interp:
     def r_unknown_cond(self, node, kids):
         yield CondSpec("unknown")
 
+
+#: words that join commands, never part of a name, an object or a zone in a condition
+_JOINERS = frozenset({"then", "and", "please", "otherwise", "else", "before", "next", "finally",
+                      "lastly", "twice", "thrice", "once", "first", "after", "afterwards",
+                      "unless", "until", "while", "if", "or", "also"})
 
 _COND_START = re.compile(r"\b(?:if|unless|while|until|till|when|whenever|meanwhile|as long as|"
                          r"in case|every time|each time|any time|provided|assuming)\b", re.I)

@@ -317,7 +317,8 @@ def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
         elif c.kind in ("if", "while", "meanwhile"):
             cond = condition_from(c.cond, locations) if c.cond is not None else None
             err = None if cond is not None else (
-                f"I do not know how to check {c.cond.text!r}. {CONDITION_HELP}")
+                f"I do not know how to check {c.cond.text!r}. "
+                + (_ONE_AT_A_TIME if _joined(c.cond.text, locations) else "") + CONDITION_HELP)
             out.append(Utterance("flow", c.text, c.kind, condition=cond, error=err))
         elif c.kind == "correct":
             inner = _resolve(c.inner, lexicon, locations)
@@ -365,7 +366,7 @@ def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None 
     rank = lambda s: (sum(s[0]), s[1], s[2])  # noqa: E731
     best = min(scored, key=rank) if scored else None
     if best is None or any(u.kind == "unrecognised" and _COND_WORDS.match(u.text)
-                           for u in _flatten(best[3])):
+                           for u in _flatten(best[3])) or _runs_on(best[3], text):
         # a condition the strict grammar does not know reads as words: say so, not "unknown"
         try:
             lenient = grammar.readings(text, lenient=True)
@@ -394,6 +395,31 @@ def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None 
 #: words that start a condition: an unknown command starting so may be a condition not known
 _COND_WORDS = re.compile(r"^(?:if|unless|while|until|till|when|whenever|meanwhile|as long as|"
                          r"in case|every time|each time)\b", re.I)
+
+
+#: conditions joined ("you see Kevin and Paul", "Kevin is here or Paul is"): not one condition
+_BOTH = re.compile(r"\b(?:and|or)\b", re.I)
+_ONE_AT_A_TIME = "I check one condition at a time: please teach it as two ifs. "
+
+
+def _joined(text: str, locations: dict | None) -> bool:
+    """Whether ``text`` joins conditions by "and"/"or", one of which the robot can check."""
+    parts = _BOTH.split(text)
+    return len(parts) > 1 and any(parse_condition(p.strip(), locations) for p in parts)
+
+
+def _runs_on(commands: list[Utterance], text: str) -> bool:
+    """Whether unknown words follow a condition with nothing between but a space, "and" or
+    "or" ("if Kevin is in the office": "Kevin is in" and then "the office"; "if you see Kevin
+    and Paul"): then they are more of the condition, which the robot cannot check, and not a
+    new task to offer."""
+    said = " ".join(tidy(text).casefold().split())
+    for a, b in zip(commands, commands[1:]):
+        if a.kind == "flow" and a.condition is not None and b.kind == "unrecognised":
+            head, rest = " ".join(a.text.casefold().split()), " ".join(b.text.casefold().split())
+            if any(f"{head}{join}{rest}" in said for join in (" ", " and ", " or ")):
+                return True
+    return False
 
 
 def _flatten(commands: list[Utterance]) -> list[Utterance]:

@@ -103,6 +103,45 @@ OWN_WORDS = [
     ("say 'if you see Kevin'", ["say:if you see Kevin"]),
     ('say "then"', ["say:then"]),
     ('ask Kevin to "talk about the AIBOs"', ["ask:Kevin,talk about the AIBOs"]),
+    # ---------------------------------------------------------------- negated conditions
+    ("unless the door is closed, go to the door", ["if:door_open door", "go to:door"]),
+    ("say hello unless nobody is here", ["if:present someone", "say:hello", "before"]),
+    ("Unless you see Paul, say where is Paul", ["if:sees Paul not", "say:where is Paul"]),
+    ("unless there are dishes in the sink, say the sink is clean",
+     ["if:in_zone dishes not @sink", "say:the sink is clean"]),
+    # ---------------------------------------------------------------- conditions on the world
+    ("If the door's open, say close it", ["if:door_open door", "say:close it"]),
+    ("if the door's not closed, say hi", ["if:door_open door", "say:hi"]),
+    ("if the door opens, say hello", ["if:door_open door", "say:hello"]),
+    ("if the door closes, say bye", ["if:door_open door not", "say:bye"]),
+    ("if the lab door is closed, say the door is closed",
+     ["if:door_open lab door not", "say:the door is closed"]),
+    ("if there's a cup on the table, say there is a cup",
+     ["if:in_zone cup @table", "say:there is a cup"]),
+    ("if there's no bowl in the sink, say done", ["if:in_zone bowl not @sink", "say:done"]),
+    ("if there aren't any dishes in the sink, say all clean",
+     ["if:in_zone dishes not @sink", "say:all clean"]),
+    ("if the table has a bowl on it, say ok", ["if:in_zone bowl @table", "say:ok"]),
+    ("if the table is clear, set the table", ["if:in_zone anything not @table",
+                                              "set the table"]),
+    ("if the sink contains a bowl, say wash the bowl", ["if:in_zone bowl @sink",
+                                                        "say:wash the bowl"]),
+    ("if the cup is on the table then say hi", ["if:in_zone cup @table", "say:hi"]),
+    ("if you're holding the cup, say I have it", ["if:holding cup", "say:I have it"]),
+    ("if you're not holding anything, pick up the cup", ["if:holding anything not",
+                                                        "pick up:cup"]),
+    ("if you are carrying the box, say heavy", ["if:holding box", "say:heavy"]),
+    ("if your gripper is empty, say ready", ["if:holding anything not", "say:ready"]),
+    ("as long as you are holding the cup, say I have the cup",
+     ["while:holding cup", "say:I have the cup"]),
+    ("if you see Kevin then say hi", ["if:sees Kevin", "say:hi"]),
+    ("if Paul is in the lab, say hi", ["if:present Paul", "say:hi"]),
+    # ---------------------------------------------------------------- conditions it cannot check
+    ("if it's raining, say take an umbrella", ["!"]),
+    ("if the lights are on, say hello", ["!"]),
+    ("if Kevin is in the office, say hi", ["!"]),
+    ("if you see Kevin and Paul, say hi", ["!"]),
+    ("while the kettle is boiling, wait", ["!"]),
 ]
 
 
@@ -247,3 +286,37 @@ def test_sequences_counts_and_loops_in_one_utterance_each(kb):
     assert [s[0] for s in steps(kb.load("wrap up"))] == ["if", "exit", "activity"]
     assert t("describe open the shop").startswith(
         "You said go to the door. Say hi. Go to the AIBOs. Go to the QRIOs. Say welcome.")
+
+
+def test_conditions_on_the_world_and_ones_it_cannot_check(kb):
+    kb.save(examples.set_the_table())
+    t = Teacher(kb)
+    assert t("Alright, when I say tidy the kitchen") == "Ok, let's begin."
+    assert t("if there's nothing on the table and the door's open, set the table").startswith(
+        "I do not know how to check")
+    assert t.turn.saves == []
+    refusal = t("if you see Kevin and Paul, say hi both")
+    assert refusal.startswith("I do not know how to check 'you see Kevin and Paul'. I check one "
+                              "condition at a time: please teach it as two ifs. I can check:")
+    refusal = t("if Kevin is in the office, say hi")
+    assert refusal.startswith("I do not know how to check 'Kevin is in the office'. I can check:")
+    assert "you are holding OBJECT" in refusal
+    assert t.turn.saves == [] and not kb.exists("tidy the kitchen")
+    assert t("if the table is clear, set the table, otherwise say the table is already set") \
+        == "Ok."
+    assert t("before, whenever the door opens, say someone is coming") == (
+        "Ok. When I'm finished with that shall I resume tidy the kitchen?")
+    assert t("yes please") == "Ok."
+    assert t("if you're holding the glass, say careful") == "Ok."
+    assert t("I'm finished") == "Task training is complete. Thank you."
+    task = kb.load("tidy the kitchen")
+    cond = [i.condition.to_dict() for i in task.items if i.condition is not None]
+    assert [(c["predicate"], c["subject"], c["negated"], c.get("zone")) for c in cond] == [
+        ("in_zone", "anything", True, "table"), ("holding", "glass", False, None)]
+    (c,) = task.contingencies
+    assert (c.event.predicate, c.event.subject, c.event.negated, c.resume) == (
+        "door_open", "door", False, True)
+    assert t("describe tidy the kitchen") == (
+        "You said if the table is clear, set the table. Otherwise, say the table is already "
+        "set. Then, in either case, if you're holding the glass, say careful. Meanwhile, if the "
+        "door opens, say someone is coming, then resume tidy the kitchen.")
