@@ -684,6 +684,13 @@ class Session:
     # ------------------------------------------------------------------ questions
     def _answer_offer(self, u: Utterance) -> list[str] | None:
         offer, self.offer = self.offer, None
+        if u.command == "correct":
+            # "No, I meant X" to an offer: the words offered were never applied, so X stands in
+            # for them (with what was said around them); nothing taught before is undone
+            around = offer.get("before", []), offer.get("after", [])
+            todo = (around[0] + u.inner + around[1] if offer["kind"] in ("teach", "mean")
+                    else u.inner)
+            return [r for r in self._commands(todo) if r != OK] or [OK]
         if offer["kind"] == "replace":
             if u.command == "yes":
                 out = self._open(offer["opener"], replace_ok=True)

@@ -142,6 +142,26 @@ OWN_WORDS = [
     ("if Kevin is in the office, say hi", ["!"]),
     ("if you see Kevin and Paul, say hi", ["!"]),
     ("while the kettle is boiling, wait", ["!"]),
+    # ---------------------------------------------------------------- corrections
+    ("no no, I meant say hi", ["correct>say:hi"]),
+    ("I meant to say hello", ["correct>say:hello"]),
+    ("No, say hello instead", ["correct>say:hello"]),
+    ("Actually, go to the AIBOs instead", ["correct>go to:AIBOs"]),
+    ("actually, instead say hi", ["correct>say:hi"]),
+    ("No wait, I meant do a dance", ["correct>do a dance"]),
+    ("oops, I meant go to the door", ["correct>go to:door"]),
+    # ---------------------------------------------------------------- contingencies
+    ("If at any point you see Paul, say hi Paul", ["meanwhile:sees Paul", "say:hi Paul"]),
+    ("Meanwhile, if Kevin is here, sing a song", ["meanwhile:present Kevin", "sing a song"]),
+    ("whenever you are holding the cup, say careful", ["meanwhile:holding cup", "say:careful"]),
+    ("each time you see someone, say hello", ["meanwhile:sees someone", "say:hello"]),
+    ("if ever you see Paul, sound the alert", ["meanwhile:sees Paul", "sound the alert"]),
+    ("whenever the door opens, say someone is coming",
+     ["meanwhile:door_open door", "say:someone is coming"]),
+    ("whenever there is a cup on the table, say there is a cup",
+     ["meanwhile:in_zone cup @table", "say:there is a cup"]),
+    ("say hello every time you see someone", ["meanwhile:sees someone", "say:hello"]),
+    ("as soon as the door opens, say hello", ["?"]),  # once, or every time?
 ]
 
 
@@ -320,3 +340,27 @@ def test_conditions_on_the_world_and_ones_it_cannot_check(kb):
         "You said if the table is clear, set the table. Otherwise, say the table is already "
         "set. Then, in either case, if you're holding the glass, say careful. Meanwhile, if the "
         "door opens, say someone is coming, then resume tidy the kitchen.")
+
+
+def test_a_correction_of_words_offered_as_new_replaces_them_not_the_step_before(kb):
+    """ "No, I meant X" (or "no, X instead") to "Did you want to teach me W?" undid the step
+    taught before W, which the teacher never took back, and W's neighbours were lost."""
+    t = Teacher(kb)
+    t("When I say close up")
+    t("say hi")
+    assert t("say 'bye' then lock the office and then go to the door") == (
+        "I don't understand. Did you want to teach me lock the office?")
+    assert t("no, I meant go to the office") == "Ok."
+    assert t("Wave at people").endswith("Did you want to teach me Wave at people?")
+    assert t("No, say hello instead") == "Ok."
+    assert t("Thank you") == "Task training is complete. Thank you."
+    assert [s[2] for s in steps(kb.load("close up"))] == [
+        {"text": "hi"}, {"text": "bye"}, {"location": "office"}, {"location": "door"},
+        {"text": "hello"}]
+    # with no offer open, the correction replaces the last step, as before
+    t("When I say close up")
+    t("yes")
+    t("say hi")
+    assert t("actually, go to the AIBOs instead") == "Ok."
+    t("thanks")
+    assert [s[2] for s in steps(kb.load("close up"))] == [{"location": "AIBOs"}]
