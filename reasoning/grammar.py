@@ -554,6 +554,9 @@ class _Interp:
         yield next(k for k in kids if isinstance(k, tuple))
 
     def r_describe(self, node, kids):
+        lab = self._trees(kids, "label")
+        if lab and self.norm(lab[0]).split()[-1:] == ["please"]:
+            return  # "describe T please": the please is the special's, not T's
         yield (Clause("describe", label=self._label(kids), text=self.said(node)),)
 
     def _plain(self, name):

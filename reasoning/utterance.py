@@ -279,11 +279,17 @@ class _Memo:
         return self._prefix[text]
 
 
+#: what people add to a request that names no part of it ("could you do a dance for me",
+#: "go to the door now"): dropped when the words with it are no activity
+_POLITE_TAIL = re.compile(r"\s+(?:for me|now|right now|for us)$", re.I)
+
+
 def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | None
                     ) -> Utterance:
     words = tidy(clause.words)
     options = _gerund_candidates(words) if clause.gerund else []
-    for cand in options + [words]:
+    bare = _POLITE_TAIL.sub("", words)
+    for cand in options + [words] + ([bare] if bare != words and bare else []):
         u = _activity(cand, lexicon, locations) if lexicon is not None else None
         if u is not None and u.error is None:
             return replace(u, text=cand, count=clause.count)

@@ -162,6 +162,21 @@ OWN_WORDS = [
      ["meanwhile:in_zone cup @table", "say:there is a cup"]),
     ("say hello every time you see someone", ["meanwhile:sees someone", "say:hello"]),
     ("as soon as the door opens, say hello", ["?"]),  # once, or every time?
+    # ---------------------------------------------------------------- requests with a tail
+    ("come over here please", ["come_here"]),
+    ("where was I, please", ["where"]),
+    ("describe sound the alert please", ["describe:sound the alert"]),
+    ("Could you do a dance for me", ["do a dance"]),
+    ("could you go to the door for me", ["go to:door"]),
+    ("go to the AIBOs now", ["go to:AIBOs"]),
+    ("say this is for me", ["say:this is for me"]),  # what to say keeps every word
+    # ---------------------------------------------------------------- unknown means new
+    ("greet the guests warmly", ["new:greet the guests warmly"]),
+    ("Check the windows", ["new:Check the windows"]),
+    ("follow the visitor", ["follow:the visitor"]),
+    ("track the intruders", ["new:track the intruders"]),
+    ("pick up the pieces of the broken vase", ["new:pick up the pieces of the broken vase"]),
+    ("do a little dance", ["new:do a little dance"]),
 ]
 
 
@@ -364,3 +379,40 @@ def test_a_correction_of_words_offered_as_new_replaces_them_not_the_step_before(
     assert t("actually, go to the AIBOs instead") == "Ok."
     t("thanks")
     assert [s[2] for s in steps(kb.load("close up"))] == [{"location": "AIBOs"}]
+
+
+def test_observation_mode_and_a_helper_taught_on_the_fly_in_other_words(kb):
+    kb.save(examples.sound_the_alert())
+    t = Teacher(kb)
+    assert t("Let me show you how to welcome visitors") == "Ok, let's begin."
+    assert t("come over here please").startswith("I do not know where you are standing yet.")
+    assert t("come over here please", "door") == "Ok, the door."
+    assert t("say 'welcome'") == "Ok."
+    assert t("greet the guests warmly") == (
+        "I don't understand. Did you want to teach me greet the guests warmly?")
+    assert t("yes please") == "Ok, please begin teaching me greet the guests warmly."
+    assert t("please come here", [9.1, 3.0]) == "Ok, the QRIOs."
+    assert t("say hello guests") == "Ok."
+    assert t("where was I, please") == ("You previously said go to the QRIOs, say hello guests. "
+                                        "What shall I do next?")
+    assert t("that's all for now") == "Thank you. Let's continue training welcome visitors."
+    assert t("Meanwhile, if you see Paul") == "Ok."
+    assert t("could you sound the alert for me") == (
+        "Ok. When I'm finished with that shall I resume welcome visitors?")
+    assert t("nope") == "Ok."
+    assert t("Thanks a lot") == "Task training is complete. Thank you."
+    assert [s[2] for s in steps(kb.load("greet the guests warmly"))] == [
+        {"location": "QRIOs"}, {"text": "hello guests"}]
+    task = kb.load("welcome visitors")
+    assert [s[1] for s in steps(task)] == ["go to", "say", "greet the guests warmly"]
+    assert [(c.event.subject, c.activity, c.resume) for c in task.contingencies] == [
+        ("Paul", "sound the alert", False)]
+    # in execution mode
+    assert t("could you please welcome visitors") == "Ok, I will welcome visitors."
+    assert t.turn.run == {"activity": "welcome visitors", "params": {}}
+    assert t("welcome the visitors twice") == "Ok, I will welcome visitors twice."
+    assert t.turn.run["count"] == 2
+    assert t("sound teh alert") == ("I did not understand. Did you mean sound the alert? Please "
+                                    "say it again.")
+    assert t("dance a jig for me") == "I did not understand. Could you please repeat that?"
+    assert t.turn.run is None and t.turn.saves == []
