@@ -114,6 +114,23 @@ def closest_phrase(words: str) -> str | None:
     return low[hit[0]] if hit else None
 
 
+#: the flow and special commands a typed slip of which is asked about in training ("Did you
+#: mean thank you?") before the words are offered as a new task: fixed phrases, nothing taught
+#: by them depends on free words
+COMMAND_PHRASES = ("thank you", "is that understood", "otherwise", "after that", "before",
+                   "exit the task", "the task has failed", "where was I", "what did you say",
+                   "come here", "help", "meanwhile")
+
+
+def closest_command(words: str) -> str | None:
+    """The command of :data:`COMMAND_PHRASES` that ``words`` are a slip of, if any."""
+    import difflib
+    low = tidy(words).casefold()
+    hit = difflib.get_close_matches(low, [p.casefold() for p in COMMAND_PHRASES], n=1,
+                                    cutoff=0.8)
+    return next(p for p in COMMAND_PHRASES if p.casefold() == hit[0]) if hit else None
+
+
 @dataclass
 class Turn:
     """What one utterance produced: the robot's replies and the effects for the caller."""
@@ -206,7 +223,8 @@ class Session:
         self.kb = kb
         self.locations = dict(locations) if locations else None
         self.stack: list[_Frame] = []
-        self.offer: dict | None = None  # {"kind": "teach"|"mean", "words", "match"}
+        #: {"kind": "teach"|"mean"|"phrase"|"replace", "words", "match" | "phrase" | "opener"}
+        self.offer: dict | None = None
         self.teacher_at: str | None = None
         self.last_said: list[str] = []
         self.known: dict[str, tuple[str, str]] = {}  # drafts: normalised label -> (label, kind)
@@ -634,6 +652,10 @@ class Session:
         if close:
             raise _Offer(f"I don't understand. Did you mean {close[0].label}?",
                          {"kind": "mean", "words": words, "match": close[0]})
+        phrase = closest_command(words)
+        if phrase:  # "thnak you", "otherwsie": a typed keyphrase, not a task to teach
+            raise _Offer(f"I don't understand. Did you mean {phrase}?",
+                         {"kind": "phrase", "words": words, "phrase": phrase})
         raise _Offer(f"I don't understand. Did you want to teach me {words}?",
                      {"kind": "teach", "words": words})
 
@@ -688,8 +710,8 @@ class Session:
             # "No, I meant X" to an offer: the words offered were never applied, so X stands in
             # for them (with what was said around them); nothing taught before is undone
             around = offer.get("before", []), offer.get("after", [])
-            todo = (around[0] + u.inner + around[1] if offer["kind"] in ("teach", "mean")
-                    else u.inner)
+            todo = (around[0] + u.inner + around[1]
+                    if offer["kind"] in ("teach", "mean", "phrase") else u.inner)
             return [r for r in self._commands(todo) if r != OK] or [OK]
         if offer["kind"] == "replace":
             if u.command == "yes":
@@ -698,6 +720,15 @@ class Session:
                 return out if not rest else [" ".join(out + rest)]
             if u.command == "no":
                 return ["Ok, I keep the one I know. Please choose another name."]
+            return None
+        if offer["kind"] == "phrase":
+            if u.command == "yes":
+                said = interpret(offer["phrase"], self, self.locations).commands
+                todo = offer.get("before", []) + said + offer.get("after", [])
+                return [r for r in self._commands(todo) if r != OK] or [OK]
+            if u.command == "no":
+                self.offer = {**offer, "kind": "teach"}
+                return [f"Did you want to teach me {offer['words']}?"]
             return None
         if offer["kind"] == "mean":
             if u.command == "yes":

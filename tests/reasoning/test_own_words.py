@@ -416,3 +416,22 @@ def test_observation_mode_and_a_helper_taught_on_the_fly_in_other_words(kb):
                                     "say it again.")
     assert t("dance a jig for me") == "I did not understand. Could you please repeat that?"
     assert t.turn.run is None and t.turn.saves == []
+
+
+def test_a_slip_of_a_keyphrase_is_asked_about_not_offered_as_a_new_task(kb):
+    """ "thnak you" in training was "Did you want to teach me thnak you?"."""
+    t = Teacher(kb)
+    t("When I say greet")
+    t("If you see Kevin, say hi Kevin")
+    assert t("otherwsie") == "I don't understand. Did you mean otherwise?"
+    assert t.turn.saves == []
+    assert t("yes") == "Ok."
+    assert t("say bye") == "Ok."
+    assert t("thnak you") == "I don't understand. Did you mean thank you?"
+    assert t("no") == "Did you want to teach me thnak you?"
+    assert t("nope") == "Ok. Please say it another way."
+    assert t("is that understod") == "I don't understand. Did you mean is that understood?"
+    assert t("Yes") == ("Yes. You said if you see Kevin, say hi Kevin. Otherwise, say bye. Is "
+                        "this correct?")
+    assert t("yes") == "Task training is complete. Thank you."
+    assert [s[2] for s in steps(kb.load("greet"))] == [{}, {"text": "hi Kevin"}, {"text": "bye"}]
