@@ -323,6 +323,9 @@ TEST_MARKS = {
     "reasoning/test_grammar.py::test_every_help_phrase_is_understood": ("slow",),  # 1.0 s
     "reasoning/test_grammar.py::test_the_fixed_phrase_fast_path_agrees_with_the_parser":
         ("slow",),  # 1.1 s
+    # a dialog taught over HTTP, then run in the lab twice (door open, door shut): 0.3 s each
+    "reasoning/test_own_words.py::test_http_the_lab_door_in_own_words_runs_both_ways":
+        ("sim",),
     "reasoning/test_seed003_experiments.py::test_teaching_effort_with_and_without_inference":
         ("slow",),  # 0.5 s
     "reliability/test_corrupt_files.py::test_broken_ontology_files_are_refused_and_nothing_is_touched":

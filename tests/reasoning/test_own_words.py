@@ -181,6 +181,7 @@ OWN_WORDS = [
 
 
 def test_none_of_these_is_in_the_corpus():
+    assert len(OWN_WORDS) >= 80
     corpus = {text.casefold() for text, _ in CORPUS}
     mine = [text.casefold() for text, _ in OWN_WORDS]
     assert not [t for t in mine if t in corpus]
@@ -435,3 +436,151 @@ def test_a_slip_of_a_keyphrase_is_asked_about_not_offered_as_a_new_task(kb):
                         "this correct?")
     assert t("yes") == "Task training is complete. Thank you."
     assert [s[2] for s in steps(kb.load("greet"))] == [{}, {"text": "hi Kevin"}, {"text": "bye"}]
+
+
+# --------------------------------------------------------------------------- over HTTP
+
+
+def _open(client, headers, world=None) -> str:
+    r = client.post("/dialog", json={"world": world} if world else {}, headers=headers)
+    assert r.status_code == 200, r.text
+    return r.json()["session"]
+
+
+def _say(client, headers, sid, text, teacher_at=None) -> dict:
+    body = {"text": text} if teacher_at is None else {"text": text, "teacher_at": teacher_at}
+    r = client.post(f"/dialog/{sid}", json=body, headers=headers)
+    assert r.status_code == 200, r.text
+    return r.json()
+
+
+@pytest.fixture
+def two_teachers(kb_path, served_template):
+    """The real app over a KB of this test's own, with a token each for alice and bob."""
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from tests.conftest import new_kb
+    app = create_app(new_kb(served_template, kb_path), token={"alice": "a-token",
+                                                              "bob": "b-token"})
+    with TestClient(app) as c:
+        yield c, {"Authorization": "Bearer a-token"}, {"Authorization": "Bearer b-token"}
+
+
+def test_http_a_kitchen_task_in_own_words_and_a_second_teacher(two_teachers):
+    client, alice, bob = two_teachers
+    client.app.state.kb.save(examples.set_the_table())
+    sid = _open(client, alice, "kitchen")
+    said = [(_say(client, alice, sid, text)) for text in (
+        "Hey robot, I'd like to teach you how to tidy up",
+        "um, if there's a bowl in the sink, set the table",
+        "if it's raining, say take an umbrella",
+        "otherwise, say 'the table is set'",
+        "Is that understood?",
+        "Yes, that's right")]
+    assert [b["replies"] for b in said] == [
+        ["Ok, let's begin."], ["Ok."],
+        ["I do not know how to check \"it's raining\". I can check: you see NAME (or someone); "
+         "NAME is here / there / around (or not); the door is open / closed; the OBJECT is on / "
+         "in the ZONE; there are OBJECTS in the ZONE; the ZONE is empty; you are holding "
+         "OBJECT."],
+        ["Ok."],
+        ["Yes. You said if there's a bowl in the sink, set the table. Otherwise, say the table "
+         "is set. Is this correct?"],
+        ["Task training is complete. Thank you."]]
+    assert [b["saved"] for b in said] == [[], ["tidy up"], [], ["tidy up"], [], []]
+    assert said[-1]["mode"] == "execution"
+    items = client.get("/activities/tidy up").json()["items"]
+    assert items[0]["condition"] == {"predicate": "in_zone", "subject": "bowl", "negated": False,
+                                     "text": "there's a bowl in the sink", "zone": "sink"}
+    assert (items[1]["activity"], items[2]["params"]) == ("set the table",
+                                                         {"text": "the table is set"})
+
+    # bob is asked before alice's task is replaced, and told whose it is
+    sid = _open(client, bob, "kitchen")
+    ask = "I already know tidy up, taught by alice. Shall I replace it?"
+    assert _say(client, bob, sid, "When I say tidy up")["replies"] == [ask]
+    assert _say(client, bob, sid, "no, that's wrong")["replies"] == [
+        "Ok, I keep the one I know. Please choose another name."]
+    assert client.get("/activities/tidy up").json()["items"] == items
+    assert _say(client, bob, sid, "When I say tidy up")["replies"] == [ask]
+    assert _say(client, bob, sid, "Sure, go ahead")["replies"] == ["Ok, let's begin."]
+    assert _say(client, bob, sid, "say 'nothing to tidy'")["saved"] == ["tidy up"]
+    done = _say(client, bob, sid, "thanks, that's all")
+    assert done["replies"] == ["Task training is complete. Thank you."]
+    assert done["mode"] == "execution"
+    assert [i["params"] for i in client.get("/activities/tidy up").json()["items"]] == [
+        {"text": "nothing to tidy"}]
+    assert len(client.get("/activities/tidy up/versions").json()) == 2
+
+
+def test_http_the_lab_door_in_own_words_runs_both_ways(client, auth):
+    sid = _open(client, auth)
+    for text, reply in (
+            ("Okay, so when I say mind the door", "Ok, let's begin."),
+            ("if the door's open, say \u201cplease close the door\u201d. If not, say 'thank you for "
+             "closing it'", "Ok."),
+            ("and then, whenever someone comes in, say hello", (
+                "Ok. When I'm finished with that shall I resume mind the door?")),
+            ("yep", "Ok."),
+            ("That's all. Thanks.", "Task training is complete. Thank you.")):
+        assert _say(client, auth, sid, text)["replies"] == [reply], text
+    assert client.get("/activities/mind the door/description").json()["text"] == (
+        "You said if the door's open, say please close the door. Otherwise, say thank you for "
+        "closing it. Meanwhile, if someone comes in, say hello, then resume mind the door.")
+
+    def says(world):
+        r = client.post("/run", json={"activity": "mind the door", "world": world,
+                                      "max_time": 20})
+        assert r.status_code == 200 and r.json()["status"] == "success", r.text
+        return [e["text"] for e in r.json()["transcript"] if e["event"] == "say"]
+
+    assert says({"world": "lab", "people": []}) == ["please close the door"]
+    assert says({"world": "lab", "people": [], "doors": {"door": {"open": False}}}) == [
+        "thank you for closing it"]
+    # said in execution mode, in the teacher's words: run at once
+    r = client.post(f"/dialog/{sid}", json={"text": "could you mind the door for me",
+                                            "execute": True, "max_time": 20}, headers=auth)
+    body = r.json()
+    assert body["replies"] == ["Ok, I will mind the door."]
+    assert body["run"] == {"activity": "mind the door", "params": {}}
+    assert body["result"]["status"] == "success"
+
+
+def test_http_bad_input_in_own_words_is_refused_and_nothing_is_stored(client, auth):
+    sid = _open(client, auth)
+    assert _say(client, auth, sid, "thnak you")["replies"] == [
+        "I did not understand. Did you mean something like: thank you?"]
+    assert _say(client, auth, sid, "Otherwise, say bye")["replies"] == [
+        "We are not training anything right now. Say when I say and a name to teach me a task."]
+    assert _say(client, auth, sid, "I'll teach you how to wait for the bus")["replies"] == [
+        "Ok, let's begin."]
+    for text, reply in (
+            ("wibble wobble", "I don't understand. Did you want to teach me wibble wobble?"),
+            ("nope", "Ok. Please say it another way."),
+            ("otherwise, say bye", "I cannot do that: there is no if to add an otherwise to."),
+            ("if the bus is late, say hurry", None),
+            ("while it's snowing, say brr", None),
+            ("if you see Kevin and the bus, say hi", None),
+            ("go to the bus stop", "Sorry, I do not know a place called 'the bus stop'. I know: "
+             "AIBOs, door, lab center, office, QRIOs."),
+            ("say", "Sorry, what shall I say? Say say and the words."),
+            ("say hi 30 times", "Sorry, I can repeat something at most 20 times in a row. Please "
+             "teach me a loop instead."),
+            ("Is that understood?", "You have not taught me anything for wait for the bus yet."),
+            ("When I say something else", "We are still training wait for the bus. Say thank you "
+             "to finish it first.")):
+        body = _say(client, auth, sid, text)
+        assert body["saved"] == [] and body["training"] == "wait for the bus", text
+        if reply is None:
+            assert body["replies"][0].startswith("I do not know how to check"), text
+            assert body["replies"][0].endswith("you are holding OBJECT."), text
+        else:
+            assert body["replies"] == [reply], text
+    assert client.get("/activities/wait for the bus").status_code == 404
+    for bad in ({"text": ["say", "hi"]}, {"text": "say hi", "teacher_at": "the bus stop"}):
+        r = client.post(f"/dialog/{sid}", json=bad, headers=auth)
+        assert r.status_code == 422, bad
+    assert client.get("/activities/wait for the bus").status_code == 404
+    assert _say(client, auth, sid, "I'm finished")["replies"] == [
+        "You did not teach me anything, so I have not learned wait for the bus."]
