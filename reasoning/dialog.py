@@ -88,6 +88,12 @@ _KIND_WORDS = re.compile(r"^(?:the |my |your )?(?:task map|behavior network|task
 KIND_NAMES = {"task": "task", "todolist": "to-do list", "taskmap": "task map",
               "network": "behavior network", "inferred": "inferred task", "graph": "task graph"}
 
+#: answers to "I am not sure what you meant: A; or B?" -> which reading
+_WHICH = {f"{pre}{word}{post}": n for n, words in enumerate((("first", "former"),
+                                                             ("second", "latter")))
+          for word in words for pre in ("", "the ") for post in ("", " one", " one please",
+                                                                 " please")}
+
 #: a "yes" that thanks ("ok, thanks"): when nothing was asked, it ends the training
 _THANKS = re.compile(r"\b(?:thanks|thank you)\b", re.I)
 
@@ -233,6 +239,10 @@ class Session:
         self._drafts: set[str] = set()  # see Turn.drafts
         self._deletes: list[str] = []
         self._run: dict | None = None
+        #: whether the utterance being heard answers the open offer (a refused one that does
+        #: not, drops it)
+        self._answering = False
+        self._heard = ""  # the words of the utterance being heard
         self._rep = None
         self._rep_tbox = None
         if kb is not None:
@@ -260,11 +270,16 @@ class Session:
             self.teacher_at = self._ground_teacher(teacher_at)
         snapshot = self._snapshot()
         self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
+        self._answering = False
         try:
             replies = self._utterance(text)
         except _Refuse as why:
             self._restore(snapshot)
             self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
+            if not self._answering:
+                # the teacher said something else (which the robot refused): the offer is no
+                # longer the question, and a "yes" later must not take it up
+                self.offer = None
             replies = [str(why)]
         except _Offer as offer:
             self._restore(snapshot)
@@ -383,13 +398,22 @@ class Session:
     def _utterance(self, text: str) -> list[str]:
         if not tidy(text):
             raise _Refuse("I did not hear anything.")
+        if self.offer is not None and self.offer["kind"] == "which":
+            pick = _WHICH.get(tidy(text).casefold().strip(" .!"))
+            if pick is not None:  # "the first" / "the second one" to "I am not sure ..."
+                self._answering = True
+                readings, self.offer = self.offer["readings"], None
+                real = [r for r in self._commands(readings[pick]) if r != OK]
+                return real or [OK]
+        self._heard = text
         it = interpret(text, self, self.locations)
         if it.refusal:
             raise _Refuse(it.refusal)
         if it.ambiguous:
             a, b = (desc.commands_phrase(r) for r in it.ambiguous[:2])
-            raise _Refuse(f"I am not sure what you meant: {a}; or {b}? Please say it again "
-                          "in other words.")
+            raise _Offer(f"I am not sure what you meant: {a}; or {b}? Say the first or the "
+                         "second, or say it again in other words.",
+                         {"kind": "which", "words": tidy(text), "readings": it.ambiguous[:2]})
         replies = self._commands(it.commands)
         if replies == ["\x00repeat"] * len(replies) and replies:
             return ["\x00repeat"]
@@ -706,6 +730,10 @@ class Session:
     # ------------------------------------------------------------------ questions
     def _answer_offer(self, u: Utterance) -> list[str] | None:
         offer, self.offer = self.offer, None
+        self._answering = u.command in ("yes", "no", "correct")
+        if offer["kind"] == "which" and u.command in ("yes", "no"):
+            self.offer = offer
+            raise _Refuse("Please say which: the first or the second.")
         if u.command == "correct":
             # "No, I meant X" to an offer: the words offered were never applied, so X stands in
             # for them (with what was said around them); nothing taught before is undone
@@ -784,7 +812,8 @@ class Session:
                           f"{desc.activity_phrase(*frame.reaction)}, shall I resume "
                           f"{frame.label}?")
         if st == "tries":
-            n = parse_number(u.text)
+            # the words as said: "try twice" reads as an activity "try" said twice
+            n = parse_number(u.text) or parse_number(self._heard)
             if n is None:
                 raise _Refuse(f"Please tell me a number. {TRIES_Q}")
             frame.builder.max_num_tries = n

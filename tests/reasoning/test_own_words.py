@@ -584,3 +584,52 @@ def test_http_bad_input_in_own_words_is_refused_and_nothing_is_stored(client, au
     assert client.get("/activities/wait for the bus").status_code == 404
     assert _say(client, auth, sid, "I'm finished")["replies"] == [
         "You did not teach me anything, so I have not learned wait for the bus."]
+
+
+def test_the_robot_asks_when_a_reading_is_ambiguous_and_hears_the_answer(kb):
+    """ "When C, A" is an if or a contingency: the robot asked "Please say it again in other
+    words" and "I meant whenever ..." was then refused ("nothing I can correct yet")."""
+    t = Teacher(kb)
+    t("When I say greet")
+    asked = t("When you see Kevin, say hi")
+    assert asked == ("I am not sure what you meant: if you see Kevin, say hi; or whenever you "
+                     "see Kevin, say hi? Say the first or the second, or say it again in other "
+                     "words.")
+    assert t.turn.saves == []
+    assert t("I meant whenever you see Kevin, say hi") == (
+        "Ok. When I'm finished with that shall I resume greet?")
+    assert t("yes") == "Ok."
+    assert t("When you see Paul, say hi Paul").startswith("I am not sure what you meant")
+    assert t("yes") == "Please say which: the first or the second."
+    assert t("the first one") == "Ok."
+    assert t("as soon as the door opens, say close it").startswith("I am not sure")
+    assert t("the latter") == "Ok. When I'm finished with that shall I resume greet?"
+    assert t("no") == "Ok."
+    assert t("Thank you") == "Task training is complete. Thank you."
+    task = kb.load("greet")
+    assert [s[:2] for s in steps(task)] == [("if", "you see Paul"), ("activity", "say")]
+    assert [(c.event.predicate, c.event.subject, c.resume) for c in task.contingencies] == [
+        ("sees", "Kevin", True), ("door_open", "door", False)]
+
+
+def test_an_offer_the_teacher_talked_past_is_not_taken_up_by_a_later_yes(kb):
+    t = Teacher(kb)
+    t("Let's make a to-do list called the morning round")
+    assert t("sing a song") == "I don't understand. Did you want to teach me sing a song?"
+    assert t("what did you say?") == "I don't understand. Did you want to teach me sing a song?"
+    assert t("if you see Kevin, say hi") == ("A to-do list has no if, while or otherwise: tell "
+                                             "me its items.")
+    assert t("yes that is correct") == "I have not asked you anything."
+    assert t.turn.training == "the morning round"
+    assert t("sing a song") == "I don't understand. Did you want to teach me sing a song?"
+    assert t("Sure") == "Ok, please begin teaching me sing a song."
+    assert t("say 'la la la', and then say 'la la la'") == "Ok."
+    assert t("That's all") == "Thank you. Let's continue training the morning round."
+    assert t("first sing a song, then say good morning") == "Ok."
+    assert t("Is that understood?") == ("Yes. You said sing a song. Sing a song. Say good "
+                                        "morning. Is this correct?")
+    assert t("yes") == "How many times shall I attempt each item before giving up?"
+    assert t("try twice") == "Ok. To-do list training is complete. Thank you."
+    todo = kb.load("the morning round")
+    assert [i.activity for i in todo.items] == ["sing a song", "sing a song", "say"]
+    assert todo.max_num_tries == 2
