@@ -493,12 +493,18 @@ class _Interp:
 
     def r_before_clause(self, node, kids):
         acts = [k for k in kids if isinstance(k, Clause)]
+        if acts and acts[0].words.casefold() in ("that", "this"):
+            return  # "Before that, ...": before_that_alone
         items = [k for k in kids if isinstance(k, tuple)]
         yield tuple(items[0]) + (Clause("before", text="before"), replace(acts[0], gerund=True))
 
     def r_before_that(self, node, kids):
         first, then = [k for k in kids if isinstance(k, tuple)]
         yield tuple(then) + tuple(first)
+
+    def r_before_that_alone(self, node, kids):
+        item = next(k for k in kids if isinstance(k, tuple))
+        yield (Clause("before_that", text=self.said(node)),) + tuple(item)
 
     def r_item(self, node, kids):
         k = kids[0]

@@ -242,6 +242,8 @@ def task_label(words: str) -> str:
 
 _SPECIAL = {"yes", "no", "repeat", "where", "thanks", "understood", "come_here", "help"}
 _FLOW = {"otherwise", "after_that", "before", "exit", "fail"}
+BEFORE_THAT = ("I cannot put a step before what you have already taught me. Please tell me "
+               "the steps in the order I do them (no, I meant ... changes the last one).")
 #: the most a counted repetition may repeat ("say hi 3 times")
 MAX_COUNT = 20
 
@@ -320,6 +322,8 @@ def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
             out.append(Utterance("special", c.text, c.kind))
         elif c.kind in _FLOW:
             out.append(Utterance("flow", c.text, c.kind))
+        elif c.kind == "before_that":
+            out.append(Utterance("flow", c.text, c.kind, error=BEFORE_THAT))
         elif c.kind in ("if", "while", "meanwhile"):
             cond = condition_from(c.cond, locations) if c.cond is not None else None
             err = None if cond is not None else (

@@ -73,6 +73,7 @@ OWN_WORDS = [
     ("go to the door before doing a dance", ["go to:door", "before", "do a dance"]),
     ("before singing a song, go to the door", ["go to:door", "before", "sing a song"]),
     ("before you go to the door, say 'on my way'", ["say:on my way", "before", "go to:door"]),
+    ("before that, say hello", ["!", "say:hello"]),  # before what was taught: refused
     # ---------------------------------------------------------------- counted repetition
     ("sing a song three times over", ["sing a song x3"]),
     ("say hello five times please", ["say:hello x5"]),
@@ -293,6 +294,10 @@ def test_sequences_counts_and_loops_in_one_utterance_each(kb):
     assert t("keep saying 'anyone here?' until Kevin is here") == "Ok."
     assert t("if you see Paul, stop") == "Ok."
     # the goodbye would follow the stop on the True branch, where no run gets to it
+    assert t("Before that, say 'one moment'") == (
+        "I cannot put a step before what you have already taught me. Please tell me the steps "
+        "in the order I do them (no, I meant ... changes the last one).")
+    assert t.turn.saves == []
     assert t("Say, \u201cgoodbye\u201d") == (
         "I would never get to that: the task ends on this branch before it. Say otherwise to "
         "teach what I do if you do not see Paul, or before to go on after the if.")
