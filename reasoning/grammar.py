@@ -661,6 +661,25 @@ class _Interp:
     def r_absent(self, node, kids):
         yield CondSpec("present", self._who(kids), True)
 
+    def _with_s(self, kids, name: str) -> str | None:
+        """The name of a ``who_s`` / ``thing_s`` said with 's ("Kevin's" -> "Kevin"), else
+        None (the rule's WORD matched a word without it)."""
+        t = self._trees(kids, name)
+        said = self.said(t[0]) if t else ""
+        if not said.casefold().endswith("'s") or len(said) < 3:
+            return None
+        return said[:-2]
+
+    def r_present_s(self, node, kids):
+        who = self._with_s(kids, "who_s")
+        if who is not None:
+            yield CondSpec("present", who)
+
+    def r_absent_s(self, node, kids):
+        who = self._with_s(kids, "who_s")
+        if who is not None:
+            yield CondSpec("present", who, True)
+
     def r_absent_all(self, node, kids):
         yield CondSpec("present", "someone", True)
 
@@ -727,12 +746,12 @@ class _Interp:
     def r_zone_pp(self, node, kids):
         yield node
 
-    def _named(self, kids) -> bool:
+    def _named(self, kids, name: str = "thing") -> bool:
         """Whether the subject of a zone condition is a person's name, said with a capital and
         no article ("Kevin is in the office"): people are seen, not found in zones, so that
         is no zone condition (it is "Kevin is in the lab"'s presence, or nothing the robot can
         check)."""
-        t = self._trees(kids, "thing")
+        t = self._trees(kids, name)
         said = self.said(t[0]) if t else ""
         first = said.split()[0] if said else ""
         return (first[:1].isupper() and not first.isupper()
@@ -749,6 +768,23 @@ class _Interp:
             return
         thing, denied = self._thing(kids)
         yield CondSpec("in_zone", thing, True != denied, self._zone(kids))
+
+    def _thing_s(self, kids) -> str | None:
+        said = self._with_s(kids, "thing_s")
+        if said is None:
+            return None
+        words = [w for w in said.casefold().split() if w not in ("the", "a", "an", "your")]
+        return " ".join(words) or None
+
+    def r_in_zone_s(self, node, kids):  # "the cup's on the table"
+        thing = self._thing_s(kids)
+        if thing is not None and not self._named(kids, "thing_s"):
+            yield CondSpec("in_zone", thing, False, self._zone(kids))
+
+    def r_not_in_zone_s(self, node, kids):
+        thing = self._thing_s(kids)
+        if thing is not None and not self._named(kids, "thing_s"):
+            yield CondSpec("in_zone", thing, True, self._zone(kids))
 
     def r_zone_has(self, node, kids):
         thing, denied = self._thing(kids)

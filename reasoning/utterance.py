@@ -286,12 +286,32 @@ class _Memo:
 _POLITE_TAIL = re.compile(r"\s+(?:for me|now|right now|for us)$", re.I)
 
 
+#: other ways to say "go to": "go back to the door", "head to the QRIOs", "return to ..."
+_GO_ALIAS = re.compile(r"^(?:go back|come back|get back|return|head|move|drive|walk|navigate)"
+                       r"\s+(?:back\s+)?to\s+", re.I)
+#: places listed after a go to: "go to the door, then the QRIOs", "... the QRIOs and the AIBOs"
+_LIST = re.compile(r"\s*,\s*(?:and\s+)?|\s+and\s+", re.I)
+
+
+def _more_places(words: str, locations: dict | None) -> list[str] | None:
+    """The map labels ``words`` list ("the QRIOs and the AIBOs", "to the door"), or None when
+    any of them is no place on the map."""
+    if not locations:
+        return None
+    parts = [re.sub(r"^(?:then\s+)?(?:to\s+)?", "", p.strip(), flags=re.I)
+             for p in _LIST.split(words.strip())]
+    places = [ground_label(p, locations) for p in parts if p]
+    return places if places and all(isinstance(p, str) for p in places) else None
+
+
 def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | None
                     ) -> Utterance:
     words = tidy(clause.words)
     options = _gerund_candidates(words) if clause.gerund else []
     bare = _POLITE_TAIL.sub("", words)
-    for cand in options + [words] + ([bare] if bare != words and bare else []):
+    alias = _GO_ALIAS.sub("go to ", bare)
+    more = [c for c in dict.fromkeys([bare, alias]) if c and c != words]
+    for cand in options + [words] + more:
         u = _activity(cand, lexicon, locations) if lexicon is not None else None
         if u is not None and u.error is None:
             return replace(u, text=cand, count=clause.count)
@@ -313,7 +333,15 @@ def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
         if c.kind in _ONCE and out and out[-1].kind == "special" and out[-1].command == c.kind:
             continue
         if c.kind == "action":
-            out.append(_resolve_action(c, lexicon, locations))
+            u = _resolve_action(c, lexicon, locations)
+            places = (_more_places(u.text, locations) if u.kind == "unrecognised" and out
+                      and out[-1].activity == "go to" and u.count == 1 else None)
+            if places:  # "go to the door, then the QRIOs": the verb said once
+                out.extend(Utterance("activity", f"go to {p}", activity="go to",
+                                     activity_kind=out[-1].activity_kind,
+                                     params={"location": p}) for p in places)
+                continue
+            out.append(u)
         elif c.kind in ("teach", "teach_observe", "todolist", "describe"):
             label = task_label(c.label)
             err = None if label.strip(_EDGE + "'\"") else "the name is missing"

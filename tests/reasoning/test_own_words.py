@@ -82,12 +82,21 @@ OWN_WORDS = [
     ("go to the QRIOs, say hello three times and then go to the door",
      ["go to:QRIOs", "say:hello x3", "go to:door"]),
     ("twice, say hello", ["say:hello x2"]),
+    ("go to the door, then the QRIOs, then the AIBOs", ["go to:door", "go to:QRIOs",
+                                                        "go to:AIBOs"]),
+    ("go to the door, the QRIOs and the AIBOs", ["go to:door", "go to:QRIOs", "go to:AIBOs"]),
+    ("head to the QRIOs", ["go to:QRIOs"]),
+    ("After that, go back to the door", ["after_that", "go to:door"]),
+    ("go to the lab center and then come back here", ["go to:lab center", "come_here"]),
     # ---------------------------------------------------------------- while / until
     ("keep saying hello until Kevin is here", ["while:present Kevin not", "say:hello",
                                                "after_that"]),
     ("go on driving around the lab until you see Paul",
      ["while:sees Paul not", "drive around the lab", "after_that"]),
     ("So long as Kevin is around, do a dance", ["while:present Kevin", "do a dance"]),
+    ("repeat drive around the lab until you see Kevin",
+     ["while:sees Kevin not", "drive around the lab", "after_that"]),
+    ("when you are done, say finished", ["after_that", "say:finished"]),
     ("While you don't see Paul, drive around the lab. Afterwards, say found him",
      ["while:sees Paul not", "drive around the lab", "after_that", "say:found him"]),
     # ---------------------------------------------------------------- ending a branch
@@ -137,6 +146,14 @@ OWN_WORDS = [
      ["while:holding cup", "say:I have the cup"]),
     ("if you see Kevin then say hi", ["if:sees Kevin", "say:hi"]),
     ("if Paul is in the lab, say hi", ["if:present Paul", "say:hi"]),
+    ("if there is no one here, sound the alert", ["if:present someone not",
+                                                  "sound the alert"]),
+    ("if nobody's here, sound the alert", ["if:present someone not", "sound the alert"]),
+    ("while Kevin's here, do a dance", ["while:present Kevin", "do a dance"]),
+    ("if Paul's not around, sound the alert", ["if:present Paul not", "sound the alert"]),
+    ("if the cup's on the table, say found it", ["if:in_zone cup @table", "say:found it"]),
+    ("if Paul shows up, say hi Paul", ["if:sees Paul", "say:hi Paul"]),
+    ("else if Kevin is here, say hi Kevin", ["otherwise", "if:present Kevin", "say:hi Kevin"]),
     # ---------------------------------------------------------------- conditions it cannot check
     ("if it's raining, say take an umbrella", ["!"]),
     ("if the lights are on, say hello", ["!"]),
@@ -638,3 +655,33 @@ def test_an_offer_the_teacher_talked_past_is_not_taken_up_by_a_later_yes(kb):
     todo = kb.load("the morning round")
     assert [i.activity for i in todo.items] == ["sing a song", "sing a song", "say"]
     assert todo.max_num_tries == 2
+
+
+def test_a_patrol_in_a_teachers_words(kb):
+    """Fig. 7's task taught as a new teacher would say it: the loop, the helper and the
+    contingency in other words, the places listed after one "go to"."""
+    kb.save(examples.sound_the_alert())
+    t = Teacher(kb)
+    assert t("ok so I'll teach you how to guard the building") == "Ok, let's begin."
+    assert t("as long as nobody's here") == "Ok."
+    assert t("do the rounds") == "I don't understand. Did you want to teach me do the rounds?"
+    assert t("yeah") == "Ok, please begin teaching me do the rounds."
+    assert t("go to the door, then the QRIOs, then the AIBOs and head back to the lab "
+             "center") == "Ok."
+    assert t("I'm done") == "Thank you. Let's continue training guard the building."
+    assert t("when you are done, say all quiet") == "Ok."
+    assert t("if at any point someone comes in, sound the alert") == (
+        "Ok. When I'm finished with that shall I resume guard the building?")
+    assert t("yes") == "Ok."
+    assert t("is that clear?") == (
+        "Yes. You said while nobody's here, do the rounds. After that, say all quiet. "
+        "Meanwhile, if someone comes in, sound the alert, then resume guard the building. Is "
+        "this correct?")
+    assert t("yep") == "Task training is complete. Thank you."
+    assert [s[2] for s in steps(kb.load("do the rounds"))] == [
+        {"location": p} for p in ("door", "QRIOs", "AIBOs", "lab center")]
+    got = steps(kb.load("guard the building"))
+    assert got[0][:2] == ("while", "nobody's here") and got[1][1:4] == ("do the rounds", {}, "1")
+    assert got[0][4] == "3" and got[2][2] == {"text": "all quiet"}
+    loop = kb.load("guard the building").item("1").condition
+    assert (loop.predicate, loop.subject, loop.negated) == ("present", "someone", True)
