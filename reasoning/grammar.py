@@ -170,7 +170,31 @@ def tokenize(text: str) -> tuple[str, list[Tok]]:
         if qs < len(s):
             toks.append(Tok("\x00quote", qs, qe))
         pos = qe
-    return s, toks
+    return s, _split_is(toks)
+
+
+#: words a condition goes on with after "X's" ("Kevin's here", "the door's open", "there's a
+#: cup on the table"): there, "X's" is "X is"
+_AFTER_IS = frozenset({"here", "there", "around", "present", "nearby", "back", "not", "no",
+                       "in", "on", "at", "inside", "gone", "left", "open", "opened", "closed",
+                       "shut", "locked", "ajar", "empty", "clear", "visible", "holding", "with",
+                       "a", "an", "some", "any", "nothing", "something", "still"})
+
+
+def _split_is(toks: list[Tok]) -> list[Tok]:
+    """"Kevin's here" -> "kevin" "is" "here" (what the grammar sees; the words said are the
+    text's, so a label or a quotation keeps its "'s"). A keyword with 's ("that's", "let's")
+    stays whole, and so does a possessive ("Kevin's office")."""
+    out: list[Tok] = []
+    for n, t in enumerate(toks):
+        nxt = toks[n + 1].norm if n + 1 < len(toks) else ""
+        if (t.norm.endswith("'s") and len(t.norm) > 2 and nxt in _AFTER_IS
+                and t.norm not in keywords()):
+            out.append(Tok(t.norm[:-2], t.start, t.end - 2))
+            out.append(Tok("is", t.end - 2, t.end))
+        else:
+            out.append(t)
+    return out
 
 
 def _normal_form(toks: list[Tok]) -> tuple[str, dict[int, int]]:
@@ -661,30 +685,11 @@ class _Interp:
     def r_absent(self, node, kids):
         yield CondSpec("present", self._who(kids), True)
 
-    def _with_s(self, kids, name: str) -> str | None:
-        """The name of a ``who_s`` / ``thing_s`` said with 's ("Kevin's" -> "Kevin"), else
-        None (the rule's WORD matched a word without it)."""
-        t = self._trees(kids, name)
-        said = self.said(t[0]) if t else ""
-        if not said.casefold().endswith("'s") or len(said) < 3:
-            return None
-        return said[:-2]
-
-    def r_present_s(self, node, kids):
-        who = self._with_s(kids, "who_s")
-        if who is not None:
-            yield CondSpec("present", who)
-
-    def r_absent_s(self, node, kids):
-        who = self._with_s(kids, "who_s")
-        if who is not None:
-            yield CondSpec("present", who, True)
-
     def r_absent_all(self, node, kids):
         yield CondSpec("present", "someone", True)
 
     def _door(self, node) -> str:
-        words = ["door" if w == "door's" else w for w in self.norm(node).split()]
+        words = self.norm(node).split()
         at = words.index("door")
         name = [w for w in words[:at] if w not in ("the", "a", "an")]
         return " ".join(name + ["door"]) if name else "door"
@@ -698,10 +703,6 @@ class _Interp:
 
     def r_door_is_not(self, node, kids):
         yield CondSpec("door_open", self._door(node), self._open_word(kids))
-
-    def r_door_contracted(self, node, kids):  # "the door's open", "the door's not shut"
-        negated = "not" in self.norm(node).split()
-        yield CondSpec("door_open", self._door(node), negated == self._open_word(kids))
 
     def r_door_opens(self, node, kids):
         yield CondSpec("door_open", self._door(node))
@@ -746,12 +747,12 @@ class _Interp:
     def r_zone_pp(self, node, kids):
         yield node
 
-    def _named(self, kids, name: str = "thing") -> bool:
+    def _named(self, kids) -> bool:
         """Whether the subject of a zone condition is a person's name, said with a capital and
         no article ("Kevin is in the office"): people are seen, not found in zones, so that
         is no zone condition (it is "Kevin is in the lab"'s presence, or nothing the robot can
         check)."""
-        t = self._trees(kids, name)
+        t = self._trees(kids, "thing")
         said = self.said(t[0]) if t else ""
         first = said.split()[0] if said else ""
         return (first[:1].isupper() and not first.isupper()
@@ -768,23 +769,6 @@ class _Interp:
             return
         thing, denied = self._thing(kids)
         yield CondSpec("in_zone", thing, True != denied, self._zone(kids))
-
-    def _thing_s(self, kids) -> str | None:
-        said = self._with_s(kids, "thing_s")
-        if said is None:
-            return None
-        words = [w for w in said.casefold().split() if w not in ("the", "a", "an", "your")]
-        return " ".join(words) or None
-
-    def r_in_zone_s(self, node, kids):  # "the cup's on the table"
-        thing = self._thing_s(kids)
-        if thing is not None and not self._named(kids, "thing_s"):
-            yield CondSpec("in_zone", thing, False, self._zone(kids))
-
-    def r_not_in_zone_s(self, node, kids):
-        thing = self._thing_s(kids)
-        if thing is not None and not self._named(kids, "thing_s"):
-            yield CondSpec("in_zone", thing, True, self._zone(kids))
 
     def r_zone_has(self, node, kids):
         thing, denied = self._thing(kids)
