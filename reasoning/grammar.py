@@ -467,12 +467,14 @@ class _Interp:
 
     # sequences -------------------------------------------------------------
     def r_command_seq(self, node, kids):
-        out: list[Clause] = []
-        gerund = False
+        parts: list[list[Clause]] = []
+        gerund = swap = False
         for k in kids:
             if isinstance(k, str) and k == "before":
-                out.append(Clause("before", text="before"))
+                parts.append([Clause("before", text="before")])
                 gerund = True
+            elif isinstance(k, str) and k == "before_that":
+                swap = True  # "A, and before that B": B goes before A
             elif isinstance(k, tuple):
                 part = list(k)
                 if gerund:
@@ -483,14 +485,25 @@ class _Interp:
                         if c.kind not in ("before",):
                             break
                 gerund = False
-                out.extend(part)
-        yield tuple(out)
+                if swap and parts:
+                    parts.insert(len(parts) - 1, part)
+                else:
+                    parts.append(part)
+                swap = False
+        yield tuple(c for p in parts for c in p)
+
+    def r_instead(self, node, kids):
+        inner = next(k for k in kids if isinstance(k, tuple))
+        yield (Clause("correct", inner=inner, text=self.said(node)),)
 
     def r_joint(self, node, kids):
         for k in kids:
             if isinstance(k, tuple):  # an otherwise joint
                 yield k
                 return
+        if "before_that" in kids:
+            yield "before_that"
+            return
         yield "before" if self._trees(kids, "before_joint") or "before" in kids else "then"
 
     def r_otherwise_joint(self, node, kids):
@@ -498,6 +511,9 @@ class _Interp:
 
     def r_before_joint(self, node, kids):
         yield "before"
+
+    def r_before_that_joint(self, node, kids):
+        yield "before_that"
 
     def r_part(self, node, kids):
         out: list[Clause] = []
@@ -521,10 +537,6 @@ class _Interp:
             return  # "Before that, ...": before_that_alone
         items = [k for k in kids if isinstance(k, tuple)]
         yield tuple(items[0]) + (Clause("before", text="before"), replace(acts[0], gerund=True))
-
-    def r_before_that(self, node, kids):
-        first, then = [k for k in kids if isinstance(k, tuple)]
-        yield tuple(then) + tuple(first)
 
     def r_before_that_alone(self, node, kids):
         item = next(k for k in kids if isinstance(k, tuple))

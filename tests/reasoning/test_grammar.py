@@ -80,17 +80,14 @@ def test_help_lists_the_phrases_by_kind():
 
 
 def _utterances() -> list[str]:
-    """Every utterance the tests and the benchmark teach with: the phrase corpus, the own words
-    of test_own_words.py, the paper's transcripts (figs. 6, 7, 11-13), the benchmark's varied
-    wording and the help phrases."""
+    """Every utterance the tests and the benchmark teach with: the phrase corpus, the paper's
+    transcripts (figs. 6, 7, 11-13), the benchmark's varied wording and the help phrases."""
     import importlib
 
     from benchmarks.bench_dialog import VARIED
-    from tests.reasoning.test_own_words import OWN_WORDS
     from tests.reasoning.test_phrase_corpus import CORPUS
     transcripts = importlib.import_module("service.scenarios.05_dialog").TRANSCRIPTS
-    texts = [t for t, _ in CORPUS + OWN_WORDS]
-    texts += [t for _, _, lines in transcripts for t, _ in lines]
+    texts = [t for t, _ in CORPUS] + [t for _, _, lines in transcripts for t, _ in lines]
     texts += VARIED + [p for _, ps in grammar.HELP for p in ps]
     return list(dict.fromkeys(texts))
 

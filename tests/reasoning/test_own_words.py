@@ -211,6 +211,29 @@ def test_own_words(lexicon, text, expected):  # noqa: F811 - the corpus's lexico
     assert shape(text, lexicon) == expected
 
 
+#: the own words the pruned parser is held against the whole grammar on (as test_grammar.py
+#: does for the corpus): every one the robot refuses or asks about -- the lenient grammar's
+#: cases -- and every third of the others (the whole grammar takes ~0.1 s an utterance; the
+#: lenient one only where a condition may start, as ``grammar.readings`` uses it)
+CHECKED = [t for n, (t, shape_) in enumerate(OWN_WORDS) if shape_[:1] in (["!"], ["?"])
+           or "!" in shape_ or n % 3 == 0]
+
+
+@pytest.mark.parametrize("text", CHECKED)
+def test_the_pruned_parser_reads_these_like_the_whole_grammar(text):
+    from reasoning import grammar
+
+    def reading_set(prune, **kw):
+        try:
+            return {repr(r) for r in grammar.readings(text, prune=prune, **kw)}
+        except grammar.ParseFailure:
+            return "not a sentence"
+
+    for lenient in (False, True) if grammar._COND_START.search(text) else (False,):
+        grammar.parse_sentence.cache_clear()
+        assert reading_set(True, lenient=lenient) == reading_set(False, lenient=lenient), text
+
+
 # --------------------------------------------------------------------------- dialogs
 
 
