@@ -76,6 +76,7 @@ TODO_DONE = "To-do list training is complete. Thank you."
 TRIES_Q = "How many times shall I attempt each item before giving up?"
 NOT_UNDERSTOOD = "I did not understand. Could you please repeat that?"
 NOT_TRAINING = "We are not training anything right now."
+HOW_MANY = "How many times exactly? Please say one number, like say hello 3 times."
 WHERE_ARE_YOU = ("I do not know where you are standing yet. Show me where you are (click the "
                  "map in the console, or type @ and the place in the terminal), or say go to "
                  "and the place.")
@@ -478,6 +479,8 @@ class Session:
             if self._run is not None:
                 raise _Refuse("Please ask me for one thing at a time, or teach me a task that "
                               "does them all.")
+            if u.count < 1:
+                raise _Refuse(HOW_MANY)
             self._run = {"activity": u.activity, "params": dict(u.params)}
             if u.count > 1:
                 self._run["count"] = u.count
@@ -485,6 +488,8 @@ class Session:
             return [f"Ok, I will {desc.activity_phrase(u.activity, u.params)}{times}."]
         if u.kind == "special" and u.command == "correct":
             raise _Refuse(NOT_TRAINING + " There is nothing to correct.")
+        if u.kind == "special" and u.command == "again":
+            raise _Refuse("Please tell me what to do, and I will do it.")
         if u.kind == "empty":
             raise _Refuse("I did not hear anything.")
         raise _Refuse(self._not_understood(u.text))
@@ -552,6 +557,8 @@ class Session:
         if u.kind == "activity":
             if u.error:
                 raise _Refuse(f"Sorry, {u.error}.")
+            if u.count < 1:
+                raise _Refuse(HOW_MANY)
             if u.count > MAX_COUNT:
                 raise _Refuse(f"Sorry, I can repeat something at most {MAX_COUNT} times in a "
                               "row. Please teach me a loop instead.")
@@ -594,7 +601,23 @@ class Session:
             return out
         if c == "correct":
             return self._correct(frame, u)
+        if c == "again":
+            return self._again(frame, u)
         raise _Refuse(NOT_UNDERSTOOD)
+
+    def _again(self, frame: _Frame, u: Utterance) -> list[str]:
+        """"Do that again" / "do it twice": the last step taught, once more (or N times)."""
+        last = frame.builder.last_items(1)
+        if frame.state != "build" or not last or getattr(last[0], "kind", "activity") != "activity":
+            raise _Refuse("There is no step I can do again yet. Please say what to do.")
+        if u.count < 1:
+            raise _Refuse(HOW_MANY)
+        if u.count > MAX_COUNT:
+            raise _Refuse(f"Sorry, I can repeat something at most {MAX_COUNT} times in a row.")
+        out: list[str] = []
+        for _ in range(u.count):
+            out = self._accept(frame, last[0].activity, dict(last[0].params), u.text)
+        return out
 
     def _correct(self, frame: _Frame, u: Utterance) -> list[str]:
         """"No, I meant X": the last thing taught is replaced by X."""

@@ -110,6 +110,7 @@ _TOKEN = re.compile(r"""
 """, re.X)
 
 
+_TIMES_X = re.compile(r"(\d{1,3})x|x(\d{1,3})")
 _LEXABLE = re.compile(r"^[a-z\u00c0-\u024f][a-z0-9\u00c0-\u024f'\-_]*$")
 
 
@@ -164,6 +165,11 @@ def tokenize(text: str) -> tuple[str, list[Tok]]:
             if raw in (",", ":") and toks and toks[-1].norm == "say":
                 continue  # "Say, 'hello there'", "say: hello there": what follows is said
             norm = {"coord": "\x00coord", "comma": ",", "stop": "."}.get(kind, raw.casefold())
+            times = _TIMES_X.fullmatch(norm) if kind == "word" else None
+            if times:  # "3x", "x3": three times
+                toks.append(Tok(times.group(1) or times.group(2), m.start(), m.end()))
+                toks.append(Tok("times", m.start(), m.end()))
+                continue
             if kind == "word" and (norm[0].isdigit() or not _LEXABLE.match(norm)):
                 norm = "w" + re.sub(r"[^a-z0-9'\-_]", "", norm)  # still a WORD, never a keyword
             toks.append(Tok(norm, m.start(), m.end()))
@@ -618,11 +624,19 @@ class _Interp:
 
     # counted and postfix ---------------------------------------------------
     def r_count(self, node, kids):
-        n = self.norm(node).split()[0]
+        words = self.norm(node).split()
+        if "or" in words or words[:1] == ["a"]:
+            yield 0  # "two or three times", "a few times": no number; the robot asks
+            return
+        n = words[0]
         yield int(float(n)) if n[:1].isdigit() else _NUMBER_WORDS.get(n, 1)
 
     def r_number_word(self, node, kids):
         yield node
+
+    def r_again(self, node, kids):
+        n = next((k for k in kids if isinstance(k, int) and not isinstance(k, bool)), 1)
+        yield (Clause("again", count=n, text=self.said(node)),)
 
     def r_counted(self, node, kids):
         act = self._of(kids, Clause)[0]

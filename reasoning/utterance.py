@@ -348,6 +348,8 @@ def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
             out.append(Utterance("special", c.text, c.kind, label=label or None, error=err))
         elif c.kind in _SPECIAL:
             out.append(Utterance("special", c.text, c.kind))
+        elif c.kind == "again":
+            out.append(Utterance("special", c.text, "again", count=c.count))
         elif c.kind in _FLOW:
             out.append(Utterance("flow", c.text, c.kind))
         elif c.kind == "before_that":

@@ -82,6 +82,8 @@ OWN_WORDS = [
     ("go to the QRIOs, say hello three times and then go to the door",
      ["go to:QRIOs", "say:hello x3", "go to:door"]),
     ("twice, say hello", ["say:hello x2"]),
+    ('say "hello" 3x', ["say:hello x3"]),
+    ("do that again", ["again"]), ("do it twice", ["again"]), ("do this once more", ["again"]),
     ("go to the door, then the QRIOs, then the AIBOs", ["go to:door", "go to:QRIOs",
                                                         "go to:AIBOs"]),
     ("go to the door, the QRIOs and the AIBOs", ["go to:door", "go to:QRIOs", "go to:AIBOs"]),
@@ -708,3 +710,25 @@ def test_a_patrol_in_a_teachers_words(kb):
     assert got[0][4] == "3" and got[2][2] == {"text": "all quiet"}
     loop = kb.load("guard the building").item("1").condition
     assert (loop.predicate, loop.subject, loop.negated) == ("present", "someone", True)
+
+
+def test_counts_said_loosely_and_do_that_again(kb):
+    """ "say hello two or three times" said "hello two or" three times; "do that twice" was
+    offered as the new task "do that"."""
+    t = Teacher(kb)
+    how_many = "How many times exactly? Please say one number, like say hello 3 times."
+    assert t("say hello a few times") == how_many
+    t("When I say greet everyone")
+    assert t("say hello two or three times") == how_many
+    assert t("say hello a couple of times") == how_many
+    assert t.turn.saves == []
+    assert t("do that again") == "There is no step I can do again yet. Please say what to do."
+    assert t("go to the door, then say 'hello' 2x") == "Ok."
+    assert t("do it twice") == "Ok."
+    assert t("go to the QRIOs") == "Ok."
+    assert t("do that again") == "Ok."
+    assert t("that's all") == "Task training is complete. Thank you."
+    assert [s[2] for s in steps(kb.load("greet everyone"))] == [
+        {"location": "door"}, *[{"text": "hello"}] * 4, {"location": "QRIOs"},
+        {"location": "QRIOs"}]
+    assert t("do that again") == "Please tell me what to do, and I will do it."
