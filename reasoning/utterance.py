@@ -457,9 +457,16 @@ def _runs_on(commands: list[Utterance], text: str) -> bool:
     for a, b in zip(commands, commands[1:]):
         if a.kind == "flow" and a.condition is not None and b.kind == "unrecognised":
             head, rest = " ".join(a.text.casefold().split()), " ".join(b.text.casefold().split())
-            if any(f"{head}{join}{rest}" in said for join in (" ", " and ", " or ")):
+            # with only a space between, the words must be no command: a command does not
+            # start with an article or a preposition ("if Kevin is here dance" offers "dance")
+            joins = (" and ", " or ") + ((" ",) if _NO_COMMAND.match(rest) else ())
+            if any(f"{head}{join}{rest}" in said for join in joins):
                 return True
     return False
+
+
+_NO_COMMAND = re.compile(r"^(?:the|a|an|my|your|his|her|their|our|of|on|in|at|with|to|from|"
+                         r"by|for)\b")
 
 
 def _flatten(commands: list[Utterance]) -> list[Utterance]:

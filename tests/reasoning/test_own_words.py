@@ -161,6 +161,7 @@ OWN_WORDS = [
     ("if the lights are on, say hello", ["!"]),
     ("if Kevin is in the office, say hi", ["!"]),
     ("if you see Kevin and Paul, say hi", ["!"]),
+    ("if Kevin is here dance a jig", ["if:present Kevin", "new:dance a jig"]),  # no comma
     ("while the kettle is boiling, wait", ["!"]),
     # ---------------------------------------------------------------- corrections
     ("no no, I meant say hi", ["correct>say:hi"]),
