@@ -43,6 +43,13 @@ Readings chosen where the paper is silent:
 * A question that is not answered ("Is this correct?" followed by more teaching) is dropped
   and the utterance is handled as usual; the resume and tries questions insist on an answer.
 * A to-do list ended by "Thank you" attempts each item once (max_num_tries 1).
+* An ambiguous utterance is asked about ("I am not sure what you meant: A; or B?"); "the
+  first" / "the second" or "I meant X" answers it. A correction said to an offer stands in for
+  the words offered. An offer the teacher talks past is dropped, even when what they said is
+  refused. A slip of a keyphrase ("thnak you") is asked about before it is offered as new.
+* A step said where no run reaches it (after "if C, stop" on the True branch) is refused with
+  how to go on ("Say otherwise ..., or before ..."), not stored.
+* The same answer or closer twice in a row in one utterance counts once ("Thanks, that's all").
 """
 
 from __future__ import annotations

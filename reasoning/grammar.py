@@ -28,8 +28,13 @@ Readings chosen where the paper is silent (all listed in ``docs/dialog.md``):
   sentence starting with it has two readings and the robot asks.
 * "A if C" / "A unless C" / "A until C" / "A while C" are one-item blocks closed at once.
 * "N times" repeats the activity N times in a row (the task graph holds N items; the paper has
-  no counter).
-* "No, I meant X" replaces the last thing taught.
+  no counter); "two or three times" and "a few times" are a count of 0, which the dialog asks
+  about; "do that again" / "do it twice" is the last step again.
+* "No, I meant X" replaces the last thing taught; so do "X instead" and "no, X instead".
+* "A, and before that B" is B then A; "Before that, B" on its own (after what was taught) is a
+  command the dialog refuses, saying to teach the steps in order.
+* Words that join commands ("then", "and", ...) are never part of a name, an object or a zone
+  in a condition; a capitalised name without an article is a person, never an object in a zone.
 """
 
 from __future__ import annotations
