@@ -615,7 +615,8 @@ class Session:
     def _again(self, frame: _Frame, u: Utterance) -> list[str]:
         """"Do that again" / "do it twice": the last step taught, once more (or N times)."""
         last = frame.builder.last_items(1)
-        if frame.state != "build" or not last or getattr(last[0], "kind", "activity") != "activity":
+        kind = getattr(last[0], "kind", "activity") if last else None  # a TodoItem has none
+        if frame.state != "build" or kind != "activity":
             raise _Refuse("There is no step I can do again yet. Please say what to do.")
         if u.count < 1:
             raise _Refuse(HOW_MANY)

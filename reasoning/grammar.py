@@ -963,9 +963,10 @@ HELP: tuple[tuple[str, list[str]], ...] = (
                         "I'll teach you how to clean up",
                         "Let's make a to-do list called chores"]),
     ("activities", ["go to the door", "say 'hello'", "ask Kevin to talk about the QRIOs",
-                    "follow Paul", "come here", "say hi three times"]),
+                    "follow Paul", "come here", "say hi three times", "do that again"]),
     ("sequences", ["say hi then go to the door", "first go to the door, next say hi and "
-                   "finally go to the AIBOs", "say 'Where is Kevin?' before looking for Paul"]),
+                   "finally go to the AIBOs", "say 'Where is Kevin?' before looking for Paul",
+                   "go to the door, then the QRIOs"]),
     ("conditions", ["if you see Kevin, say hi. Otherwise, say bye", "unless the door is open, "
                     "say the door is closed", "if the cup is on the table", "before"]),
     ("loops", ["while Kevin is not here", "until you see Paul", "after that"]),
@@ -973,7 +974,7 @@ HELP: tuple[tuple[str, list[str]], ...] = (
                        "if at any time you see Paul"]),
     ("ending a task", ["exit the task", "the task has failed", "thank you",
                        "is that understood?"]),
-    ("corrections", ["no, I meant go to the QRIOs"]),
+    ("corrections", ["no, I meant go to the QRIOs", "go to the AIBOs instead"]),
     ("questions", ["describe patrol the lab", "where was I?", "what did you say?", "help"]),
 )
 
