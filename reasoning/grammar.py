@@ -457,6 +457,12 @@ class _Interp:
     def r_no(self, node, kids):
         yield (Clause("no", text=self.said(node)),)
 
+    def r_yes_twice(self, node, kids):
+        yield (Clause("yes", text=self.said(node)),)
+
+    def r_no_twice(self, node, kids):
+        yield (Clause("no", text=self.said(node)),)
+
     def r_opener(self, node, kids):
         yield next(k for k in kids if isinstance(k, tuple))
 
