@@ -43,15 +43,24 @@ Readings chosen where the paper is silent:
 * A question that is not answered ("Is this correct?" followed by more teaching) is dropped
   and the utterance is handled as usual; the resume and tries questions insist on an answer.
 * A to-do list ended by "Thank you" attempts each item once (max_num_tries 1).
+* An ambiguous utterance is asked about ("I am not sure what you meant: A; or B?"); "the
+  first" / "the second" or "I meant X" answers it. A correction said to an offer stands in for
+  the words offered. An offer the teacher talks past is dropped, even when what they said is
+  refused. A slip of a keyphrase ("thnak you") is asked about before it is offered as new.
+* A step said where no run reaches it (after "if C, stop" on the True branch) is refused with
+  how to go on ("Say otherwise ..., or before ..."), not stored.
+* The same answer or closer twice in a row in one utterance counts once ("Thanks, that's all").
 """
 
 from __future__ import annotations
 
 import math
 import pickle
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from kb.provenance import DEFAULT_AGENT
 from kb.structures import Condition, Structure, Todolist, normalize_label
 from ontology.errors import NotFoundError, ValidationError
 from reasoning import describe as desc
@@ -74,9 +83,27 @@ TODO_DONE = "To-do list training is complete. Thank you."
 TRIES_Q = "How many times shall I attempt each item before giving up?"
 NOT_UNDERSTOOD = "I did not understand. Could you please repeat that?"
 NOT_TRAINING = "We are not training anything right now."
+HOW_MANY = "How many times exactly? Please say one number, like say hello 3 times."
 WHERE_ARE_YOU = ("I do not know where you are standing yet. Show me where you are (click the "
                  "map in the console, or type @ and the place in the terminal), or say go to "
                  "and the place.")
+
+
+#: what a teacher may put before a label to say what it is ("describe the task T")
+_KIND_WORDS = re.compile(r"^(?:the |my |your )?(?:task map|behavior network|task|to-?do ?list|"
+                         r"list|activity)\s+(?:called |named )?", re.I)
+#: the kinds of stored activity, as the robot names them
+KIND_NAMES = {"task": "task", "todolist": "to-do list", "taskmap": "task map",
+              "network": "behavior network", "inferred": "inferred task", "graph": "task graph"}
+
+#: answers to "I am not sure what you meant: A; or B?" -> which reading
+_WHICH = {f"{pre}{word}{post}": n for n, words in enumerate((("first", "former"),
+                                                             ("second", "latter")))
+          for word in words for pre in ("", "the ") for post in ("", " one", " one please",
+                                                                 " please")}
+
+#: a "yes" that thanks ("ok, thanks"): when nothing was asked, it ends the training
+_THANKS = re.compile(r"\b(?:thanks|thank you)\b", re.I)
 
 
 def _times(n: int) -> str:
@@ -99,6 +126,23 @@ def closest_phrase(words: str) -> str | None:
     low = {p.casefold(): p for p in phrases}
     hit = difflib.get_close_matches(tidy(words).casefold(), list(low), n=1, cutoff=0.75)
     return low[hit[0]] if hit else None
+
+
+#: the flow and special commands a typed slip of which is asked about in training ("Did you
+#: mean thank you?") before the words are offered as a new task: fixed phrases, nothing taught
+#: by them depends on free words
+COMMAND_PHRASES = ("thank you", "is that understood", "otherwise", "after that", "before",
+                   "exit the task", "the task has failed", "where was I", "what did you say",
+                   "come here", "help", "meanwhile")
+
+
+def closest_command(words: str) -> str | None:
+    """The command of :data:`COMMAND_PHRASES` that ``words`` are a slip of, if any."""
+    import difflib
+    low = tidy(words).casefold()
+    hit = difflib.get_close_matches(low, [p.casefold() for p in COMMAND_PHRASES], n=1,
+                                    cutoff=0.8)
+    return next(p for p in COMMAND_PHRASES if p.casefold() == hit[0]) if hit else None
 
 
 @dataclass
@@ -193,7 +237,8 @@ class Session:
         self.kb = kb
         self.locations = dict(locations) if locations else None
         self.stack: list[_Frame] = []
-        self.offer: dict | None = None  # {"kind": "teach"|"mean", "words", "match"}
+        #: {"kind": "teach"|"mean"|"phrase"|"replace", "words", "match" | "phrase" | "opener"}
+        self.offer: dict | None = None
         self.teacher_at: str | None = None
         self.last_said: list[str] = []
         self.known: dict[str, tuple[str, str]] = {}  # drafts: normalised label -> (label, kind)
@@ -202,6 +247,10 @@ class Session:
         self._drafts: set[str] = set()  # see Turn.drafts
         self._deletes: list[str] = []
         self._run: dict | None = None
+        #: whether the utterance being heard answers the open offer (a refused one that does
+        #: not, drops it)
+        self._answering = False
+        self._heard = ""  # the words of the utterance being heard
         self._rep = None
         self._rep_tbox = None
         self._rep_labels = 0  # the KB's label version the repertoire was built at
@@ -230,11 +279,16 @@ class Session:
             self.teacher_at = self._ground_teacher(teacher_at)
         snapshot = self._snapshot()
         self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
+        self._answering = False
         try:
             replies = self._utterance(text)
         except _Refuse as why:
             self._restore(snapshot)
             self._saves, self._deletes, self._run, self._drafts = [], [], None, set()
+            if not self._answering:
+                # the teacher said something else (which the robot refused): the offer is no
+                # longer the question, and a "yes" later must not take it up
+                self.offer = None
             replies = [str(why)]
         except _Offer as offer:
             self._restore(snapshot)
@@ -366,13 +420,22 @@ class Session:
     def _utterance(self, text: str) -> list[str]:
         if not tidy(text):
             raise _Refuse("I did not hear anything.")
+        if self.offer is not None and self.offer["kind"] == "which":
+            pick = _WHICH.get(tidy(text).casefold().strip(" .!"))
+            if pick is not None:  # "the first" / "the second one" to "I am not sure ..."
+                self._answering = True
+                readings, self.offer = self.offer["readings"], None
+                real = [r for r in self._commands(readings[pick]) if r != OK]
+                return real or [OK]
+        self._heard = text
         it = interpret(text, self, self.locations)
         if it.refusal:
             raise _Refuse(it.refusal)
         if it.ambiguous:
             a, b = (desc.commands_phrase(r) for r in it.ambiguous[:2])
-            raise _Refuse(f"I am not sure what you meant: {a}; or {b}? Please say it again "
-                          "in other words.")
+            raise _Offer(f"I am not sure what you meant: {a}; or {b}? Say the first or the "
+                         "second, or say it again in other words.",
+                         {"kind": "which", "words": tidy(text), "readings": it.ambiguous[:2]})
         replies = self._commands(it.commands)
         if replies == ["\x00repeat"] * len(replies) and replies:
             return ["\x00repeat"]
@@ -418,7 +481,7 @@ class Session:
         if u.kind == "special":
             if u.command in ("teach", "teach_observe", "todolist"):
                 return self._open(u)
-            if u.command == "thanks":
+            if u.command == "thanks" or u.command == "yes" and _THANKS.search(u.text):
                 return ["You are welcome."]
             if u.command in ("where", "understood"):
                 return [NOT_TRAINING]
@@ -437,6 +500,8 @@ class Session:
             if self._run is not None:
                 raise _Refuse("Please ask me for one thing at a time, or teach me a task that "
                               "does them all.")
+            if u.count < 1:
+                raise _Refuse(HOW_MANY)
             self._run = {"activity": u.activity, "params": dict(u.params)}
             if u.count > 1:
                 self._run["count"] = u.count
@@ -444,6 +509,8 @@ class Session:
             return [f"Ok, I will {desc.activity_phrase(u.activity, u.params)}{times}."]
         if u.kind == "special" and u.command == "correct":
             raise _Refuse(NOT_TRAINING + " There is nothing to correct.")
+        if u.kind == "special" and u.command == "again":
+            raise _Refuse("Please tell me what to do, and I will do it.")
         if u.kind == "empty":
             raise _Refuse("I did not hear anything.")
         raise _Refuse(self._not_understood(u.text))
@@ -471,6 +538,8 @@ class Session:
             who = prov.agent if prov is not None else None
         except Exception:  # noqa: BLE001 - provenance is a courtesy, never a reason to fail
             who = None
+        if who == DEFAULT_AGENT:
+            who = None  # nobody said who taught it: "taught by local" names no one
         by = f", taught by {who}" if who else ""
         return f"I already know {prior.label}{by}. Shall I replace it?"
 
@@ -488,9 +557,10 @@ class Session:
         if self.kb is not None and self.kb.exists(label):
             prior = self.kb.load(label)
             if prior.kind != kind:
-                what = "to-do list" if prior.kind == "todolist" else prior.kind
-                raise _Refuse(f"{prior.label} is already a {what}. Please choose another "
-                              "name.")
+                what = KIND_NAMES.get(prior.kind, prior.kind)
+                article = "an" if what[:1] in "aeiou" else "a"
+                raise _Refuse(f"{prior.label} is already {article} {what}. Please choose "
+                              "another name.")
         for frame in self.stack:
             if normalize_label(frame.label) == normalize_label(label):
                 raise _Refuse(f"We are already training {frame.label}.")
@@ -508,6 +578,8 @@ class Session:
         if u.kind == "activity":
             if u.error:
                 raise _Refuse(f"Sorry, {u.error}.")
+            if u.count < 1:
+                raise _Refuse(HOW_MANY)
             if u.count > MAX_COUNT:
                 raise _Refuse(f"Sorry, I can repeat something at most {MAX_COUNT} times in a "
                               "row. Please teach me a loop instead.")
@@ -515,6 +587,8 @@ class Session:
             for _ in range(u.count):
                 out = self._accept(frame, u.activity, u.params, u.text)
             return out
+        if frame.state == "build":
+            self._dead_end(frame)  # no helper to teach for a step that would never run
         return self._unrecognised(u.text)
 
     def _training_special(self, frame: _Frame, u: Utterance) -> list[str]:
@@ -530,6 +604,8 @@ class Session:
                 raise _Refuse(f"You have not taught me anything for {frame.label} yet.")
             frame.state = "confirm"
             return [f"Yes. {self._readback(frame)} Is this correct?"]
+        if c == "yes" and _THANKS.search(u.text):
+            return self._finish(frame)  # "ok, thanks" when nothing was asked: a closer
         if c in ("yes", "no"):
             raise _Refuse("I have not asked you anything.")
         if c == "come_here":
@@ -546,7 +622,24 @@ class Session:
             return out
         if c == "correct":
             return self._correct(frame, u)
+        if c == "again":
+            return self._again(frame, u)
         raise _Refuse(NOT_UNDERSTOOD)
+
+    def _again(self, frame: _Frame, u: Utterance) -> list[str]:
+        """"Do that again" / "do it twice": the last step taught, once more (or N times)."""
+        last = frame.builder.last_items(1)
+        kind = getattr(last[0], "kind", "activity") if last else None  # a TodoItem has none
+        if frame.state != "build" or kind != "activity":
+            raise _Refuse("There is no step I can do again yet. Please say what to do.")
+        if u.count < 1:
+            raise _Refuse(HOW_MANY)
+        if u.count > MAX_COUNT:
+            raise _Refuse(f"Sorry, I can repeat something at most {MAX_COUNT} times in a row.")
+        out: list[str] = []
+        for _ in range(u.count):
+            out = self._accept(frame, last[0].activity, dict(last[0].params), u.text)
+        return out
 
     def _correct(self, frame: _Frame, u: Utterance) -> list[str]:
         """"No, I meant X": the last thing taught is replaced by X."""
@@ -562,6 +655,8 @@ class Session:
         if u.error:
             raise _Refuse(u.error)
         b: TaskBuilder = frame.builder
+        if u.command in ("if", "while", "exit", "fail"):
+            self._dead_end(frame)
         try:
             if u.command == "if":
                 b.add_if(u.condition, u.text)
@@ -591,14 +686,45 @@ class Session:
         if frame.state == "otherwise":
             self._fill(frame, lambda b: b.add_activity(activity, params, text))
             return self._next_question(frame)
+        self._dead_end(frame)
         frame.builder.add_activity(activity, params, text)
         return [OK]
+
+    def _dead_end(self, frame: _Frame) -> None:
+        """Refuse an item no run would reach: the branch it would go on ended ("if you see
+        Paul, stop" and then "say goodbye" -- the goodbye would be on the True branch, after
+        the stop). Seed 000 keeps such items (nothing in Table I forbids them); a teacher who
+        says one almost always meant the other branch or after the if, so the robot says how
+        to get there instead of storing a step that never runs."""
+        b = frame.builder
+        if frame.kind != "task" or not b.items or b.pending:
+            return
+        if b.blocks:
+            top = b.blocks[-1]
+            if top.kind == "if" and top.branch == "true":
+                how = (f"Say otherwise to teach what I do if "
+                       f"{desc.condition_phrase(top.condition, negate=True)}, or before to "
+                       "go on after the if.")
+            elif top.kind == "if":
+                how = "Say before to go on after the if."
+            else:
+                how = "Say after that to go on after the loop."
+            ended = "has failed" if b.items[-1].kind == "fail" else "ends"
+            why = f"the task {ended} on this branch before it"
+        else:
+            how = "Say thank you to finish, or no, I meant ... to change the last step."
+            why = "every way through the task ends before it"
+        raise _Refuse(f"I would never get to that: {why}. {how}")
 
     def _unrecognised(self, words: str) -> list[str]:
         close = self._close_matches(words)
         if close:
             raise _Offer(f"I don't understand. Did you mean {close[0].label}?",
                          {"kind": "mean", "words": words, "match": close[0]})
+        phrase = closest_command(words)
+        if phrase:  # "thnak you", "otherwsie": a typed keyphrase, not a task to teach
+            raise _Offer(f"I don't understand. Did you mean {phrase}?",
+                         {"kind": "phrase", "words": words, "phrase": phrase})
         raise _Offer(f"I don't understand. Did you want to teach me {words}?",
                      {"kind": "teach", "words": words})
 
@@ -629,21 +755,37 @@ class Session:
         return desc.describe(s)
 
     def _describe(self, label: str | None) -> str:
-        for frame in self.stack:
-            if normalize_label(frame.label) == normalize_label(label or ""):
-                if frame.builder.empty:
-                    return f"You have not taught me anything for {frame.label} yet."
-                return desc.describe(frame.builder.build())
-        try:
-            return desc.describe_label(self.kb, label)
-        except NotFoundError:
-            close = self._close_matches(label or "")
-            hint = f" Did you mean {close[0].label}?" if close else ""
-            return f"I do not know {label}.{hint}"
+        """"Describe T"; a T not known as said but known without a leading "the task" ("the
+        to-do list", "the activity") is that one ("describe the task patrol the lab")."""
+        bare = _KIND_WORDS.sub("", label or "")
+        for name in dict.fromkeys([label or "", bare]):
+            for frame in self.stack:
+                if normalize_label(frame.label) == normalize_label(name):
+                    if frame.builder.empty:
+                        return f"You have not taught me anything for {frame.label} yet."
+                    return desc.describe(frame.builder.build())
+            try:
+                return desc.describe_label(self.kb, name)
+            except NotFoundError:
+                continue
+        close = self._close_matches(label or "")
+        hint = f" Did you mean {close[0].label}?" if close else ""
+        return f"I do not know {label}.{hint}"
 
     # ------------------------------------------------------------------ questions
     def _answer_offer(self, u: Utterance) -> list[str] | None:
         offer, self.offer = self.offer, None
+        self._answering = u.command in ("yes", "no", "correct")
+        if offer["kind"] == "which" and u.command in ("yes", "no"):
+            self.offer = offer
+            raise _Refuse("Please say which: the first or the second.")
+        if u.command == "correct":
+            # "No, I meant X" to an offer: the words offered were never applied, so X stands in
+            # for them (with what was said around them); nothing taught before is undone
+            around = offer.get("before", []), offer.get("after", [])
+            todo = (around[0] + u.inner + around[1]
+                    if offer["kind"] in ("teach", "mean", "phrase") else u.inner)
+            return [r for r in self._commands(todo) if r != OK] or [OK]
         if offer["kind"] == "replace":
             if u.command == "yes":
                 out = self._open(offer["opener"], replace_ok=True)
@@ -651,6 +793,15 @@ class Session:
                 return out if not rest else [" ".join(out + rest)]
             if u.command == "no":
                 return ["Ok, I keep the one I know. Please choose another name."]
+            return None
+        if offer["kind"] == "phrase":
+            if u.command == "yes":
+                said = interpret(offer["phrase"], self, self.locations).commands
+                todo = offer.get("before", []) + said + offer.get("after", [])
+                return [r for r in self._commands(todo) if r != OK] or [OK]
+            if u.command == "no":
+                self.offer = {**offer, "kind": "teach"}
+                return [f"Did you want to teach me {offer['words']}?"]
             return None
         if offer["kind"] == "mean":
             if u.command == "yes":
@@ -706,7 +857,8 @@ class Session:
                           f"{desc.activity_phrase(*frame.reaction)}, shall I resume "
                           f"{frame.label}?")
         if st == "tries":
-            n = parse_number(u.text)
+            # the words as said: "try twice" reads as an activity "try" said twice
+            n = parse_number(u.text) or parse_number(self._heard)
             if n is None:
                 raise _Refuse(f"Please tell me a number. {TRIES_Q}")
             frame.builder.max_num_tries = n

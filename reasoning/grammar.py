@@ -28,8 +28,13 @@ Readings chosen where the paper is silent (all listed in ``docs/dialog.md``):
   sentence starting with it has two readings and the robot asks.
 * "A if C" / "A unless C" / "A until C" / "A while C" are one-item blocks closed at once.
 * "N times" repeats the activity N times in a row (the task graph holds N items; the paper has
-  no counter).
-* "No, I meant X" replaces the last thing taught.
+  no counter); "two or three times" and "a few times" are a count of 0, which the dialog asks
+  about; "do that again" / "do it twice" is the last step again.
+* "No, I meant X" replaces the last thing taught; so do "X instead" and "no, X instead".
+* "A, and before that B" is B then A; "Before that, B" on its own (after what was taught) is a
+  command the dialog refuses, saying to teach the steps in order.
+* Words that join commands ("then", "and", ...) are never part of a name, an object or a zone
+  in a condition; a capitalised name without an article is a person, never an object in a zone.
 """
 
 from __future__ import annotations
@@ -112,6 +117,7 @@ _TOKEN = re.compile(r"""
 """, re.X)
 
 
+_TIMES_X = re.compile(r"(\d{1,3})x|x(\d{1,3})")
 _LEXABLE = re.compile(r"^[a-z\u00c0-\u024f][a-z0-9\u00c0-\u024f'\-_]*$")
 
 
@@ -163,14 +169,45 @@ def tokenize(text: str) -> tuple[str, list[Tok]]:
             if kind == "other":
                 continue
             raw = m.group()
+            if raw in (",", ":") and toks and toks[-1].norm == "say":
+                continue  # "Say, 'hello there'", "say: hello there": what follows is said
             norm = {"coord": "\x00coord", "comma": ",", "stop": "."}.get(kind, raw.casefold())
+            times = _TIMES_X.fullmatch(norm) if kind == "word" else None
+            if times:  # "3x", "x3": three times
+                toks.append(Tok(times.group(1) or times.group(2), m.start(), m.end()))
+                toks.append(Tok("times", m.start(), m.end()))
+                continue
             if kind == "word" and (norm[0].isdigit() or not _LEXABLE.match(norm)):
                 norm = "w" + re.sub(r"[^a-z0-9'\-_]", "", norm)  # still a WORD, never a keyword
             toks.append(Tok(norm, m.start(), m.end()))
         if qs < len(s):
             toks.append(Tok("\x00quote", qs, qe))
         pos = qe
-    return s, toks
+    return s, _split_is(toks)
+
+
+#: words a condition goes on with after "X's" ("Kevin's here", "the door's open", "there's a
+#: cup on the table"): there, "X's" is "X is"
+_AFTER_IS = frozenset({"here", "there", "around", "present", "nearby", "back", "not", "no",
+                       "in", "on", "at", "inside", "gone", "left", "open", "opened", "closed",
+                       "shut", "locked", "ajar", "empty", "clear", "visible", "holding", "with",
+                       "a", "an", "some", "any", "nothing", "something", "still"})
+
+
+def _split_is(toks: list[Tok]) -> list[Tok]:
+    """"Kevin's here" -> "kevin" "is" "here" (what the grammar sees; the words said are the
+    text's, so a label or a quotation keeps its "'s"). A keyword with 's ("that's", "let's")
+    stays whole, and so does a possessive ("Kevin's office")."""
+    out: list[Tok] = []
+    for n, t in enumerate(toks):
+        nxt = toks[n + 1].norm if n + 1 < len(toks) else ""
+        if (t.norm.endswith("'s") and len(t.norm) > 2 and nxt in _AFTER_IS
+                and t.norm not in keywords()):
+            out.append(Tok(t.norm[:-2], t.start, t.end - 2))
+            out.append(Tok("is", t.end - 2, t.end))
+        else:
+            out.append(t)
+    return out
 
 
 def _normal_form(toks: list[Tok]) -> tuple[str, dict[int, int]]:
@@ -552,6 +589,12 @@ class _Interp:
     def r_no(self, node, kids):
         yield (Clause("no", text=self.said(node)),)
 
+    def r_yes_twice(self, node, kids):
+        yield (Clause("yes", text=self.said(node)),)
+
+    def r_no_twice(self, node, kids):
+        yield (Clause("no", text=self.said(node)),)
+
     def r_opener(self, node, kids):
         yield next(k for k in kids if isinstance(k, tuple))
 
@@ -573,12 +616,14 @@ class _Interp:
 
     # sequences -------------------------------------------------------------
     def r_command_seq(self, node, kids):
-        out: list[Clause] = []
-        gerund = False
+        parts: list[list[Clause]] = []
+        gerund = swap = False
         for k in kids:
             if isinstance(k, str) and k == "before":
-                out.append(Clause("before", text="before"))
+                parts.append([Clause("before", text="before")])
                 gerund = True
+            elif isinstance(k, str) and k == "before_that":
+                swap = True  # "A, and before that B": B goes before A
             elif isinstance(k, tuple):
                 part = list(k)
                 if gerund:
@@ -589,14 +634,25 @@ class _Interp:
                         if c.kind not in ("before",):
                             break
                 gerund = False
-                out.extend(part)
-        yield tuple(out)
+                if swap and parts:
+                    parts.insert(len(parts) - 1, part)
+                else:
+                    parts.append(part)
+                swap = False
+        yield tuple(c for p in parts for c in p)
+
+    def r_instead(self, node, kids):
+        inner = next(k for k in kids if isinstance(k, tuple))
+        yield (Clause("correct", inner=inner, text=self.said(node)),)
 
     def r_joint(self, node, kids):
         for k in kids:
             if isinstance(k, tuple):  # an otherwise joint
                 yield k
                 return
+        if "before_that" in kids:
+            yield "before_that"
+            return
         yield "before" if self._trees(kids, "before_joint") or "before" in kids else "then"
 
     def r_otherwise_joint(self, node, kids):
@@ -604,6 +660,9 @@ class _Interp:
 
     def r_before_joint(self, node, kids):
         yield "before"
+
+    def r_before_that_joint(self, node, kids):
+        yield "before_that"
 
     def r_part(self, node, kids):
         out: list[Clause] = []
@@ -623,8 +682,14 @@ class _Interp:
 
     def r_before_clause(self, node, kids):
         acts = [k for k in kids if isinstance(k, Clause)]
+        if acts and acts[0].words.casefold() in ("that", "this"):
+            return  # "Before that, ...": before_that_alone
         items = [k for k in kids if isinstance(k, tuple)]
         yield tuple(items[0]) + (Clause("before", text="before"), replace(acts[0], gerund=True))
+
+    def r_before_that_alone(self, node, kids):
+        item = next(k for k in kids if isinstance(k, tuple))
+        yield (Clause("before_that", text=self.said(node)),) + tuple(item)
 
     def r_item(self, node, kids):
         k = kids[0]
@@ -680,6 +745,9 @@ class _Interp:
         yield next(k for k in kids if isinstance(k, tuple))
 
     def r_describe(self, node, kids):
+        lab = self._trees(kids, "label")
+        if lab and self.norm(lab[0]).split()[-1:] == ["please"]:
+            return  # "describe T please": the please is the special's, not T's
         yield (Clause("describe", label=self._label(kids), text=self.said(node)),)
 
     def _plain(self, name):
@@ -699,11 +767,19 @@ class _Interp:
 
     # counted and postfix ---------------------------------------------------
     def r_count(self, node, kids):
-        n = self.norm(node).split()[0]
+        words = self.norm(node).split()
+        if "or" in words or words[:1] == ["a"]:
+            yield 0  # "two or three times", "a few times": no number; the robot asks
+            return
+        n = words[0]
         yield int(float(n)) if n[:1].isdigit() else _NUMBER_WORDS.get(n, 1)
 
     def r_number_word(self, node, kids):
         yield node
+
+    def r_again(self, node, kids):
+        n = next((k for k in kids if isinstance(k, int) and not isinstance(k, bool)), 1)
+        yield (Clause("again", count=n, text=self.said(node)),)
 
     def r_counted(self, node, kids):
         act = self._of(kids, Clause)[0]
@@ -723,6 +799,11 @@ class _Interp:
         act, c = self._of(kids, Clause)[0], self._cond(kids)
         yield (Clause("while", cond=c.flipped(), text="until " + c.text), act,
                Clause("after_that", text=""))
+
+    def r_postfix_keep_until(self, node, kids):
+        # "keep driving around the lab until C": the gerund names the activity by its verb
+        for (loop, act, end) in self.r_postfix_until(node, kids):
+            yield (loop, replace(act, gerund=True), end)
 
     def r_postfix_while(self, node, kids):
         act, c = self._of(kids, Clause)[0], self._cond(kids)
@@ -749,8 +830,14 @@ class _Interp:
         t = self._trees(kids, "who")
         return self.said(t[0]) if t else "someone"
 
+    def _joins(self, node) -> bool:
+        """Whether a name, object or zone would swallow a word that joins commands ("if you
+        see Kevin then say hi": the person is Kevin, not "Kevin then")."""
+        return any(w in _JOINERS for w in self.norm(node).split())
+
     def r_who(self, node, kids):
-        yield node
+        if not self._joins(node):
+            yield node
 
     def r_sees(self, node, kids):
         yield CondSpec("sees", self._who(kids))
@@ -786,6 +873,12 @@ class _Interp:
     def r_door_is_not(self, node, kids):
         yield CondSpec("door_open", self._door(node), self._open_word(kids))
 
+    def r_door_opens(self, node, kids):
+        yield CondSpec("door_open", self._door(node))
+
+    def r_door_closes(self, node, kids):
+        yield CondSpec("door_open", self._door(node), True)
+
     def r_door_state(self, node, kids):
         yield node
 
@@ -795,7 +888,8 @@ class _Interp:
         t = self._trees(kids, "thing")
         if not t:
             return "anything", False
-        words = [w for w in self.norm(t[0]).split() if w not in ("the", "a", "an", "your")]
+        words = [w for w in self.norm(t[0]).split()
+                 if w not in ("the", "a", "an", "your", "any", "some")]
         if words in (["nothing"], ["no", "thing"]):
             return "anything", True
         if words and words[0] == "no" and len(words) > 1:
@@ -809,16 +903,39 @@ class _Interp:
         return self.norm(z[0]) if z else ""
 
     def r_thing(self, node, kids):
-        yield node
+        if not self._joins(node):
+            yield node
 
     def r_zone(self, node, kids):
+        if not self._joins(node):
+            yield node
+
+    def r_zone_np(self, node, kids):  # so that r_zone is asked about the words inside
         yield node
 
+    def r_zone_pp(self, node, kids):
+        yield node
+
+    def _named(self, kids) -> bool:
+        """Whether the subject of a zone condition is a person's name, said with a capital and
+        no article ("Kevin is in the office"): people are seen, not found in zones, so that
+        is no zone condition (it is "Kevin is in the lab"'s presence, or nothing the robot can
+        check)."""
+        t = self._trees(kids, "thing")
+        said = self.said(t[0]) if t else ""
+        first = said.split()[0] if said else ""
+        return (first[:1].isupper() and not first.isupper()
+                and first.casefold() not in ("the", "a", "an", "your", "any", "some"))
+
     def r_in_zone(self, node, kids):
+        if self._named(kids):
+            return
         thing, denied = self._thing(kids)
         yield CondSpec("in_zone", thing, False != denied, self._zone(kids))
 
     def r_not_in_zone(self, node, kids):
+        if self._named(kids):
+            return
         thing, denied = self._thing(kids)
         yield CondSpec("in_zone", thing, True != denied, self._zone(kids))
 
@@ -850,6 +967,11 @@ class _Interp:
     def r_unknown_cond(self, node, kids):
         yield CondSpec("unknown")
 
+
+#: words that join commands, never part of a name, an object or a zone in a condition
+_JOINERS = frozenset({"then", "and", "please", "otherwise", "else", "before", "next", "finally",
+                      "lastly", "twice", "thrice", "once", "first", "after", "afterwards",
+                      "unless", "until", "while", "if", "or", "also"})
 
 _COND_START = re.compile(r"\b(?:if|unless|while|until|till|when|whenever|meanwhile|as long as|"
                          r"in case|every time|each time|any time|provided|assuming)\b", re.I)
@@ -978,9 +1100,10 @@ HELP: tuple[tuple[str, list[str]], ...] = (
                         "I'll teach you how to clean up",
                         "Let's make a to-do list called chores"]),
     ("activities", ["go to the door", "say 'hello'", "ask Kevin to talk about the QRIOs",
-                    "follow Paul", "come here", "say hi three times"]),
+                    "follow Paul", "come here", "say hi three times", "do that again"]),
     ("sequences", ["say hi then go to the door", "first go to the door, next say hi and "
-                   "finally go to the AIBOs", "say 'Where is Kevin?' before looking for Paul"]),
+                   "finally go to the AIBOs", "say 'Where is Kevin?' before looking for Paul",
+                   "go to the door, then the QRIOs"]),
     ("conditions", ["if you see Kevin, say hi. Otherwise, say bye", "unless the door is open, "
                     "say the door is closed", "if the cup is on the table", "before"]),
     ("loops", ["while Kevin is not here", "until you see Paul", "after that"]),
@@ -988,7 +1111,7 @@ HELP: tuple[tuple[str, list[str]], ...] = (
                        "if at any time you see Paul"]),
     ("ending a task", ["exit the task", "the task has failed", "thank you",
                        "is that understood?"]),
-    ("corrections", ["no, I meant go to the QRIOs"]),
+    ("corrections", ["no, I meant go to the QRIOs", "go to the AIBOs instead"]),
     ("questions", ["describe patrol the lab", "where was I?", "what did you say?", "help"]),
 )
 

@@ -242,6 +242,8 @@ def task_label(words: str) -> str:
 
 _SPECIAL = {"yes", "no", "repeat", "where", "thanks", "understood", "come_here", "help"}
 _FLOW = {"otherwise", "after_that", "before", "exit", "fail"}
+BEFORE_THAT = ("I cannot put a step before what you have already taught me. Please tell me "
+               "the steps in the order I do them (no, I meant ... changes the last one).")
 #: the most a counted repetition may repeat ("say hi 3 times")
 MAX_COUNT = 20
 
@@ -279,11 +281,37 @@ class _Memo:
         return self._prefix[text]
 
 
+#: what people add to a request that names no part of it ("could you do a dance for me",
+#: "go to the door now"): dropped when the words with it are no activity
+_POLITE_TAIL = re.compile(r"\s+(?:for me|now|right now|for us)$", re.I)
+
+
+#: other ways to say "go to": "go back to the door", "head to the QRIOs", "return to ..."
+_GO_ALIAS = re.compile(r"^(?:go back|come back|get back|return|head|move|drive|walk|navigate)"
+                       r"\s+(?:back\s+)?to\s+", re.I)
+#: places listed after a go to: "go to the door, then the QRIOs", "... the QRIOs and the AIBOs"
+_LIST = re.compile(r"\s*,\s*(?:and\s+)?|\s+and\s+", re.I)
+
+
+def _more_places(words: str, locations: dict | None) -> list[str] | None:
+    """The map labels ``words`` list ("the QRIOs and the AIBOs", "to the door"), or None when
+    any of them is no place on the map."""
+    if not locations:
+        return None
+    parts = [re.sub(r"^(?:then\s+)?(?:to\s+)?", "", p.strip(), flags=re.I)
+             for p in _LIST.split(words.strip())]
+    places = [ground_label(p, locations) for p in parts if p]
+    return places if places and all(isinstance(p, str) for p in places) else None
+
+
 def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | None
                     ) -> Utterance:
     words = tidy(clause.words)
     options = _gerund_candidates(words) if clause.gerund else []
-    for cand in options + [words]:
+    bare = _POLITE_TAIL.sub("", words)
+    alias = _GO_ALIAS.sub("go to ", bare)
+    more = [c for c in dict.fromkeys([bare, alias]) if c and c != words]
+    for cand in options + [words] + more:
         u = _activity(cand, lexicon, locations) if lexicon is not None else None
         if u is not None and u.error is None:
             return replace(u, text=cand, count=clause.count)
@@ -293,23 +321,44 @@ def _resolve_action(clause: Clause, lexicon: Lexicon | None, locations: dict | N
     return Utterance("unrecognised", options[0] if options else words, count=clause.count)
 
 
+#: answers and closers said twice in a row are said once ("Thanks, that's all"; "That's all.
+#: Thank you."): two "thank you"s would end the helper being trained and the training it
+#: interrupted, two "yes"es answer the next question too
+_ONCE = {"thanks", "yes", "no"}
+
+
 def _resolve(reading: tuple, lexicon, locations) -> list[Utterance]:
     out = []
     for c in reading:
+        if c.kind in _ONCE and out and out[-1].kind == "special" and out[-1].command == c.kind:
+            continue
         if c.kind == "action":
-            out.append(_resolve_action(c, lexicon, locations))
+            u = _resolve_action(c, lexicon, locations)
+            places = (_more_places(u.text, locations) if u.kind == "unrecognised" and out
+                      and out[-1].activity == "go to" and u.count == 1 else None)
+            if places:  # "go to the door, then the QRIOs": the verb said once
+                out.extend(Utterance("activity", f"go to {p}", activity="go to",
+                                     activity_kind=out[-1].activity_kind,
+                                     params={"location": p}) for p in places)
+                continue
+            out.append(u)
         elif c.kind in ("teach", "teach_observe", "todolist", "describe"):
             label = task_label(c.label)
             err = None if label.strip(_EDGE + "'\"") else "the name is missing"
             out.append(Utterance("special", c.text, c.kind, label=label or None, error=err))
         elif c.kind in _SPECIAL:
             out.append(Utterance("special", c.text, c.kind))
+        elif c.kind == "again":
+            out.append(Utterance("special", c.text, "again", count=c.count))
         elif c.kind in _FLOW:
             out.append(Utterance("flow", c.text, c.kind))
+        elif c.kind == "before_that":
+            out.append(Utterance("flow", c.text, c.kind, error=BEFORE_THAT))
         elif c.kind in ("if", "while", "meanwhile"):
             cond = condition_from(c.cond, locations) if c.cond is not None else None
             err = None if cond is not None else (
-                f"I do not know how to check {c.cond.text!r}. {CONDITION_HELP}")
+                f"I do not know how to check {c.cond.text!r}. "
+                + (_ONE_AT_A_TIME if _joined(c.cond.text, locations) else "") + CONDITION_HELP)
             out.append(Utterance("flow", c.text, c.kind, condition=cond, error=err))
         elif c.kind == "correct":
             inner = _resolve(c.inner, lexicon, locations)
@@ -357,7 +406,7 @@ def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None 
     rank = lambda s: (sum(s[0]), s[1], s[2])  # noqa: E731
     best = min(scored, key=rank) if scored else None
     if best is None or any(u.kind == "unrecognised" and _COND_WORDS.match(u.text)
-                           for u in _flatten(best[3])):
+                           for u in _flatten(best[3])) or _runs_on(best[3], text):
         # a condition the strict grammar does not know reads as words: say so, not "unknown"
         try:
             lenient = grammar.readings(text, lenient=True)
@@ -386,6 +435,38 @@ def interpret(text: str, lexicon: Lexicon | None = None, locations: dict | None 
 #: words that start a condition: an unknown command starting so may be a condition not known
 _COND_WORDS = re.compile(r"^(?:if|unless|while|until|till|when|whenever|meanwhile|as long as|"
                          r"in case|every time|each time)\b", re.I)
+
+
+#: conditions joined ("you see Kevin and Paul", "Kevin is here or Paul is"): not one condition
+_BOTH = re.compile(r"\b(?:and|or)\b", re.I)
+_ONE_AT_A_TIME = "I check one condition at a time: please teach it as two ifs. "
+
+
+def _joined(text: str, locations: dict | None) -> bool:
+    """Whether ``text`` joins conditions by "and"/"or", one of which the robot can check."""
+    parts = _BOTH.split(text)
+    return len(parts) > 1 and any(parse_condition(p.strip(), locations) for p in parts)
+
+
+def _runs_on(commands: list[Utterance], text: str) -> bool:
+    """Whether unknown words follow a condition with nothing between but a space, "and" or
+    "or" ("if Kevin is in the office": "Kevin is in" and then "the office"; "if you see Kevin
+    and Paul"): then they are more of the condition, which the robot cannot check, and not a
+    new task to offer."""
+    said = " ".join(tidy(text).casefold().split())
+    for a, b in zip(commands, commands[1:]):
+        if a.kind == "flow" and a.condition is not None and b.kind == "unrecognised":
+            head, rest = " ".join(a.text.casefold().split()), " ".join(b.text.casefold().split())
+            # with only a space between, the words must be no command: a command does not
+            # start with an article or a preposition ("if Kevin is here dance" offers "dance")
+            joins = (" and ", " or ") + ((" ",) if _NO_COMMAND.match(rest) else ())
+            if any(f"{head}{join}{rest}" in said for join in joins):
+                return True
+    return False
+
+
+_NO_COMMAND = re.compile(r"^(?:the|a|an|my|your|his|her|their|our|of|on|in|at|with|to|from|"
+                         r"by|for)\b")
 
 
 def _flatten(commands: list[Utterance]) -> list[Utterance]:
