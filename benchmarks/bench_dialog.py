@@ -24,13 +24,14 @@ a phrase or a program replays a dialog). Each round teaches :data:`TAUGHT` anew 
 the round, untimed). Every utterance's wall time and the process's CPU time are recorded (CPU
 time leaves out the waiting for cores shared with other processes), with the load average.
 The parsers and the table of fixed phrases are built (and each parser used once) per process
-before timing. Writes
+before timing, and the heap is then frozen (``gc.freeze``), as ``taskkb serve`` does. Writes
 ``benchmarks/results/dialog_grammar.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import statistics
@@ -129,6 +130,9 @@ def grammar_bench(stored: int, repeat: int) -> dict:
             grammar.readings("say hi then go to the door")
             grammar.readings("if the moon is blue, say hi", lenient=True)
             grammar.readings("the door is open", start="cond")
+            # as `taskkb serve` does once its parsers are built (service/app.py, long_lived):
+            # a full collection walks the parsers' ~100,000 objects, ~100 ms, in some utterance
+            gc.freeze()
             for mode in ("cold", "warm"):
                 if mode == "warm":  # every sentence heard once before
                     if kb.exists(TAUGHT):

@@ -617,9 +617,13 @@ class KnowledgeBase:
         by pattern, not by their old values, so what the store holds is replaced whatever
         form its values come back in (a value that reads back in another type or form only
         makes its pair rewritten). When most pairs changed, the graph is written whole.
-        ``before`` is ``old`` indexed by :func:`_by_pair` when known; returns ``new``'s index
-        in the graph (the next save's ``before``).
+        ``before`` is ``old`` indexed by :func:`_by_pair` when this KB wrote it itself (the
+        store holds exactly those terms): then a pair that only gained objects -- a task's
+        ``hasItem`` as items are taught -- gets its new objects inserted and keeps the old
+        ones, so a save does not grow with the task (Oxigraph inserts ~12 us a triple).
+        Returns ``new``'s index in the graph (the next save's ``before``).
         """
+        written = before is not None
         if before is None:
             before = _by_pair(old)
         after = _by_pair(t for t in new if graph_of(t[0]) == root)
@@ -628,12 +632,16 @@ class KnowledgeBase:
             self._drop(root)
             self._insert(new)
             return after
-        gone = sorted(changed & before.keys())
+        grown = {sp for sp in changed if sp in before and sp in after
+                 and before[sp] <= after[sp]} if written else set()
+        gone = sorted((changed - grown) & before.keys())
         if gone:  # one operation: each DELETE WHERE is a query of its own (~0.5 ms on Oxigraph)
             pairs = " ".join(f"(<{s}> <{p}>)" for s, p in gone)
             self._ops.append(f"DELETE {{ GRAPH <{root}> {{ ?s ?p ?o }} }} WHERE {{ GRAPH "
                              f"<{root}> {{ VALUES (?s ?p) {{ {pairs} }} ?s ?p ?o }} }}")
-        self._insert(t for t in new if graph_of(t[0]) != root or (t[0], t[1]) in changed)
+        self._insert(t for t in new if graph_of(t[0]) != root or (
+            (t[0], t[1]) in changed
+            and ((t[0], t[1]) not in grown or (type(t[2]), t[2]) not in before[(t[0], t[1])])))
         return after
 
     def update_graph(self, graph, vertices=(), transitions=(), weights=()) -> str:

@@ -7,6 +7,7 @@ by name); errors become HTTP answers in ``service/errors.py``.
 
 from __future__ import annotations
 
+import gc
 import threading
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -30,7 +31,7 @@ has a token. Errors answer `{"detail": "..."}` with a 4xx status that names what
 
 def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str] | None = None,
                ontology: str | Path | None = None, *,
-               sparql_timeout: float | None = None) -> FastAPI:
+               sparql_timeout: float | None = None, long_lived: bool = False) -> FastAPI:
     """Build the app over the KB at ``kb_path`` (None: a private temporary KB; a URL: the KB in
     that SPARQL server).
 
@@ -41,6 +42,12 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
 
     ``token`` guards writes: one token (its caller is named "operator") or ``{name: token}``;
     what a request stores is attributed to its token's name (``service/identity.py``).
+
+    ``long_lived``: the app is its process's one app for good (``taskkb serve``): once the
+    grammar's parsers are built, the heap is frozen (``gc.freeze``), so the collector's full
+    passes no longer walk the ~180,000 objects of the imports and the parsers (~100 ms a
+    pass, which landed inside whichever request was running). Not for apps made and dropped
+    in one process (tests): what is frozen is never collected.
     """
     from service.settings import sparql_timeout as timeout_setting
     tokens = identity.token_table(token)  # a bad table fails before the KB is opened
@@ -53,8 +60,8 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
     @asynccontextmanager
     async def lifespan(app: FastAPI):
         # the first utterance over /dialog should not wait ~1 s for the grammar's parsers
-        from reasoning import grammar
-        threading.Thread(target=grammar.warm, name="grammar-warm", daemon=True).start()
+        threading.Thread(target=_warm, args=(long_lived,), name="grammar-warm",
+                         daemon=True).start()
         yield
         kb.close()
 
@@ -86,6 +93,13 @@ def create_app(kb_path: str | Path | None = None, token: str | Mapping[str, str]
 WORKER_ENV = "TASKKB_SERVE_WORKER"
 
 
+def _warm(freeze: bool) -> None:
+    from reasoning import grammar
+    grammar.warm()
+    if freeze:
+        gc.freeze()
+
+
 def from_env() -> FastAPI:
     """The app of one ``taskkb serve --workers N`` worker process (uvicorn's factory): the
     settings the parent process checked, from :data:`WORKER_ENV`."""
@@ -93,7 +107,7 @@ def from_env() -> FastAPI:
     import os
     settings = json.loads(os.environ[WORKER_ENV])
     app = create_app(settings["kb"], token=settings["tokens"] or None,
-                     ontology=settings["ontology"])
+                     ontology=settings["ontology"], long_lived=True)
     if settings.get("sparql_timeout") is not None:
         app.state.sparql_timeout = settings["sparql_timeout"]
     return app

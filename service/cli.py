@@ -158,7 +158,7 @@ def serve(kb: Optional[str] = KbOption, host: str = typer.Option("127.0.0.1", "-
                 held.close()
         return
     application = create_app(path, token=table or token, ontology=ontology,
-                             sparql_timeout=sparql_timeout)
+                             sparql_timeout=sparql_timeout, long_lived=True)
     typer.echo(f"taskkb serving {path} on http://{host}:{port} (writes need the bearer "
                "token; SPARQL at /sparql, API documentation at /docs)", err=True)
     uvicorn.run(application, host=host, port=port, log_level="warning")
