@@ -2,7 +2,9 @@
 
 Each test's KB is its own real Oxigraph directory, a copy of one template made per session
 (:func:`kb_template`, :func:`served_template`, :func:`new_kb`); tests that only read or are
-refused may share one app per module (:func:`reader`), which fails them if the KB changed.
+refused may share one app per module (:func:`reader` on every backend, :func:`refuser`, or a
+module's own app taught once, :func:`own_app`), which fails them if the KB changed
+(:func:`unchanged`).
 
 Markers (registered in pyproject.toml, documented in the README): ``sim`` -- runs the pybullet
 simulator; ``browser`` -- drives headless Chromium; ``remote`` -- needs a SPARQL server
@@ -16,6 +18,7 @@ marked fixture is marked too: see :data:`MODULE_MARKS`, :data:`DIRECTORY_MARKS` 
 from __future__ import annotations
 
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -160,6 +163,34 @@ def quads_digest(kb) -> bytes:
     return hashlib.sha256(b"\n".join(sorted(kb.backend.dump().splitlines()))).digest()
 
 
+@contextmanager
+def own_app(tmp_path_factory, served_template: Path, location=None):
+    """``with own_app(tmp_path_factory, served_template) as client``: the real app over a KB of
+    its own (a copy of the served template in its store process, as :func:`client` gives a
+    test; or over ``location``, a SPARQL server's URL), for a module-scoped fixture to start
+    once and, where it must, teach once; its tests then go through :func:`unchanged`."""
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    if location is None:
+        location = new_kb(served_template, tmp_path_factory.mktemp("shared") / "kb")
+    with TestClient(create_app(location, token=TOKEN)) as c:
+        yield c
+
+
+@contextmanager
+def unchanged(client):
+    """Around one test on a shared app: after it the KB must hold exactly what it held before
+    (every quad, the bookkeeping too), or the test fails -- so a test on a shared app also
+    shows that nothing it sent changed the KB. The app's SPARQL time limit is put back."""
+    kb = client.app.state.kb
+    limit = client.app.state.sparql_timeout
+    before = quads_digest(kb)
+    yield client
+    client.app.state.sparql_timeout = limit
+    assert quads_digest(kb) == before, "a test on a shared app changed its KB"
+
+
 @pytest.fixture(scope="module",
                 params=["embedded", pytest.param("remote", marks=pytest.mark.remote)])
 def _reading_app(request, tmp_path_factory, served_template):
@@ -167,31 +198,37 @@ def _reading_app(request, tmp_path_factory, served_template):
     template in its store process, or a KB on an Oxigraph server of the module's own)."""
     from contextlib import ExitStack
 
-    from fastapi.testclient import TestClient
-
-    from service.app import create_app
     from service.oxigraph_server import OxigraphServer
     with ExitStack() as stack:
-        if request.param == "embedded":
-            location = new_kb(served_template, tmp_path_factory.mktemp("reader") / "kb")
-        else:
+        location = None
+        if request.param == "remote":
             location = stack.enter_context(OxigraphServer()).url
-        client = stack.enter_context(TestClient(create_app(location, token=TOKEN)))
-        yield client
+        yield stack.enter_context(own_app(tmp_path_factory, served_template, location))
 
 
 @pytest.fixture
 def reader(_reading_app):
     """The real app, on each backend in turn, shared by the tests of a module that only read
     or are refused: it is started once per module, and after each test the KB must hold
-    exactly what it held before (every quad, the bookkeeping too), or the test fails -- so a
-    test on it also shows that nothing it sent changed the KB."""
-    kb = _reading_app.app.state.kb
-    limit = _reading_app.app.state.sparql_timeout
-    before = quads_digest(kb)
-    yield _reading_app
-    _reading_app.app.state.sparql_timeout = limit
-    assert quads_digest(kb) == before, "a test on the shared read-only app changed its KB"
+    exactly what it held before (:func:`unchanged`), or the test fails."""
+    with unchanged(_reading_app):
+        yield _reading_app
+
+
+@pytest.fixture(scope="module")
+def _refusing_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        yield c
+
+
+@pytest.fixture
+def refuser(_refusing_app):
+    """The real app over a KB directory (the ``client`` fixture's app), shared by a module's
+    tests whose requests are refused before any backend is reached (bad bodies, limits, the
+    OpenAPI document): one app per module, and after each test the KB must hold exactly what
+    it held before (:func:`unchanged`). ``reader`` is the one that runs on every backend."""
+    with unchanged(_refusing_app):
+        yield _refusing_app
 
 
 @pytest.fixture

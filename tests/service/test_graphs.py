@@ -2,18 +2,31 @@
 
 import pytest
 
-from tests.conftest import TOKEN
+from tests.conftest import TOKEN, own_app, unchanged
 from tests.reasoning.test_task_inference import PICK_AND_PLACE, SORTING_SCENE, UNWRAP
 
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 
 
-@pytest.fixture
-def taught(client):
+def teach(client):
     for demo in (PICK_AND_PLACE, UNWRAP):
         r = client.post("/graphs/sandwich/demonstrations", json={"steps": demo}, headers=AUTH)
         assert r.status_code == 200, r.text
     return client
+
+
+@pytest.fixture(scope="module")
+def _taught_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        yield teach(c)
+
+
+@pytest.fixture
+def taught(_taught_app):
+    """The app with the sandwich graph learned from both demonstrations, taught once for the
+    module's tests that only read it or are refused: the KB must be unchanged after each."""
+    with unchanged(_taught_app):
+        yield _taught_app
 
 
 def test_demonstrations_build_the_graph(taught):
@@ -45,7 +58,8 @@ def test_wipe_request_over_http(taught):
                                                                  "RemoveSomething"]}
 
 
-def test_save_inferred_task(taught):
+def test_save_inferred_task(client):
+    taught = teach(client)
     body = {"label": "put the orange into the trash",
             "activities": ["Reach", "Take", "PutSomethingSomewhere", "Release"],
             "values": [{"activity": "PutSomethingSomewhere", "property": "HasDestination",

@@ -140,14 +140,14 @@ OVER_TASKMAP = [
 
 @pytest.mark.parametrize("name, snapshots, detail", OVER_TASKMAP, ids=[c[0] for c in OVER_TASKMAP])
 def test_a_task_map_over_a_limit_is_refused_naming_it_and_nothing_is_stored(
-        client, auth, name, snapshots, detail):
-    before = client.get("/activities").json()
-    r = client.post("/taskmaps", json={"label": "too big", "snapshots": snapshots},
-                    headers=auth)
+        refuser, auth, name, snapshots, detail):
+    before = refuser.get("/activities").json()
+    r = refuser.post("/taskmaps", json={"label": "too big", "snapshots": snapshots},
+                     headers=auth)
     assert r.status_code == 422, r.text[:300]
     assert detail in r.json()["detail"]
-    assert client.get("/activities/too big").status_code == 404
-    assert client.get("/activities").json() == before
+    assert refuser.get("/activities/too big").status_code == 404
+    assert refuser.get("/activities").json() == before
 
 
 def test_a_plan_from_a_state_over_the_limit_is_refused(client, auth):
@@ -161,18 +161,18 @@ def test_a_plan_from_a_state_over_the_limit_is_refused(client, auth):
                                   f"zone state (all its zones), got {MAX_ZONE_OBJECTS + 1}")
 
 
-def test_a_body_over_the_byte_limit_is_413_and_nothing_is_stored(client, auth):
+def test_a_body_over_the_byte_limit_is_413_and_nothing_is_stored(refuser, auth):
     label = "x" * 100
     body = json.dumps({"label": "huge", "snapshots": [{"table": {"objects": [
         {"id": label + str(i), "type": "cup", "pos": [0.0, 0.0, 0.0]}
         for i in range(MAX_BODY // 100)]}}]})
     assert len(body) > MAX_BODY
-    r = client.post("/taskmaps", content=body, headers={**auth,
-                                                        "Content-Type": "application/json"})
+    r = refuser.post("/taskmaps", content=body, headers={**auth,
+                                                         "Content-Type": "application/json"})
     assert r.status_code == 413
     assert r.json()["detail"] == (f"request body of {len(body)} bytes is over the limit of "
                                   f"{MAX_BODY} bytes")
-    assert client.get("/activities/huge").status_code == 404
+    assert refuser.get("/activities/huge").status_code == 404
 
 
 # --------------------------------------------------------------------------- behavior networks
@@ -229,11 +229,11 @@ OVER_NETWORK = [
 
 @pytest.mark.parametrize("name, trace, detail", OVER_NETWORK, ids=[c[0] for c in OVER_NETWORK])
 def test_a_trace_over_a_limit_is_refused_naming_it_and_nothing_is_stored(
-        client, auth, name, trace, detail):
-    r = client.post("/networks", json={"label": "too long", "trace": trace}, headers=auth)
+        refuser, auth, name, trace, detail):
+    r = refuser.post("/networks", json={"label": "too long", "trace": trace}, headers=auth)
     assert r.status_code == 422, r.text[:300]
     assert detail in r.json()["detail"]
-    assert client.get("/activities/too long").status_code == 404
+    assert refuser.get("/activities/too long").status_code == 404
 
 
 # --------------------------------------------------------------------------- task graphs
@@ -281,15 +281,15 @@ OVER_GRAPH = [
 
 @pytest.mark.parametrize("name, steps, detail", OVER_GRAPH, ids=[c[0] for c in OVER_GRAPH])
 def test_a_demonstration_over_a_limit_is_refused_naming_it_and_nothing_is_stored(
-        client, auth, name, steps, detail):
-    r = client.post("/graphs/too long/demonstrations", json={"steps": steps}, headers=auth)
+        refuser, auth, name, steps, detail):
+    r = refuser.post("/graphs/too long/demonstrations", json={"steps": steps}, headers=auth)
     assert r.status_code == 422, r.text[:300]
     assert detail in r.json()["detail"]
-    assert client.get("/graphs/too long").status_code == 404
+    assert refuser.get("/graphs/too long").status_code == 404
 
 
-def test_the_openapi_document_shows_the_limits(client):
-    doc = client.get("/openapi.json").json()
+def test_the_openapi_document_shows_the_limits(refuser):
+    doc = refuser.get("/openapi.json").json()
     schemas = doc["components"]["schemas"]
     assert schemas["Zone"]["properties"]["objects"]["maxItems"] == MAX_ZONE_OBJECTS
     snaps = schemas["TaskMapRequest"]["properties"]["snapshots"]

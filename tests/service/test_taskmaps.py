@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from tests.conftest import TOKEN, own_app, unchanged
+
 BOWL_SINK, GLASS_SINK = [-0.1326, 0.0051, 0.0100], [-0.0512, 0.0123, -0.0256]
 BOWL_T, GLASS_T = [-0.0432, 0.0075, -0.0212], [-0.2226, 0.0148, -0.0164]
 
@@ -126,6 +128,21 @@ def test_a_rejected_relearn_keeps_the_old_map(client, auth):
     assert client.get("/activities/set the table").json() == before
 
 
+@pytest.fixture(scope="module")
+def _learned_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        assert learn(c, {"Authorization": f"Bearer {TOKEN}"}).status_code == 200
+        yield c
+
+
+@pytest.fixture
+def learned_once(_learned_app):
+    """The app with "set the table" learned, once for the module's refused plan requests: the
+    KB must be unchanged after each."""
+    with unchanged(_learned_app):
+        yield _learned_app
+
+
 @pytest.mark.parametrize("label, body, code, needle", [
     ("nothing here", {"initial": {"table": {"objects": []}}}, 404, "nothing here"),
     ("set the table", {}, 422, "initial: missing"),
@@ -137,9 +154,8 @@ def test_a_rejected_relearn_keeps_the_old_map(client, auth):
                                    "sink": {"objects": [obj("bowl", "bowl", [0, 0, 0])]}}},
      422, "also in zone"),
 ])
-def test_bad_plan_requests(client, auth, label, body, code, needle):
-    learn(client, auth)
-    r = client.post(f"/taskmaps/{label}/plan", json=body)
+def test_bad_plan_requests(learned_once, label, body, code, needle):
+    r = learned_once.post(f"/taskmaps/{label}/plan", json=body)
     assert r.status_code == code, r.text
     assert needle in r.json()["detail"]
 

@@ -13,15 +13,33 @@ from pathlib import Path
 import pytest
 
 from kb.structures import BehaviorNetwork
-from tests.conftest import TOKEN
+from tests.conftest import TOKEN, own_app, unchanged
 
 FIXTURE = Path(__file__).parent / "fixtures" / "visiting_network.json"
 
 
-@pytest.fixture
-def taught(client):
+def teach(client):
     client.app.state.kb.save(BehaviorNetwork.from_dict(json.loads(FIXTURE.read_text())))
     return client
+
+
+@pytest.fixture
+def taught(client):
+    return teach(client)
+
+
+@pytest.fixture(scope="module")
+def _taught_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        yield teach(c)
+
+
+@pytest.fixture
+def taught_once(_taught_app):
+    """The app with the teacher network stored, once for the module's refused requests: the
+    KB must be unchanged after each."""
+    with unchanged(_taught_app):
+        yield _taught_app
 
 
 def test_a_robot_teacher_passes_the_visiting_task_on(taught, auth):
@@ -57,8 +75,8 @@ def test_a_robot_teacher_passes_the_visiting_task_on(taught, auth):
     ({"network": "visit the targets", "speed": 2}, 422, "teacher.speed: unknown field"),
     ("visit the targets", 422, "teacher: expected"),
 ])
-def test_bad_teachers_are_refused(taught, auth, teacher, status, words):
-    r = taught.post("/networks", headers=auth, json={"label": "copy", "teacher": teacher})
+def test_bad_teachers_are_refused(taught_once, auth, teacher, status, words):
+    r = taught_once.post("/networks", headers=auth, json={"label": "copy", "teacher": teacher})
     assert r.status_code == status, r.text
     assert words in r.json()["detail"]
 

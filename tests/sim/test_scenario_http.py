@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from kb import examples
+from tests.conftest import own_app, unchanged
 
 CROWDED_SINK = [{"id": "bowl", "type": "bowl", "pos": [-0.1326, 0.0051, 0.0]},
                 {"id": "glass", "type": "glass", "pos": [-0.0512, 0.0123, 0.0]}]
@@ -15,6 +16,21 @@ CROWDED_SINK = [{"id": "bowl", "type": "bowl", "pos": [-0.1326, 0.0051, 0.0]},
 def table(client):
     client.app.state.kb.save(examples.set_the_table())
     return client
+
+
+@pytest.fixture(scope="module")
+def _table_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        c.app.state.kb.save(examples.set_the_table())
+        yield c
+
+
+@pytest.fixture
+def table_once(_table_app):
+    """The app with "set the table" stored, once for the module's refused runs: the KB must
+    be unchanged after each."""
+    with unchanged(_table_app):
+        yield _table_app
 
 
 def test_faults_and_seed_from_http_give_the_same_run_twice(table):
@@ -93,17 +109,17 @@ def test_merge_rule_in_the_scenario_itself():
     ({"world": "lab", "doors": {"door": {"open": "yes"}}}, "world.doors.door.open"),
     ({"world": "lab", "doors": {"door": {"shut": True}}}, "world.doors.door.shut"),
 ])
-def test_bad_scenarios_are_refused_naming_the_field(table, world, words):
-    r = table.post("/run", json={"activity": "set the table", "world": world})
+def test_bad_scenarios_are_refused_naming_the_field(table_once, world, words):
+    r = table_once.post("/run", json={"activity": "set the table", "world": world})
     assert r.status_code == 422, r.text
     assert words in r.json()["detail"]
 
 
-def test_too_many_objects_on_a_zone_names_the_limit(table):
+def test_too_many_objects_on_a_zone_names_the_limit(table_once):
     from sim.scenario import MAX_ZONE_OBJECTS
     objects = [{"id": f"cup{i}", "type": "cup", "pos": [0, 0, 0]}
                for i in range(MAX_ZONE_OBJECTS + 1)]
-    r = table.post("/run", json={"activity": "set the table", "world": {
+    r = table_once.post("/run", json={"activity": "set the table", "world": {
         "world": "kitchen", "zones": {"table": {"objects": objects}}}})
     assert r.status_code == 422 and f"at most {MAX_ZONE_OBJECTS}" in r.json()["detail"]
 
