@@ -143,11 +143,14 @@ def test_an_unreachable_server_is_one_line():
     assert "is not answering" in r.stderr
 
 
-def _read_until(fd: int, needle: bytes, seen: bytearray, limit: float = 240) -> None:
+def _read_until(fd: int, needle: bytes, seen: bytearray, start: int = 0,
+                limit: float = 240) -> int:
+    """Read the terminal into ``seen`` until ``needle`` is there at or after ``start``; the
+    index just past it (so the next prompt waited for is a new one, not one seen before)."""
     import select
     import time
     deadline = time.monotonic() + limit
-    while needle not in seen:
+    while seen.find(needle, start) < 0:
         left = deadline - time.monotonic()
         assert left > 0, f"{needle!r} not seen in {bytes(seen)[-400:]!r}"
         ready, _, _ = select.select([fd], [], [], min(left, 1.0))
@@ -155,8 +158,9 @@ def _read_until(fd: int, needle: bytes, seen: bytearray, limit: float = 240) -> 
             try:
                 seen += os.read(fd, 4096)
             except OSError:  # the child closed the terminal
-                assert needle in seen, bytes(seen)[-400:]
-                return
+                assert seen.find(needle, start) >= 0, bytes(seen)[-400:]
+                break
+    return seen.find(needle, start) + len(needle)
 
 
 def test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner(kb_path, tmp_path):
@@ -172,16 +176,18 @@ def test_teach_on_a_terminal_edits_lines_keeps_history_and_no_banner(kb_path, tm
     os.close(slave)
     seen = bytearray()
     try:
-        _read_until(master, b"you: ", seen)
+        # each prompt waited for is the next one: keys sent before readline has the terminal
+        # again would be echoed by the terminal itself (a race the machine's load decides)
+        at = _read_until(master, b"you: ", seen)
         os.write(master, b"say hi\r")
-        _read_until(master, b"success after", seen)
-        _read_until(master, b"you: ", seen)
+        at = _read_until(master, b"success after", seen, at)
+        at = _read_until(master, b"you: ", seen, at)
         # Up: the last line again; Ctrl-E, then "there" appended: "say hi there"
         os.write(master, b"\x1b[A\x05 there\r")
-        _read_until(master, b"<hi there>", seen)
-        _read_until(master, b"you: ", seen)
+        at = _read_until(master, b"<hi there>", seen, at)
+        at = _read_until(master, b"you: ", seen, at)
         os.write(master, b"bye\r")
-        _read_until(master, b"Goodbye", seen)
+        _read_until(master, b"Goodbye", seen, at)
         assert proc.wait(timeout=60) == 0
     finally:
         if proc.poll() is None:
