@@ -529,6 +529,50 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(mark)
 
 
+#: the modules that take longest on one of two workers (``pytest -n 2``), seconds of wall
+#: time measured in a whole-suite run at a load average of 3-5, 2026-12-17: a worker starts
+#: them first (:class:`LongestFirst`), so that none of them is left to run alone at the end
+MODULE_SECONDS = {
+    "sim/test_demo_lab.py": 135, "reasoning/test_dialog_transcripts.py": 71,
+    "reliability/test_crash.py": 71, "sim/test_arena.py": 53, "sim/test_manipulation.py": 50,
+    "w3c/test_w3c_sparql.py": 47, "service/test_sparql_endpoint.py": 42,
+    "service/test_fleet.py": 37, "reliability/test_limits.py": 37,
+    "reasoning/test_grammar.py": 36, "sim/test_scenario_http.py": 31,
+    "service/test_serve.py": 30, "sim/test_track_search.py": 28,
+    "reliability/test_concurrency.py": 27, "service/test_dialog.py": 26, "sim/test_lab.py": 25,
+    "kb/test_backends.py": 24, "service/test_taskmaps.py": 24, "service/test_console.py": 23,
+    "sim/test_inferred.py": 21, "service/test_run_stream.py": 21,
+    "kb/test_virtuoso_protocol.py": 21,
+    # in the fast loop: two robot runs, the last module of a run without this
+    "service/test_dialog_counted.py": 9,
+}
+
+
+class LongestFirst:
+    """Under pytest-xdist (``-n 2``, a module to a worker, ``--no-loadscope-reorder``) the
+    modules go out in the order of the collection: this puts those of :data:`MODULE_SECONDS`
+    first, longest first, then the rest, most tests first (xdist's own order). A module's
+    tests keep their order; a run without ``-n`` keeps the collection's."""
+
+    @pytest.hookimpl(trylast=True)  # after -m has deselected: only what runs is ordered
+    def pytest_collection_modifyitems(self, items):
+        counts: dict[str, int] = {}
+        for item in items:
+            where = _where(Path(str(item.path)))
+            counts[where] = counts.get(where, 0) + 1
+
+        def cost(item):
+            where = _where(Path(str(item.path)))
+            return (-MODULE_SECONDS.get(where, 0), -counts[where], where)
+        items.sort(key=cost)
+
+
+def pytest_configure(config):
+    import os
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # a worker of `pytest -n N`
+        config.pluginmanager.register(LongestFirst(), "taskkb-longest-first")
+
+
 def pytest_ignore_collect(collection_path, config):
     """Skip importing a module whose every test the ``-m`` expression deselects: it is false
     for the module's marks whatever other markers a test of it adds (``-m "not slow"`` skips a
