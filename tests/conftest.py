@@ -156,6 +156,39 @@ def client(kb_path: Path, served_template: Path):
         yield c
 
 
+@pytest.fixture(scope="session")
+def handwritten_lab(tmp_path_factory):
+    """A KB holding the lab's hand-written tasks (kb/examples.py, sim/worlds/lab.py), open for
+    the session: the seed-000 experiments run from it (:func:`lab_patrol`, :func:`lab_tour`)."""
+    from sim.worlds.lab import lab_tasks
+    with KnowledgeBase.open(tmp_path_factory.mktemp("lab") / "kb.sqlite3") as kb:
+        for s in lab_tasks():
+            kb.save(s)
+        yield kb
+
+
+@pytest.fixture(scope="session")
+def lab_patrol(handwritten_lab):
+    """Fig. 9: the hand-written "patrol the lab" run once per session in the lab with the
+    paper's people (pybullet DIRECT, simulated time, deterministic), for
+    tests/sim/test_lab.py to check against the paper and
+    tests/reasoning/test_dialog_transcripts.py to compare the taught task with (one worker
+    runs both modules under ``-n 2``: :data:`SHARED_SCOPES`)."""
+    from sim.runner import run
+    from sim.worlds.lab import PATROL_PEOPLE
+    return run(handwritten_lab, "patrol the lab", {"world": "lab", "people": PATROL_PEOPLE},
+               max_time=300)
+
+
+@pytest.fixture(scope="session")
+def lab_tour(handwritten_lab):
+    """Fig. 15: the hand-written "give the lab tour" run once per session, as :func:`lab_patrol`."""
+    from sim.runner import run
+    from sim.worlds.lab import TOUR_PEOPLE
+    return run(handwritten_lab, "give the lab tour",
+               {"world": "lab", "robot": {"at": "door"}, "people": TOUR_PEOPLE}, max_time=300)
+
+
 def quads_digest(kb) -> bytes:
     """What a KB holds, every graph and the bookkeeping included, as a digest of its sorted
     quads (to show a request changed nothing)."""
@@ -546,6 +579,27 @@ MODULE_SECONDS = {
     # in the fast loop: two robot runs, the last module of a run without this
     "service/test_dialog_counted.py": 9,
 }
+
+
+#: modules that share session fixtures' work, and so go to one worker under ``-n 2``
+#: (:func:`pytest_xdist_make_scheduler`): the lab's hand-written runs (:func:`lab_patrol`)
+SHARED_SCOPES = {"tests/reasoning/test_dialog_transcripts.py": "the lab's runs",
+                 "tests/sim/test_lab.py": "the lab's runs"}
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config, log):
+    """``--dist loadfile`` (pyproject.toml), with the modules of :data:`SHARED_SCOPES` made one
+    unit of work, so that the session fixtures they share are made once."""
+    if config.getvalue("dist") != "loadfile":
+        return None
+    from xdist.scheduler import LoadFileScheduling
+
+    class Modules(LoadFileScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            module = super()._split_scope(nodeid)
+            return SHARED_SCOPES.get(module, module)
+    return Modules(config, log)
 
 
 class LongestFirst:

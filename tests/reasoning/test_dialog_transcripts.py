@@ -204,25 +204,22 @@ def _events(result):
 
 
 @pytest.fixture(scope="module")
-def taught_and_written(tmp_path_factory):
-    from sim.worlds.lab import lab_tasks
-    with KnowledgeBase.open(tmp_path_factory.mktemp("taught") / "kb.sqlite3") as taught, \
-            KnowledgeBase.open(tmp_path_factory.mktemp("written") / "kb.sqlite3") as written:
-        t = Teacher(taught)
+def taught(tmp_path_factory):
+    with KnowledgeBase.open(tmp_path_factory.mktemp("taught") / "kb.sqlite3") as kb:
+        t = Teacher(kb)
         for _, lines in ALL:
             t.transcript(lines)
-        for s in lab_tasks():
-            written.save(s)
-        yield taught, written
+        yield kb
 
 
-def test_taught_lab_tour_runs_like_the_handwritten_one_fig15(taught_and_written):
+def test_taught_lab_tour_runs_like_the_handwritten_one_fig15(taught, lab_tour):
+    """The taught tour against the hand-written one's run (``lab_tour``, tests/conftest.py:
+    made once per session, tests/sim/test_lab.py checks it against the paper)."""
     from sim.runner import run
-    from tests.sim.test_lab import TOUR_PEOPLE
-    taught, written = taught_and_written
+    from sim.worlds.lab import TOUR_PEOPLE
     world = {"world": "lab", "robot": {"at": "door"}, "people": TOUR_PEOPLE}
     a = run(taught, "give the lab tour", world, max_time=300)
-    b = run(written, "give the lab tour", world, max_time=300)
+    b = lab_tour
     assert a.status == b.status == "success"
     assert _events(a) == _events(b)
     says = [e["text"] for e in a.transcript if e["event"] == "say"]
@@ -230,14 +227,15 @@ def test_taught_lab_tour_runs_like_the_handwritten_one_fig15(taught_and_written)
     assert any(e["event"] == "retry" for e in a.transcript)
 
 
-def test_taught_patrol_runs_like_the_handwritten_one_fig9(taught_and_written):
+def test_taught_patrol_runs_like_the_handwritten_one_fig9(taught, lab_patrol):
+    """The taught patrol against the hand-written one's whole run (``lab_patrol``): both
+    interrupts, then the loop's end when Kevin is here."""
     from sim.runner import run
-    from tests.sim.test_lab import PATROL_PEOPLE
-    taught, written = taught_and_written
+    from sim.worlds.lab import PATROL_PEOPLE
     world = {"world": "lab", "people": PATROL_PEOPLE}
-    a = run(taught, "patrol the lab", world, max_time=170)  # both interrupts are before 140 s
-    b = run(written, "patrol the lab", world, max_time=170)
-    assert a.status == b.status
+    a = run(taught, "patrol the lab", world, max_time=300)
+    b = lab_patrol
+    assert a.status == b.status == "success"
     assert _events(a) == _events(b)
     says = [e["text"] for e in a.transcript if e["event"] == "say"]
     assert says[:2] == ["hi Kevin", "intruder alert"]

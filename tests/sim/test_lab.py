@@ -2,40 +2,29 @@
 
 Fig. 9 (Patrol the lab) and fig. 15 (Give the lab tour), run from the stored structures of
 kb/examples.py (plus "give the AIBO tour" and "give the lab tour", sim/worlds/lab.py), with
-people scheduled as in the paper. Simulated time, pybullet DIRECT, deterministic.
+people scheduled as in the paper. Simulated time, pybullet DIRECT, deterministic. Each run is
+made once per session (``lab_patrol`` and ``lab_tour`` in tests/conftest.py): the tasks taught
+by dialog are compared with the same runs (tests/reasoning/test_dialog_transcripts.py).
 """
 
 from __future__ import annotations
 
 import pytest
 
-from kb import KnowledgeBase
-from sim.runner import run
-from sim.worlds.lab import PATROL_PEOPLE, TOUR_PEOPLE, lab_tasks
-
 #: fig. 9's "Goto" timestamps (s), first two rounds
 PAPER_PATROL = [("door", 0), ("QRIOs", 13), ("AIBOs", 35), ("door", 52), ("QRIOs", 79),
                 ("AIBOs", 103)]
 
 
-@pytest.fixture(scope="module")
-def lab_kb(tmp_path_factory):
-    with KnowledgeBase.open(tmp_path_factory.mktemp("lab") / "kb.sqlite3") as kb:
-        for s in lab_tasks():
-            kb.save(s)
-        yield kb
+@pytest.fixture
+def patrol(lab_patrol):
+    """The run of the hand-written task, made once per session (tests/conftest.py)."""
+    return lab_patrol
 
 
-@pytest.fixture(scope="module")
-def patrol(lab_kb):
-    return run(lab_kb, "patrol the lab", {"world": "lab", "people": PATROL_PEOPLE},
-               max_time=300)
-
-
-@pytest.fixture(scope="module")
-def tour(lab_kb):
-    return run(lab_kb, "give the lab tour",
-               {"world": "lab", "robot": {"at": "door"}, "people": TOUR_PEOPLE}, max_time=300)
+@pytest.fixture
+def tour(lab_tour):
+    return lab_tour
 
 
 def _seq(result, names=("goto", "say", "ask", "interrupt", "resume", "retry")):
