@@ -265,9 +265,10 @@ def test_a_save_after_another_connections_write_leaves_no_stale_parts(location):
         a.save(task("hi", "how are you", "bye"))
         b.save(task("one", "two", "three", "four", "five"))
         a.save(task("hi", "ciao"))
-        def parts():  # the structure's triples, less when it was stored (a clock reading)
+        def parts():  # the structure's triples, less when it was stored and created (clock
+            # readings to the second: the delete and the save below may fall in the next one)
             return {tuple(t) for t in a.structure_triples("greet")[1]
-                    if not t[1].endswith("generatedAtTime")}
+                    if not t[1].endswith(("generatedAtTime", "createdAt"))}
         whole = parts()
         assert a.load("greet").to_dict() == b.load("greet").to_dict() == task("hi",
                                                                               "ciao").to_dict()
