@@ -6,17 +6,36 @@ import pytest
 
 from kb import examples
 from sim.worlds.lab import give_the_aibo_tour
+from tests.conftest import own_app, unchanged
 
 QRIO_WORLD = {"world": "lab", "robot": {"at": "door"},
               "people": [{"name": "Kevin", "at": [10.3, 2.3], "from": 0, "talk": 3}]}
 
 
-@pytest.fixture
-def stored(client):
+def store(client):
     kb = client.app.state.kb
     for s in (examples.give_the_qrio_tour(), give_the_aibo_tour(), examples.sound_the_alert()):
         kb.save(s)
     return client
+
+
+@pytest.fixture
+def stored(client):
+    return store(client)
+
+
+@pytest.fixture(scope="module")
+def _stored_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        yield store(c)
+
+
+@pytest.fixture
+def stored_once(_stored_app):
+    """The app with the tours stored, once for the module's refused requests: the KB must be
+    unchanged after each."""
+    with unchanged(_stored_app):
+        yield _stored_app
 
 
 def test_run_a_stored_task_in_a_scenario(stored):
@@ -69,8 +88,8 @@ def test_run_a_primitive_behavior_and_time_out(stored):
     ({"activity": "say", "speed": 3}, 422, "speed: unknown field"),
     ([1, 2], 422, "body"),
 ])
-def test_bad_run_requests_name_the_field(stored, body, status, words):
-    r = stored.post("/run", json=body)
+def test_bad_run_requests_name_the_field(stored_once, body, status, words):
+    r = stored_once.post("/run", json=body)
     assert r.status_code == status, r.text
     assert words in r.json()["detail"]
 

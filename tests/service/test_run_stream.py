@@ -11,6 +11,7 @@ import httpx
 import pytest
 
 from kb import KnowledgeBase, examples
+from tests.conftest import own_app, unchanged
 
 SSE = {"Accept": "text/event-stream"}
 QRIO_WORLD = {"world": "lab", "robot": {"at": "door"},
@@ -32,12 +33,30 @@ def parse(lines) -> list[tuple[str, dict]]:
     return out
 
 
-@pytest.fixture
-def stored(client):
+def store(client):
     kb = client.app.state.kb
     for s in (examples.give_the_qrio_tour(), examples.drive_around_the_lab()):
         kb.save(s)
     return client
+
+
+@pytest.fixture
+def stored(client):
+    return store(client)
+
+
+@pytest.fixture(scope="module")
+def _stored_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        yield store(c)
+
+
+@pytest.fixture
+def stored_once(_stored_app):
+    """The app with the tasks stored, once for the module's refused requests: the KB must be
+    unchanged after each, and no run is left."""
+    with unchanged(_stored_app):
+        yield _stored_app
 
 
 def test_stream_gives_events_as_they_happen_and_the_result_last(stored):
@@ -75,14 +94,14 @@ def test_stream_gives_events_as_they_happen_and_the_result_last(stored):
     ({"activity": "say", "world": "atlantis"}, 422, "atlantis"),
     ({"activity": "say", "max_time": -1}, 422, "max_time"),
 ])
-def test_bad_requests_fail_before_the_stream_opens(stored, body, code, word):
-    r = stored.post("/run", json=body, headers=SSE)
+def test_bad_requests_fail_before_the_stream_opens(stored_once, body, code, word):
+    r = stored_once.post("/run", json=body, headers=SSE)
     assert r.status_code == code and word in r.json()["detail"]
-    assert stored.get("/run").json() == []
+    assert stored_once.get("/run").json() == []
 
 
-def test_stopping_an_unknown_run_is_404(stored):
-    r = stored.delete("/run/0123")
+def test_stopping_an_unknown_run_is_404(stored_once):
+    r = stored_once.delete("/run/0123")
     assert r.status_code == 404 and "0123" in r.json()["detail"]
 
 
