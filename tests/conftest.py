@@ -2,7 +2,9 @@
 
 Each test's KB is its own real Oxigraph directory, a copy of one template made per session
 (:func:`kb_template`, :func:`served_template`, :func:`new_kb`); tests that only read or are
-refused may share one app per module (:func:`reader`), which fails them if the KB changed.
+refused may share one app per module (:func:`reader` on every backend, :func:`refuser`, or a
+module's own app taught once, :func:`own_app`), which fails them if the KB changed
+(:func:`unchanged`).
 
 Markers (registered in pyproject.toml, documented in the README): ``sim`` -- runs the pybullet
 simulator; ``browser`` -- drives headless Chromium; ``remote`` -- needs a SPARQL server
@@ -16,6 +18,7 @@ marked fixture is marked too: see :data:`MODULE_MARKS`, :data:`DIRECTORY_MARKS` 
 from __future__ import annotations
 
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -153,11 +156,72 @@ def client(kb_path: Path, served_template: Path):
         yield c
 
 
+@pytest.fixture(scope="session")
+def handwritten_lab(tmp_path_factory):
+    """A KB holding the lab's hand-written tasks (kb/examples.py, sim/worlds/lab.py), open for
+    the session: the seed-000 experiments run from it (:func:`lab_patrol`, :func:`lab_tour`)."""
+    from sim.worlds.lab import lab_tasks
+    with KnowledgeBase.open(tmp_path_factory.mktemp("lab") / "kb.sqlite3") as kb:
+        for s in lab_tasks():
+            kb.save(s)
+        yield kb
+
+
+@pytest.fixture(scope="session")
+def lab_patrol(handwritten_lab):
+    """Fig. 9: the hand-written "patrol the lab" run once per session in the lab with the
+    paper's people (pybullet DIRECT, simulated time, deterministic), for
+    tests/sim/test_lab.py to check against the paper and
+    tests/reasoning/test_dialog_transcripts.py to compare the taught task with (one worker
+    runs both modules under ``-n 2``: :data:`SHARED_SCOPES`)."""
+    from sim.runner import run
+    from sim.worlds.lab import PATROL_PEOPLE
+    return run(handwritten_lab, "patrol the lab", {"world": "lab", "people": PATROL_PEOPLE},
+               max_time=300)
+
+
+@pytest.fixture(scope="session")
+def lab_tour(handwritten_lab):
+    """Fig. 15: the hand-written "give the lab tour" run once per session, as :func:`lab_patrol`."""
+    from sim.runner import run
+    from sim.worlds.lab import TOUR_PEOPLE
+    return run(handwritten_lab, "give the lab tour",
+               {"world": "lab", "robot": {"at": "door"}, "people": TOUR_PEOPLE}, max_time=300)
+
+
 def quads_digest(kb) -> bytes:
     """What a KB holds, every graph and the bookkeeping included, as a digest of its sorted
     quads (to show a request changed nothing)."""
     import hashlib
     return hashlib.sha256(b"\n".join(sorted(kb.backend.dump().splitlines()))).digest()
+
+
+@contextmanager
+def own_app(tmp_path_factory, served_template: Path, location=None):
+    """``with own_app(tmp_path_factory, served_template) as client``: the real app over a KB of
+    its own (a copy of the served template in its store process, as :func:`client` gives a
+    test; or over ``location``, a SPARQL server's URL), for a module-scoped fixture to start
+    once and, where it must, teach once; its tests then go through :func:`unchanged`."""
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    if location is None:
+        location = new_kb(served_template, tmp_path_factory.mktemp("shared") / "kb")
+    with TestClient(create_app(location, token=TOKEN)) as c:
+        yield c
+
+
+@contextmanager
+def unchanged(client):
+    """Around one test on a shared app: after it the KB must hold exactly what it held before
+    (every quad, the bookkeeping too), or the test fails -- so a test on a shared app also
+    shows that nothing it sent changed the KB. The app's SPARQL time limit is put back."""
+    kb = client.app.state.kb
+    limit = client.app.state.sparql_timeout
+    before = quads_digest(kb)
+    yield client
+    client.app.state.sparql_timeout = limit
+    assert quads_digest(kb) == before, "a test on a shared app changed its KB"
 
 
 @pytest.fixture(scope="module",
@@ -167,31 +231,37 @@ def _reading_app(request, tmp_path_factory, served_template):
     template in its store process, or a KB on an Oxigraph server of the module's own)."""
     from contextlib import ExitStack
 
-    from fastapi.testclient import TestClient
-
-    from service.app import create_app
     from service.oxigraph_server import OxigraphServer
     with ExitStack() as stack:
-        if request.param == "embedded":
-            location = new_kb(served_template, tmp_path_factory.mktemp("reader") / "kb")
-        else:
+        location = None
+        if request.param == "remote":
             location = stack.enter_context(OxigraphServer()).url
-        client = stack.enter_context(TestClient(create_app(location, token=TOKEN)))
-        yield client
+        yield stack.enter_context(own_app(tmp_path_factory, served_template, location))
 
 
 @pytest.fixture
 def reader(_reading_app):
     """The real app, on each backend in turn, shared by the tests of a module that only read
     or are refused: it is started once per module, and after each test the KB must hold
-    exactly what it held before (every quad, the bookkeeping too), or the test fails -- so a
-    test on it also shows that nothing it sent changed the KB."""
-    kb = _reading_app.app.state.kb
-    limit = _reading_app.app.state.sparql_timeout
-    before = quads_digest(kb)
-    yield _reading_app
-    _reading_app.app.state.sparql_timeout = limit
-    assert quads_digest(kb) == before, "a test on the shared read-only app changed its KB"
+    exactly what it held before (:func:`unchanged`), or the test fails."""
+    with unchanged(_reading_app):
+        yield _reading_app
+
+
+@pytest.fixture(scope="module")
+def _refusing_app(tmp_path_factory, served_template):
+    with own_app(tmp_path_factory, served_template) as c:
+        yield c
+
+
+@pytest.fixture
+def refuser(_refusing_app):
+    """The real app over a KB directory (the ``client`` fixture's app), shared by a module's
+    tests whose requests are refused before any backend is reached (bad bodies, limits, the
+    OpenAPI document): one app per module, and after each test the KB must hold exactly what
+    it held before (:func:`unchanged`). ``reader`` is the one that runs on every backend."""
+    with unchanged(_refusing_app):
+        yield _refusing_app
 
 
 @pytest.fixture
@@ -493,6 +563,71 @@ def pytest_collection_modifyitems(config, items):
             marks.update(("remote", "slow"))
         for mark in sorted(marks):
             item.add_marker(mark)
+
+
+#: the modules that take longest on one of two workers (``pytest -n 2``), seconds of wall
+#: time measured in a whole-suite run at a load average of 3-5, 2026-12-17: a worker starts
+#: them first (:class:`LongestFirst`), so that none of them is left to run alone at the end
+MODULE_SECONDS = {
+    "sim/test_demo_lab.py": 135, "reasoning/test_dialog_transcripts.py": 71,
+    "reliability/test_crash.py": 71, "sim/test_arena.py": 53, "sim/test_manipulation.py": 50,
+    "w3c/test_w3c_sparql.py": 47, "service/test_sparql_endpoint.py": 42,
+    "service/test_fleet.py": 37, "reliability/test_limits.py": 37,
+    "reasoning/test_grammar.py": 36, "sim/test_scenario_http.py": 31,
+    "service/test_serve.py": 30, "sim/test_track_search.py": 28,
+    "reliability/test_concurrency.py": 27, "service/test_dialog.py": 26, "sim/test_lab.py": 25,
+    "kb/test_backends.py": 24, "service/test_taskmaps.py": 24, "service/test_console.py": 23,
+    "sim/test_inferred.py": 21, "service/test_run_stream.py": 21,
+    "kb/test_virtuoso_protocol.py": 21,
+    # in the fast loop: two robot runs, the last module of a run without this
+    "service/test_dialog_counted.py": 9,
+}
+
+
+#: modules that share session fixtures' work, and so go to one worker under ``-n 2``
+#: (:func:`pytest_xdist_make_scheduler`): the lab's hand-written runs (:func:`lab_patrol`)
+SHARED_SCOPES = {"tests/reasoning/test_dialog_transcripts.py": "the lab's runs",
+                 "tests/sim/test_lab.py": "the lab's runs"}
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config, log):
+    """``--dist loadfile`` (pyproject.toml), with the modules of :data:`SHARED_SCOPES` made one
+    unit of work, so that the session fixtures they share are made once."""
+    if config.getvalue("dist") != "loadfile":
+        return None
+    from xdist.scheduler import LoadFileScheduling
+
+    class Modules(LoadFileScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            module = super()._split_scope(nodeid)
+            return SHARED_SCOPES.get(module, module)
+    return Modules(config, log)
+
+
+class LongestFirst:
+    """Under pytest-xdist (``-n 2``, a module to a worker, ``--no-loadscope-reorder``) the
+    modules go out in the order of the collection: this puts those of :data:`MODULE_SECONDS`
+    first, longest first, then the rest, most tests first (xdist's own order). A module's
+    tests keep their order; a run without ``-n`` keeps the collection's."""
+
+    @pytest.hookimpl(trylast=True)  # after -m has deselected: only what runs is ordered
+    def pytest_collection_modifyitems(self, items):
+        counts: dict[str, int] = {}
+        for item in items:
+            where = _where(Path(str(item.path)))
+            counts[where] = counts.get(where, 0) + 1
+
+        def cost(item):
+            where = _where(Path(str(item.path)))
+            return (-MODULE_SECONDS.get(where, 0), -counts[where], where)
+        items.sort(key=cost)
+
+
+def pytest_configure(config):
+    import os
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # a worker of `pytest -n N`
+        config.pluginmanager.register(LongestFirst(), "taskkb-longest-first")
 
 
 def pytest_ignore_collect(collection_path, config):
