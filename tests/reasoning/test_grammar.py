@@ -99,7 +99,11 @@ def _reading_set(text: str, prune: bool, **kw) -> set[str] | str:
         return "not a sentence"
 
 
-@pytest.mark.parametrize("text", _utterances())
+@pytest.mark.parametrize("text", [
+    # every fourth in the fast loop, the rest with the slow tests: the whole grammar takes
+    # ~0.1 s an utterance, and all of them were the fast loop's largest cost (11-22 s of CPU)
+    pytest.param(t, marks=() if n % 4 == 0 else pytest.mark.slow)
+    for n, t in enumerate(_utterances())])
 def test_the_pruned_parser_reads_like_the_whole_grammar(text):
     """The fast path (:class:`reasoning.grammar.Pruner`: Earley over the rules the sentence can
     use) against the reference (Earley over the whole grammar): the same readings, strict and
