@@ -16,7 +16,7 @@ the ``network`` executor (``sim/network_executor.py``).
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated
 
 from fastapi import APIRouter, Body
 

@@ -254,7 +254,7 @@ def graph_iri(client, name):
 def test_a_demonstration_at_the_limits_is_learned_and_the_graph_deletes(client, auth):
     steps = [copy.deepcopy(CYCLE[i % len(CYCLE)]) for i in range(MAX_DEMONSTRATION_STEPS)]
     steps[0]["objects"] = ["Orange"] * MAX_OBSERVATION_OBJECTS
-    steps[0]["properties"] = {"IsInHand": False, **{f"HasDestination": "Plate"}}
+    steps[0]["properties"] = {"IsInHand": False, **{"HasDestination": "Plate"}}
     r = client.post("/graphs/long/demonstrations", json={"steps": steps}, headers=auth)
     assert r.status_code == 200, r.text[:300]
     assert client.get("/graphs/long").json()["nodes"] == r.json()["nodes"]

@@ -1,6 +1,5 @@
 """``POST /networks`` through the real app: the learned network, storage, auth, bad input."""
 
-import json
 
 import pytest
 

@@ -4,7 +4,6 @@ robot following a teacher robot), run as a user runs them."""
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 from kb import KnowledgeBase, examples

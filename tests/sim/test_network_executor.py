@@ -9,7 +9,7 @@ import pytest
 from kb.structures import BehaviorNetwork, NetworkLink, NetworkNode
 from sim.activity import Command, Sensors
 from sim.executors import Resolver
-from sim.goal_behaviors import (CAMERA_HALF_FOV, LASER_RANGE, Drop, Observation, Perceiver,
+from sim.goal_behaviors import (CAMERA_HALF_FOV, LASER_RANGE, Drop, Perceiver,
                                 PickUp, TargetTracker, Track, angle_of, make)
 from sim.network_executor import NetworkActivity
 from sim.status import Status

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from kb.structures import BehaviorNetwork
-from tests.conftest import TOKEN, own_app, unchanged
+from tests.conftest import own_app, unchanged
 
 FIXTURE = Path(__file__).parent / "fixtures" / "visiting_network.json"
 
